@@ -1,0 +1,55 @@
+"""Virtual survey stations: the probe held still at given attitudes in the hole."""
+
+from __future__ import annotations
+
+from datetime import datetime, timedelta
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..attitude import body_from_angles
+from ..earth import Site
+from ..sensors import SensorModel
+from ..tables import format_time
+from .probe import NoiseSource, NoiseSpec, append_outputs, new_rows, noisy_outputs
+
+
+def random_attitudes(
+    rng: np.random.Generator, count: int, inc_range_deg: tuple[float, float] = (0.0, 90.0)
+) -> tuple[NDArray, NDArray, NDArray]:
+    """Attitudes spread evenly in inclination over ``inc_range_deg`` and uniformly in azimuth
+    and toolface."""
+    inc = rng.uniform(*inc_range_deg, count)
+    return inc, rng.uniform(0.0, 360.0, count), rng.uniform(0.0, 360.0, count)
+
+
+def station_table(
+    probe: SensorModel,
+    noise: NoiseSpec,
+    site: Site,
+    inc_deg: ArrayLike,
+    azi_deg: ArrayLike,
+    tf_deg: ArrayLike,
+    rng: np.random.Generator,
+    duration_s: float = 60.0,
+    start: datetime | None = None,
+    move_s: float = 120.0,
+    temp_c: ArrayLike = 25.0,
+) -> dict[str, list]:
+    """Rows of a station table for the probe held at each (inc, azi, toolface)."""
+    rots = body_from_angles(inc_deg, azi_deg, tf_deg).reshape(-1, 3, 3)
+    temps = np.broadcast_to(np.asarray(temp_c, dtype=float), (len(rots),))
+    start = start or datetime.fromisoformat("2026-01-01T00:00:00+00:00")
+    source = NoiseSource(noise, rng)
+    rows = new_rows("station", "time", "duration_s", "temp_c")
+    t = 0.0
+    for k, rot in enumerate(rots):
+        rate, force = rot @ site.earth_rate_ned(), rot @ site.specific_force_ned()
+        gyro, accel = noisy_outputs(probe, source, rate, force, t + duration_s / 2, duration_s)
+        rows["station"].append(f"S{k + 1:04d}")
+        rows["time"].append(format_time(start + timedelta(seconds=t)))
+        rows["duration_s"].append(float(duration_s))
+        rows["temp_c"].append(float(temps[k]))
+        append_outputs(rows, gyro, accel)
+        t += duration_s + move_s
+    return rows

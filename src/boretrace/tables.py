@@ -1,0 +1,227 @@
+"""The interchange tables of PRODUCT.md §3: schemas, a strict reader, an atomic writer.
+
+Every table is CSV with a header row; extra columns are ignored; times are ISO 8601
+UTC. The reader checks every field and raises :class:`InputError` naming the file,
+line and field of the first problem, so bad input never becomes a wrong number.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import InputError
+from .fileio import atomic_open
+
+POSITIONS = ("X+", "Y+", "Z+", "X-", "Y-", "Z-")
+"""Six-position labels: the body axis that points up. Order is the paper's F(1..6)."""
+
+GYRO_COLUMNS = ("g1", "g2", "g3")
+ACCEL_COLUMNS = ("a1", "a2", "a3")
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of a table schema."""
+
+    name: str
+    kind: str = "float"  # "float", "choice", "text" or "time"
+    choices: tuple[str, ...] = ()
+    optional: bool = False
+    positive: bool = False
+
+
+def _sensor_columns() -> list[Column]:
+    return [Column(c) for c in GYRO_COLUMNS + ACCEL_COLUMNS]
+
+
+SIX_POSITION = (
+    Column("position", "choice", POSITIONS),
+    Column("heading_deg"),
+    Column("duration_s", positive=True),
+    Column("temp_c", optional=True),
+    *_sensor_columns(),
+)
+ROTATION = (
+    Column("axis_up", "choice", ("X", "Y", "Z")),
+    Column("direction", "choice", ("+", "-")),
+    Column("duration_s", positive=True),
+    *(Column(c) for c in GYRO_COLUMNS),
+)
+STATIONS = (
+    Column("station", "text"),
+    Column("time", "time", optional=True),
+    Column("duration_s", positive=True),
+    Column("temp_c", optional=True),
+    *_sensor_columns(),
+)
+
+
+@dataclass(frozen=True)
+class Table:
+    """Parsed columns of one CSV file; ``lines`` holds each row's physical line number."""
+
+    path: str
+    columns: Mapping[str, NDArray]
+    lines: NDArray
+
+    def __getitem__(self, name: str) -> NDArray:
+        return self.columns[name]
+
+    def __len__(self) -> int:
+        return len(self.lines)
+
+    def has(self, name: str) -> bool:
+        """Whether an optional column was present in the file."""
+        return name in self.columns
+
+    def stack(self, names: Sequence[str]) -> NDArray:
+        """Columns side by side, shape (rows, len(names))."""
+        return np.stack([self.columns[n] for n in names], axis=-1)
+
+
+def _normalise_sign(text: str) -> str:
+    return text.replace("\u2212", "-").replace("\u2013", "-")
+
+
+def _parse_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite number: {text!r}")
+    return value
+
+
+def parse_time(text: str) -> datetime:
+    """ISO 8601 time as an aware UTC datetime; a time without offset is taken as UTC."""
+    stamp = datetime.fromisoformat(text)
+    if stamp.tzinfo is None:
+        return stamp.replace(tzinfo=UTC)
+    return stamp.astimezone(UTC)
+
+
+def format_time(stamp: datetime) -> str:
+    """UTC time as ISO 8601 with a trailing Z, to the millisecond."""
+    return stamp.astimezone(UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z")
+
+
+def _parser(col: Column) -> Callable[[str], object]:
+    if col.kind == "float":
+
+        def parse(text: str) -> object:
+            try:
+                value = _parse_float(text)
+            except ValueError:
+                raise ValueError(f"not a number: {text!r}") from None
+            if col.positive and value <= 0:
+                raise ValueError(f"must be greater than zero, got {text!r}")
+            return value
+
+        return parse
+    if col.kind == "choice":
+
+        def parse(text: str) -> object:
+            value = _normalise_sign(text)
+            if value not in col.choices:
+                raise ValueError(f"{text!r} is not one of {', '.join(col.choices)}")
+            return value
+
+        return parse
+    if col.kind == "time":
+
+        def parse(text: str) -> object:
+            try:
+                return format_time(parse_time(text))
+            except ValueError:
+                raise ValueError(f"not an ISO 8601 time: {text!r}") from None
+
+        return parse
+    return str
+
+
+def read_table(path: str | Path, schema: Sequence[Column]) -> Table:
+    """Read and validate a CSV file against ``schema``; raise InputError on the first fault."""
+    source = str(path)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as handle:
+            physical = list(csv.reader(handle))
+    except FileNotFoundError:
+        raise InputError("file not found", source) from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"cannot read the file: {exc}", source) from None
+
+    rows = [(n, r) for n, r in enumerate(physical, start=1) if r and not r[0].startswith("#")]
+    rows = [(n, r) for n, r in rows if any(cell.strip() for cell in r)]
+    if not rows:
+        raise InputError("the file is empty: expected a header row", source)
+    header_line, header = rows[0]
+    header = [h.strip() for h in header]
+    seen: set[str] = set()
+    for name in header:
+        if name in seen:
+            raise InputError("column appears twice in the header", source, header_line, name)
+        seen.add(name)
+    index = {name: k for k, name in enumerate(header)}
+    expected = ", ".join(c.name for c in schema)
+    for col in schema:
+        if col.name not in index and not col.optional:
+            raise InputError(
+                f"missing column; the header must have: {expected}", source, header_line, col.name
+            )
+    data = rows[1:]
+    if not data:
+        raise InputError("no data rows after the header", source, header_line)
+
+    present = [c for c in schema if c.name in index]
+    values: dict[str, list[object]] = {c.name: [] for c in present}
+    parsers = {c.name: _parser(c) for c in present}
+    for line, row in data:
+        if len(row) != len(header):
+            raise InputError(
+                f"row has {len(row)} fields, the header has {len(header)}", source, line
+            )
+        for col in present:
+            text = row[index[col.name]].strip()
+            if not text:
+                raise InputError("empty value", source, line, col.name)
+            try:
+                values[col.name].append(parsers[col.name](text))
+            except ValueError as exc:
+                raise InputError(str(exc), source, line, col.name) from None
+    columns = {
+        name: np.asarray(vals, dtype=float if _kind(schema, name) == "float" else object)
+        for name, vals in values.items()
+    }
+    return Table(source, columns, np.array([n for n, _ in data]))
+
+
+def _kind(schema: Sequence[Column], name: str) -> str:
+    return next(c.kind for c in schema if c.name == name)
+
+
+def write_table(
+    path: str | Path, columns: Mapping[str, Sequence[object]], formats: Mapping[str, str] = {}
+) -> None:
+    """Write columns as CSV atomically; floats use ``formats[name]`` or round-trip repr."""
+    names = list(columns)
+    count = {len(columns[n]) for n in names}
+    if len(count) > 1:
+        raise ValueError(f"columns of unequal length: {count}")
+
+    def cell(name: str, value: object) -> str:
+        if isinstance(value, float | np.floating):
+            fmt = formats.get(name)
+            return format(float(value), fmt) if fmt else repr(float(value))
+        return str(value)
+
+    with atomic_open(path) as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(names)
+        for k in range(count.pop() if count else 0):
+            writer.writerow([cell(n, columns[n][k]) for n in names])
