@@ -60,3 +60,22 @@ def gyrocompass(specific_force: ArrayLike, angular_rate: ArrayLike) -> NDArray:
 def wrap180(angle_deg: ArrayLike) -> NDArray:
     """Wrap an angle or angle difference into [−180, 180)."""
     return (np.asarray(angle_deg, dtype=float) + 180.0) % 360.0 - 180.0
+
+
+def closure(specific_force: ArrayLike, angular_rate: ArrayLike) -> dict[str, NDArray]:
+    """Magnitudes a static reading must reproduce: |f|, and ω split into up and horizontal.
+
+    ``earth_rate_v_deg_h`` is ω·(f/|f|), the up component (ωe·sin L at rest);
+    ``earth_rate_h_deg_h`` the horizontal magnitude (ωe·cos L at rest).
+    """
+    f = np.asarray(specific_force, dtype=float)
+    w = np.asarray(angular_rate, dtype=float)
+    g_total = np.linalg.norm(f, axis=-1)
+    vertical = np.sum(w * f, axis=-1) / g_total
+    horizontal = np.sqrt(np.maximum(np.sum(w * w, axis=-1) - vertical**2, 0.0))
+    return {
+        "g_total_ms2": g_total,
+        "earth_rate_v_deg_h": vertical,
+        "earth_rate_h_deg_h": horizontal,
+        "earth_rate_total_deg_h": np.linalg.norm(w, axis=-1),
+    }

@@ -55,12 +55,17 @@ ROTATION = (
     Column("duration_s", positive=True),
     *(Column(c) for c in GYRO_COLUMNS),
 )
+SPREAD_COLUMNS = tuple(f"{c}_sd" for c in GYRO_COLUMNS + ACCEL_COLUMNS)
+"""Optional station columns: sample standard deviation within the average, pulses/s."""
+
 STATIONS = (
     Column("station", "text"),
     Column("time", "time", optional=True),
     Column("duration_s", positive=True),
     Column("temp_c", optional=True),
     *_sensor_columns(),
+    *(Column(c, optional=True) for c in SPREAD_COLUMNS),
+    Column("sample_rate_hz", optional=True, positive=True),
 )
 
 

@@ -1,0 +1,206 @@
+"""The ``boretrace`` command line. Every command has ``--help``.
+
+Bad input exits with status 2 and one line naming the file, line and field; no
+output file is written unless the whole command succeeded.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from . import __version__
+from .earth import Site
+from .errors import InputError
+
+
+def _fail_cleanly(func: Callable[..., Any]) -> Callable[..., Any]:
+    """Turn InputError into one clear line and exit status 2."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except InputError as exc:
+            click.echo(f"error: {exc}", err=True)
+            sys.exit(2)
+
+    return wrapper
+
+
+def make_site(latitude: float, height: float, gravity: float | None) -> Site:
+    """A Site from CLI options; an impossible value is an InputError naming the option."""
+    try:
+        return Site(latitude, height, gravity)
+    except ValueError as exc:
+        text = str(exc)
+        option = "--latitude" if "latitude" in text else "--height" if "height" in text else "--gravity"
+        raise InputError(text, option) from None
+
+
+def site_options(func: Callable[..., Any]) -> Callable[..., Any]:
+    """--latitude, --height and --gravity, shared by every command that needs the site."""
+    func = click.option("--gravity", type=float, default=None,
+                        help="Measured local gravity, m/s² (default: WGS84 normal gravity).")(func)
+    func = click.option("--height", type=float, default=0.0, show_default=True,
+                        help="Site height above the ellipsoid, m.")(func)
+    func = click.option("--latitude", type=float, required=True,
+                        help="Site latitude, degrees (north positive).")(func)
+    return func
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="boretrace")
+def main() -> None:
+    """boretrace: calibration, survey solution and a virtual instrument for a north-seeking
+    FOG borehole survey tool. Angles in degrees, azimuths from true north."""
+
+
+@main.group()
+def simulate() -> None:
+    """Make tables with the virtual probe (known coefficients, realistic noise)."""
+
+
+@simulate.command("calibration")
+@site_options
+@click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
+@click.option("--duration", type=click.FloatRange(min=1.0), default=120.0, show_default=True,
+              help="Dwell at each of the 24 points, s.")
+@click.option("--turn-durations", default="60,60", show_default=True,
+              help="Durations of the + and - turns, s (unequal allowed), as PLUS,MINUS.")
+@click.option("--level-error", type=click.FloatRange(min=0.0), default=None,
+              help="Turntable levelling error, arcmin (default: random up to 6).")
+@click.option("--quiet-noise", is_flag=True, help="White noise only (no bias instability).")
+@click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              required=True, help="Output folder.")
+@_fail_cleanly
+def simulate_calibration(latitude: float, height: float, gravity: float | None, seed: int,
+                         duration: float, turn_durations: str, level_error: float | None,
+                         quiet_noise: bool, out_dir: Path) -> None:
+    """Write six_position.csv, rotation.csv and truth.json for a random virtual probe."""
+    from .sim import scenario
+
+    site = make_site(latitude, height, gravity)
+    try:
+        turns = tuple(float(x) for x in turn_durations.split(","))
+        if len(turns) != 2 or min(turns) <= 0:
+            raise ValueError
+    except ValueError:
+        raise InputError("expected two positive durations PLUS,MINUS", "--turn-durations") from None
+    scenario.write_calibration(out_dir, site, seed, duration, turns, level_error, quiet_noise)
+    click.echo(f"wrote {out_dir}/six_position.csv, rotation.csv, truth.json")
+
+
+@simulate.command("stations")
+@site_options
+@click.option("--probe", "probe_file", type=click.Path(dir_okay=False, path_type=Path),
+              default=None, help="truth.json of `simulate calibration` (default: a new probe).")
+@click.option("--seed", type=int, default=2, show_default=True, help="Random seed.")
+@click.option("--count", type=click.IntRange(min=1), default=50, show_default=True,
+              help="Number of random attitudes (ignored with --attitudes).")
+@click.option("--attitudes", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="CSV with inc_deg,azi_deg,gtf_deg per station.")
+@click.option("--inc-range", default="0,90", show_default=True,
+              help="Inclination range of random attitudes, MIN,MAX degrees.")
+@click.option("--duration", type=click.FloatRange(min=1.0), default=60.0, show_default=True,
+              help="Averaging time at each station, s.")
+@click.option("--quiet-noise", is_flag=True, help="White noise only (no bias instability).")
+@click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              required=True, help="Output folder.")
+@_fail_cleanly
+def simulate_stations(latitude: float, height: float, gravity: float | None,
+                      probe_file: Path | None, seed: int, count: int, attitudes: Path | None,
+                      inc_range: str, duration: float, quiet_noise: bool, out_dir: Path) -> None:
+    """Write stations.csv and truth.csv: the probe held still at known attitudes."""
+    from .sim import scenario
+
+    site = make_site(latitude, height, gravity)
+    try:
+        lo, hi = (float(x) for x in inc_range.split(","))
+        if not 0 <= lo <= hi <= 180:
+            raise ValueError
+    except ValueError:
+        raise InputError("expected MIN,MAX with 0 <= MIN <= MAX <= 180", "--inc-range") from None
+    scenario.write_stations(out_dir, site, seed, count, attitudes, (lo, hi), duration,
+                            probe_file, quiet_noise)
+    click.echo(f"wrote {out_dir}/stations.csv, truth.csv")
+
+
+@main.command()
+@click.argument("six_position", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("rotation", type=click.Path(dir_okay=False, path_type=Path))
+@site_options
+@click.option("--method", type=click.Choice(["wls", "paper"]), default="wls", show_default=True,
+              help="Which calibration is written as primary (both are reported).")
+@click.option("-o", "--out", "out_file", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, help="Output cal.json.")
+@click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=None, help="Report folder (default: OUT's folder / calibration_report).")
+@_fail_cleanly
+def calibrate(six_position: Path, rotation: Path, latitude: float, height: float,
+              gravity: float | None, method: str, out_file: Path, report_dir: Path | None) -> None:
+    """Calibrate from the six-position 24-point table and the ±360° rotation table."""
+    from . import calibration
+    from .calibration.data import rotation_data, six_position_data
+    from .calibration.report import write_report
+    from .fileio import write_json
+    from .tables import ROTATION, SIX_POSITION, read_table
+
+    site = make_site(latitude, height, gravity)
+    six = six_position_data(read_table(six_position, SIX_POSITION))
+    rot = rotation_data(read_table(rotation, ROTATION))
+    cal = calibration.calibrate(six, rot, site, method)
+    inputs = {"six_position": str(six_position), "rotation": str(rotation)}
+    page = write_report(cal, report_dir or out_file.parent / "calibration_report", inputs)
+    write_json(out_file, calibration.document(cal, inputs))
+    for c in cal.diagnostics.checks:
+        if c.status != "pass":
+            click.echo(f"{c.status}: {c.limit.name} {c.value:.4g} {c.limit.unit} at {c.where}")
+    click.echo(f"calibration {cal.status}; wrote {out_file} and {page}")
+
+
+@main.command()
+@click.argument("stations", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--cal", "cal_file", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, help="cal.json from `boretrace calibrate`.")
+@site_options
+@click.option("-o", "--out", "out_file", type=click.Path(dir_okay=False, path_type=Path),
+              required=True, help="Output survey.csv.")
+@_fail_cleanly
+def solve(stations: Path, cal_file: Path, latitude: float, height: float,
+          gravity: float | None, out_file: Path) -> None:
+    """Solve a station table: inclination, true azimuth, toolface, σ and QC per station."""
+    from .calfile import read_calibration
+    from .survey import SURVEY_COLUMNS, solve_table
+    from .survey.files import noise_from_calibration, write_survey
+    from .tables import STATIONS, read_table
+
+    site = make_site(latitude, height, gravity)
+    model, doc = read_calibration(cal_file)
+    noise = noise_from_calibration(doc, str(cal_file))
+    table = read_table(stations, STATIONS)
+    result = solve_table(table, model, noise, site)
+    write_survey(out_file, result)
+    qc = np.asarray(result["qc"], dtype=str)
+    counts = {s: int(np.sum(np.char.startswith(qc, s))) for s in ("pass", "warn", "fail")}
+    click.echo(f"{len(qc)} stations: {counts['pass']} pass, {counts['warn']} warn, "
+               f"{counts['fail']} fail; wrote {out_file} ({len(SURVEY_COLUMNS)} columns)")
+
+
+@main.command()
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("out/demo"), show_default=True, help="Working folder.")
+@click.option("--seed", type=int, default=7, show_default=True, help="Random seed.")
+@click.option("--latitude", type=float, default=34.0, show_default=True, help="Site latitude.")
+@_fail_cleanly
+def demo(out_dir: Path, seed: int, latitude: float) -> None:
+    """The main job on the virtual instrument: simulate, calibrate, solve, check accuracy."""
+    from .demo import run_demo
+
+    run_demo(out_dir, seed, latitude, echo=click.echo)
