@@ -42,8 +42,11 @@ def run_calibration(
     rng = np.random.default_rng(seed)
     probe = random_probe(rng)
     noise = NoiseSpec.quiet() if noise is None else noise
-    site = Site(latitude, 200.0) if earth_rate is None else Site(latitude, 200.0,
-                                                                 earth_rate_deg_h=earth_rate)
+    site = (
+        Site(latitude, 200.0)
+        if earth_rate is None
+        else Site(latitude, 200.0, earth_rate_deg_h=earth_rate)
+    )
     table = Turntable.random(rng)
     if level_arcmin is not None:
         table = Turntable(level_arcmin, table.level_error_azimuth_deg, table.north_offset_deg)

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from conftest import run_calibration
 
+from boretrace.calfile import model_to_dict
 from boretrace.calibration import document
 from boretrace.calibration.report import write_report
-from boretrace.calfile import model_to_dict
 from boretrace.sim.probe import NoiseSpec
 
 SILENT = NoiseSpec(0.0, 0.0, 0.0, 0.0)
@@ -24,8 +24,9 @@ FIELDS = (
 
 def assert_same_model(a, b, rtol=1e-9, atol=1e-9):
     for _, attr in FIELDS:
-        np.testing.assert_allclose(getattr(a, attr), getattr(b, attr), rtol=rtol, atol=atol,
-                                   err_msg=attr)
+        np.testing.assert_allclose(
+            getattr(a, attr), getattr(b, attr), rtol=rtol, atol=atol, err_msg=attr
+        )
 
 
 def test_noiseless_level_table_closed_form_and_fit_are_exact(tmp_path):
@@ -41,8 +42,9 @@ def test_noiseless_fit_is_exact_despite_levelling_error_and_unequal_turns(tmp_pa
     paper = case.cal.paper
     rel = np.abs(np.diag(paper.gyro_scale) / np.diag(case.probe.gyro_scale) - 1)
     assert np.all(rel > 1e-6)
-    leak = np.abs(paper.gyro_g_sensitivity_deg_h_per_g
-                  - case.probe.gyro_g_sensitivity_deg_h_per_g).max()
+    leak = np.abs(
+        paper.gyro_g_sensitivity_deg_h_per_g - case.probe.gyro_g_sensitivity_deg_h_per_g
+    ).max()
     assert leak > 1e-3  # deg/h/g: 6' of tilt leaks ~0.02 deg/h of horizontal earth rate
 
 
@@ -63,8 +65,13 @@ def test_setup_is_recovered_levelling_and_horizontal_earth_rate(tmp_path):
 
 @pytest.mark.parametrize(
     ("latitude", "turns"),
-    [(34.0, (60.0, 60.0)), (-45.0, (60.0, 90.0)), (70.0, (60.0, 60.0)), (-70.0, (45.0, 60.0)),
-     (0.5, (60.0, 60.0))],
+    [
+        (34.0, (60.0, 60.0)),
+        (-45.0, (60.0, 90.0)),
+        (70.0, (60.0, 60.0)),
+        (-70.0, (45.0, 60.0)),
+        (0.5, (60.0, 60.0)),
+    ],
 )
 def test_coefficients_within_their_sigma(tmp_path, latitude, turns):
     """Over several probes, |error| / sigma behaves like a unit normal for every coefficient."""
@@ -83,10 +90,12 @@ def test_coefficients_within_their_sigma(tmp_path, latitude, turns):
 def test_noise_densities_are_estimated(tmp_path):
     case = run_calibration(tmp_path, seed=3)
     res = case.cal.fit
-    np.testing.assert_allclose(res.gyro_density_deg_h_rts, case.noise.gyro_density_deg_h_rts,
-                               rtol=0.5)
-    np.testing.assert_allclose(res.accel_density_ms2_rts, case.noise.accel_density_ms2_rts,
-                               rtol=0.5)
+    np.testing.assert_allclose(
+        res.gyro_density_deg_h_rts, case.noise.gyro_density_deg_h_rts, rtol=0.5
+    )
+    np.testing.assert_allclose(
+        res.accel_density_ms2_rts, case.noise.accel_density_ms2_rts, rtol=0.5
+    )
 
 
 def test_realistic_noise_passes_checks(tmp_path):
@@ -115,8 +124,14 @@ def test_document_holds_the_required_keys(tmp_path, cal_case):
 def test_report_is_written_with_plots(tmp_path, cal_case):
     page = write_report(cal_case.cal, tmp_path / "rep", {"six_position": "a", "rotation": "b"})
     text = page.read_text()
-    for needle in ("Misalignment", "asymmetry", "gravity_closure", "earth_rate_h_closure",
-                   "residuals.png", "Closed form vs fit"):
+    for needle in (
+        "Misalignment",
+        "asymmetry",
+        "gravity_closure",
+        "earth_rate_h_closure",
+        "residuals.png",
+        "Closed form vs fit",
+    ):
         assert needle in text
     for png in ("residuals.png", "closure.png"):
         assert (tmp_path / "rep" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -25,7 +25,7 @@ def imucal_calibration(case):
     rate_hz = 1.0
     for k, axis in enumerate("xyz"):
         row = np.flatnonzero((rot.axis == k) & (rot.sign > 0))[0]
-        n = int(round(rot.duration_s[row] * rate_hz))
+        n = round(rot.duration_s[row] * rate_hz)
         regions[f"gyr_{axis}_rot"] = np.tile(rot.pulses[row] / rot.duration_s[row], (n, 1))
         regions[f"acc_{axis}_rot"] = np.tile(six.accel[k].mean(axis=0), (n, 1))
     signal = imucal.FerrarisSignalRegions(**regions)

@@ -26,7 +26,9 @@ def make_stations(tmp_path, inc, azi, tf, noise=SILENT, lat=34.0, seed=0, extra=
 
 
 def density(noise):
-    return NoiseDensity(np.full(3, noise.gyro_density_deg_h_rts), np.full(3, noise.accel_density_ms2_rts))
+    return NoiseDensity(
+        np.full(3, noise.gyro_density_deg_h_rts), np.full(3, noise.accel_density_ms2_rts)
+    )
 
 
 @pytest.mark.parametrize("lat", [-70.0, -20.0, 34.0, 70.0])

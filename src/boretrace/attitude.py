@@ -17,7 +17,14 @@ def body_from_angles(inc_deg: ArrayLike, azi_deg: ArrayLike, tf_deg: ArrayLike) 
     """Rotation NED → body for inclination, azimuth and gravity toolface, shape (..., 3, 3)."""
     inc, azi, tf = (np.radians(np.asarray(a, dtype=float)) for a in (inc_deg, azi_deg, tf_deg))
     inc, azi, tf = np.broadcast_arrays(inc, azi, tf)
-    si, ci, sa, ca, st, ct = np.sin(inc), np.cos(inc), np.sin(azi), np.cos(azi), np.sin(tf), np.cos(tf)
+    si, ci, sa, ca, st, ct = (
+        np.sin(inc),
+        np.cos(inc),
+        np.sin(azi),
+        np.cos(azi),
+        np.sin(tf),
+        np.cos(tf),
+    )
     zero = np.zeros_like(inc)
     axis = np.stack([si * ca, si * sa, ci], axis=-1)  # probe axis, down-hole
     high = np.stack([ci * ca, ci * sa, -si], axis=-1)  # high side of the hole

@@ -24,9 +24,13 @@ UNITS = {
     "gyro.scale": "pulses per arcsecond; row i = [KX_i, KY_i, KZ_i]",
     "gyro.bias_deg_h": "deg/h",
     "gyro.g_sensitivity_deg_h_per_g": "deg/h per g (g = 9.80665 m/s^2)",
-    "noise.gyro_density_deg_h_rts": "(deg/h)*sqrt(s): 1-sigma rate noise of a T-second mean is this/sqrt(T)",
+    "noise.gyro_density_deg_h_rts": (
+        "(deg/h)*sqrt(s): the 1-sigma noise of a T-second mean rate is this / sqrt(T)"
+    ),
     "noise.accel_density_ms2_rts": "(m/s^2)*sqrt(s)",
-    "site.latitude_deg": "deg", "site.height_m": "m", "site.gravity_ms2": "m/s^2",
+    "site.latitude_deg": "deg",
+    "site.height_m": "m",
+    "site.gravity_ms2": "m/s^2",
 }
 
 
@@ -93,9 +97,13 @@ def read_calibration(path: str | Path) -> tuple[SensorModel, dict[str, Any]]:
     """Read ``cal.json``: the sensor model and the whole document (noise, site, checks)."""
     data = read_json(path)
     if data.get("format") != FORMAT:
-        raise InputError(f"not a boretrace calibration (format must be {FORMAT!r})", path,
-                         field="format")
+        raise InputError(
+            f"not a boretrace calibration (format must be {FORMAT!r})", path, field="format"
+        )
     if data.get("version") != VERSION:
-        raise InputError(f"unsupported version {data.get('version')!r}; this reads {VERSION}",
-                         path, field="version")
+        raise InputError(
+            f"unsupported version {data.get('version')!r}; this reads {VERSION}",
+            path,
+            field="version",
+        )
     return model_from_dict(data, str(path)), data

@@ -40,18 +40,30 @@ def make_site(latitude: float, height: float, gravity: float | None) -> Site:
         return Site(latitude, height, gravity)
     except ValueError as exc:
         text = str(exc)
-        option = "--latitude" if "latitude" in text else "--height" if "height" in text else "--gravity"
+        option = (
+            "--latitude" if "latitude" in text else "--height" if "height" in text else "--gravity"
+        )
         raise InputError(text, option) from None
 
 
 def site_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """--latitude, --height and --gravity, shared by every command that needs the site."""
-    func = click.option("--gravity", type=float, default=None,
-                        help="Measured local gravity, m/s² (default: WGS84 normal gravity).")(func)
-    func = click.option("--height", type=float, default=0.0, show_default=True,
-                        help="Site height above the ellipsoid, m.")(func)
-    func = click.option("--latitude", type=float, required=True,
-                        help="Site latitude, degrees (north positive).")(func)
+    func = click.option(
+        "--gravity",
+        type=float,
+        default=None,
+        help="Measured local gravity, m/s² (default: WGS84 normal gravity).",
+    )(func)
+    func = click.option(
+        "--height",
+        type=float,
+        default=0.0,
+        show_default=True,
+        help="Site height above the ellipsoid, m.",
+    )(func)
+    func = click.option(
+        "--latitude", type=float, required=True, help="Site latitude, degrees (north positive)."
+    )(func)
     return func
 
 
@@ -70,19 +82,46 @@ def simulate() -> None:
 @simulate.command("calibration")
 @site_options
 @click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
-@click.option("--duration", type=click.FloatRange(min=1.0), default=120.0, show_default=True,
-              help="Dwell at each of the 24 points, s.")
-@click.option("--turn-durations", default="60,60", show_default=True,
-              help="Durations of the + and - turns, s (unequal allowed), as PLUS,MINUS.")
-@click.option("--level-error", type=click.FloatRange(min=0.0), default=None,
-              help="Turntable levelling error, arcmin (default: random up to 6).")
+@click.option(
+    "--duration",
+    type=click.FloatRange(min=1.0),
+    default=120.0,
+    show_default=True,
+    help="Dwell at each of the 24 points, s.",
+)
+@click.option(
+    "--turn-durations",
+    default="60,60",
+    show_default=True,
+    help="Durations of the + and - turns, s (unequal allowed), as PLUS,MINUS.",
+)
+@click.option(
+    "--level-error",
+    type=click.FloatRange(min=0.0),
+    default=None,
+    help="Turntable levelling error, arcmin (default: random up to 6).",
+)
 @click.option("--quiet-noise", is_flag=True, help="White noise only (no bias instability).")
-@click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              required=True, help="Output folder.")
+@click.option(
+    "-o",
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    required=True,
+    help="Output folder.",
+)
 @_fail_cleanly
-def simulate_calibration(latitude: float, height: float, gravity: float | None, seed: int,
-                         duration: float, turn_durations: str, level_error: float | None,
-                         quiet_noise: bool, out_dir: Path) -> None:
+def simulate_calibration(
+    latitude: float,
+    height: float,
+    gravity: float | None,
+    seed: int,
+    duration: float,
+    turn_durations: str,
+    level_error: float | None,
+    quiet_noise: bool,
+    out_dir: Path,
+) -> None:
     """Write six_position.csv, rotation.csv and truth.json for a random virtual probe."""
     from .sim import scenario
 
@@ -99,24 +138,63 @@ def simulate_calibration(latitude: float, height: float, gravity: float | None, 
 
 @simulate.command("stations")
 @site_options
-@click.option("--probe", "probe_file", type=click.Path(dir_okay=False, path_type=Path),
-              default=None, help="truth.json of `simulate calibration` (default: a new probe).")
+@click.option(
+    "--probe",
+    "probe_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="truth.json of `simulate calibration` (default: a new probe).",
+)
 @click.option("--seed", type=int, default=2, show_default=True, help="Random seed.")
-@click.option("--count", type=click.IntRange(min=1), default=50, show_default=True,
-              help="Number of random attitudes (ignored with --attitudes).")
-@click.option("--attitudes", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="CSV with inc_deg,azi_deg,gtf_deg per station.")
-@click.option("--inc-range", default="0,90", show_default=True,
-              help="Inclination range of random attitudes, MIN,MAX degrees.")
-@click.option("--duration", type=click.FloatRange(min=1.0), default=60.0, show_default=True,
-              help="Averaging time at each station, s.")
+@click.option(
+    "--count",
+    type=click.IntRange(min=1),
+    default=50,
+    show_default=True,
+    help="Number of random attitudes (ignored with --attitudes).",
+)
+@click.option(
+    "--attitudes",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="CSV with inc_deg,azi_deg,gtf_deg per station.",
+)
+@click.option(
+    "--inc-range",
+    default="0,90",
+    show_default=True,
+    help="Inclination range of random attitudes, MIN,MAX degrees.",
+)
+@click.option(
+    "--duration",
+    type=click.FloatRange(min=1.0),
+    default=60.0,
+    show_default=True,
+    help="Averaging time at each station, s.",
+)
 @click.option("--quiet-noise", is_flag=True, help="White noise only (no bias instability).")
-@click.option("-o", "--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              required=True, help="Output folder.")
+@click.option(
+    "-o",
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    required=True,
+    help="Output folder.",
+)
 @_fail_cleanly
-def simulate_stations(latitude: float, height: float, gravity: float | None,
-                      probe_file: Path | None, seed: int, count: int, attitudes: Path | None,
-                      inc_range: str, duration: float, quiet_noise: bool, out_dir: Path) -> None:
+def simulate_stations(
+    latitude: float,
+    height: float,
+    gravity: float | None,
+    probe_file: Path | None,
+    seed: int,
+    count: int,
+    attitudes: Path | None,
+    inc_range: str,
+    duration: float,
+    quiet_noise: bool,
+    out_dir: Path,
+) -> None:
     """Write stations.csv and truth.csv: the probe held still at known attitudes."""
     from .sim import scenario
 
@@ -127,8 +205,9 @@ def simulate_stations(latitude: float, height: float, gravity: float | None,
             raise ValueError
     except ValueError:
         raise InputError("expected MIN,MAX with 0 <= MIN <= MAX <= 180", "--inc-range") from None
-    scenario.write_stations(out_dir, site, seed, count, attitudes, (lo, hi), duration,
-                            probe_file, quiet_noise)
+    scenario.write_stations(
+        out_dir, site, seed, count, attitudes, (lo, hi), duration, probe_file, quiet_noise
+    )
     click.echo(f"wrote {out_dir}/stations.csv, truth.csv")
 
 
@@ -136,15 +215,39 @@ def simulate_stations(latitude: float, height: float, gravity: float | None,
 @click.argument("six_position", type=click.Path(dir_okay=False, path_type=Path))
 @click.argument("rotation", type=click.Path(dir_okay=False, path_type=Path))
 @site_options
-@click.option("--method", type=click.Choice(["wls", "paper"]), default="wls", show_default=True,
-              help="Which calibration is written as primary (both are reported).")
-@click.option("-o", "--out", "out_file", type=click.Path(dir_okay=False, path_type=Path),
-              required=True, help="Output cal.json.")
-@click.option("--report", "report_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=None, help="Report folder (default: OUT's folder / calibration_report).")
+@click.option(
+    "--method",
+    type=click.Choice(["wls", "paper"]),
+    default="wls",
+    show_default=True,
+    help="Which calibration is written as primary (both are reported).",
+)
+@click.option(
+    "-o",
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="Output cal.json.",
+)
+@click.option(
+    "--report",
+    "report_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Report folder (default: OUT's folder / calibration_report).",
+)
 @_fail_cleanly
-def calibrate(six_position: Path, rotation: Path, latitude: float, height: float,
-              gravity: float | None, method: str, out_file: Path, report_dir: Path | None) -> None:
+def calibrate(
+    six_position: Path,
+    rotation: Path,
+    latitude: float,
+    height: float,
+    gravity: float | None,
+    method: str,
+    out_file: Path,
+    report_dir: Path | None,
+) -> None:
     """Calibrate from the six-position 24-point table and the ±360° rotation table."""
     from . import calibration
     from .calibration.data import rotation_data, six_position_data
@@ -167,14 +270,31 @@ def calibrate(six_position: Path, rotation: Path, latitude: float, height: float
 
 @main.command()
 @click.argument("stations", type=click.Path(dir_okay=False, path_type=Path))
-@click.option("--cal", "cal_file", type=click.Path(dir_okay=False, path_type=Path),
-              required=True, help="cal.json from `boretrace calibrate`.")
+@click.option(
+    "--cal",
+    "cal_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="cal.json from `boretrace calibrate`.",
+)
 @site_options
-@click.option("-o", "--out", "out_file", type=click.Path(dir_okay=False, path_type=Path),
-              required=True, help="Output survey.csv.")
+@click.option(
+    "-o",
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="Output survey.csv.",
+)
 @_fail_cleanly
-def solve(stations: Path, cal_file: Path, latitude: float, height: float,
-          gravity: float | None, out_file: Path) -> None:
+def solve(
+    stations: Path,
+    cal_file: Path,
+    latitude: float,
+    height: float,
+    gravity: float | None,
+    out_file: Path,
+) -> None:
     """Solve a station table: inclination, true azimuth, toolface, σ and QC per station."""
     from .calfile import read_calibration
     from .survey import SURVEY_COLUMNS, solve_table
@@ -189,13 +309,21 @@ def solve(stations: Path, cal_file: Path, latitude: float, height: float,
     write_survey(out_file, result)
     qc = np.asarray(result["qc"], dtype=str)
     counts = {s: int(np.sum(np.char.startswith(qc, s))) for s in ("pass", "warn", "fail")}
-    click.echo(f"{len(qc)} stations: {counts['pass']} pass, {counts['warn']} warn, "
-               f"{counts['fail']} fail; wrote {out_file} ({len(SURVEY_COLUMNS)} columns)")
+    click.echo(
+        f"{len(qc)} stations: {counts['pass']} pass, {counts['warn']} warn, "
+        f"{counts['fail']} fail; wrote {out_file} ({len(SURVEY_COLUMNS)} columns)"
+    )
 
 
 @main.command()
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              default=Path("out/demo"), show_default=True, help="Working folder.")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("out/demo"),
+    show_default=True,
+    help="Working folder.",
+)
 @click.option("--seed", type=int, default=7, show_default=True, help="Random seed.")
 @click.option("--latitude", type=float, default=34.0, show_default=True, help="Site latitude.")
 @_fail_cleanly

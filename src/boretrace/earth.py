@@ -77,7 +77,9 @@ class Site:
     ) -> None:
         check_latitude(latitude_deg)
         if not np.isfinite(height_m) or not -12000.0 < height_m < 12000.0:
-            raise ValueError(f"height {height_m!r} m is implausible: it must lie in (-12000, 12000)")
+            raise ValueError(
+                f"height {height_m!r} m is implausible: it must lie in (-12000, 12000)"
+            )
         if gravity_ms2 is not None and not 9.7 < gravity_ms2 < 9.9:
             raise ValueError(f"gravity {gravity_ms2!r} m/s^2 is implausible: expected 9.7 to 9.9")
         self.latitude_deg = float(latitude_deg)

@@ -79,13 +79,17 @@ def calibrate(
     """Calibrate from aggregated tables; ``method`` picks which result is primary."""
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}")
-    result = fit(six, rotation, site)
-    paper = closed_form(six, rotation, site)
     first_up = {j: int(six.line[j, 0]) for j in range(3)}
     first_turn = {j: int(rotation.line[rotation.axis == j][0]) for j in range(3)}
-    for model in (result.model, paper):
+
+    def check(model: SensorModel) -> None:
         _check_frame(model.accel_scale, "accelerometer", ACCEL_COLUMNS, six.source, first_up)
         _check_frame(model.gyro_scale, "gyro", GYRO_COLUMNS, rotation.source, first_turn)
+
+    paper = closed_form(six, rotation, site)
+    check(paper)  # cheap, and it stops degenerate data before the iterative fit
+    result = fit(six, rotation, site)
+    check(result.model)
     model = result.model if method == "wls" else paper
     return Calibration(
         model=model,
@@ -119,8 +123,9 @@ def document(cal: Calibration, inputs: dict[str, str]) -> dict:
         "units": UNITS,
         "inputs": inputs,
         "site": cal.site.to_dict(),
-        "temperature_c": float(np.nanmean(cal.six.temp_c)) if np.any(
-            np.isfinite(cal.six.temp_c)) else None,
+        "temperature_c": float(np.nanmean(cal.six.temp_c))
+        if np.any(np.isfinite(cal.six.temp_c))
+        else None,
         **model_to_dict(cal.model),
     }
     for key, sigma in res.sigma.items():
@@ -134,7 +139,9 @@ def document(cal: Calibration, inputs: dict[str, str]) -> dict:
         "source": "weighted fit residuals of the six-position table",
     }
     doc["heading_sense"] = (
-        "clockwise seen from above" if res.heading_sense > 0 else "counter-clockwise seen from above"
+        "clockwise seen from above"
+        if res.heading_sense > 0
+        else "counter-clockwise seen from above"
     )
     doc["closed_form"] = model_to_dict(cal.paper)
     doc["difference_wls_minus_closed_form"] = _difference(res.model, cal.paper)

@@ -146,4 +146,3 @@ def rotation_data(table: Table) -> RotationData:
         table.stack(GYRO_COLUMNS),
         table.lines,
     )
-

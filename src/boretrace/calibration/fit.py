@@ -117,8 +117,10 @@ def fit_accelerometers(
     up[np.arange(6), six.up_axis] = six.up_sign
     tau = np.zeros((6, 2))
     w = six.duration_s.reshape(-1)
-    for iteration in range(1, MAX_ITERATIONS + 1):
-        axial = np.sqrt(g**2 - np.sum(tau**2, axis=1))
+    iteration = 0
+    while iteration < MAX_ITERATIONS:
+        iteration += 1
+        axial = np.sqrt(np.maximum(g**2 - np.sum(tau**2, axis=1), 0.0))
         f0 = axial[:, None] * up + np.einsum("pab,pb->pa", basis, tau)
         force = np.einsum("pkab,pb->pka", turn, f0).reshape(-1, 3)
         design = np.column_stack([np.ones(len(force)), force])

@@ -24,26 +24,48 @@ from .paper import TURN_ARCSEC
 ARCSEC_PER_RAD = 180.0 / np.pi * 3600.0
 
 LIMITS = {
-    "accel_residual": Limit("accel_residual", 10.0, 50.0, "ug",
-                            "sd of accelerometer fit residuals within a position"),
-    "gyro_residual": Limit("gyro_residual", 0.1, 0.5, "deg/h",
-                           "sd of gyro fit residuals within a position"),
-    "gravity_closure": Limit("gravity_closure", 50.0, 200.0, "ug",
-                             "calibrated |f| minus the site gravity, per point"),
-    "earth_rate_closure": Limit("earth_rate_closure", 0.1, 0.5, "deg/h",
-                                "calibrated |w| minus the earth rate, per point"),
-    "earth_rate_h_closure": Limit("earth_rate_h_closure", 0.1, 0.5, "deg/h",
-                                  "fitted horizontal earth rate minus we*cos(L), per position"),
-    "levelling": Limit("levelling", 6.0, 30.0, "arcmin",
-                       "turntable axis tilt from the vertical, per position"),
-    "accel_misalignment": Limit("accel_misalignment", 1800.0, 7200.0, "arcsec",
-                                "accelerometer axis from its nominal body axis"),
-    "gyro_misalignment": Limit("gyro_misalignment", 1800.0, 7200.0, "arcsec",
-                               "gyro axis from its nominal body axis"),
-    "accel_asymmetry": Limit("accel_asymmetry", 100.0, 1000.0, "ppm",
-                             "accelerometer +g/-g scale asymmetry (with any 2nd-order term)"),
-    "gyro_asymmetry": Limit("gyro_asymmetry", 50.0, 500.0, "ppm",
-                            "gyro scale asymmetry between + and - turns"),
+    "accel_residual": Limit(
+        "accel_residual", 10.0, 50.0, "ug", "sd of accelerometer fit residuals within a position"
+    ),
+    "gyro_residual": Limit(
+        "gyro_residual", 0.1, 0.5, "deg/h", "sd of gyro fit residuals within a position"
+    ),
+    "gravity_closure": Limit(
+        "gravity_closure", 50.0, 200.0, "ug", "calibrated |f| minus the site gravity, per point"
+    ),
+    "earth_rate_closure": Limit(
+        "earth_rate_closure", 0.1, 0.5, "deg/h", "calibrated |w| minus the earth rate, per point"
+    ),
+    "earth_rate_h_closure": Limit(
+        "earth_rate_h_closure",
+        0.1,
+        0.5,
+        "deg/h",
+        "fitted horizontal earth rate minus we*cos(L), per position",
+    ),
+    "levelling": Limit(
+        "levelling", 6.0, 30.0, "arcmin", "turntable axis tilt from the vertical, per position"
+    ),
+    "accel_misalignment": Limit(
+        "accel_misalignment",
+        1800.0,
+        7200.0,
+        "arcsec",
+        "accelerometer axis from its nominal body axis",
+    ),
+    "gyro_misalignment": Limit(
+        "gyro_misalignment", 1800.0, 7200.0, "arcsec", "gyro axis from its nominal body axis"
+    ),
+    "accel_asymmetry": Limit(
+        "accel_asymmetry",
+        100.0,
+        1000.0,
+        "ppm",
+        "accelerometer +g/-g scale asymmetry (with any 2nd-order term)",
+    ),
+    "gyro_asymmetry": Limit(
+        "gyro_asymmetry", 50.0, 500.0, "ppm", "gyro scale asymmetry between + and - turns"
+    ),
 }
 
 
@@ -124,8 +146,9 @@ def diagnose(
     acc_asym = accel_asymmetry_ppm(six)
     gyro_asym = gyro_asymmetry_ppm(six, rot)
 
-    points = [f"{p} heading {h:g}" for p, hs in zip(POSITIONS, six.heading_deg, strict=True)
-              for h in hs]
+    points = [
+        f"{p} heading {h:g}" for p, hs in zip(POSITIONS, six.heading_deg, strict=True) for h in hs
+    ]
     per_pos_sensor = [f"{p} {s}" for p in POSITIONS for s in ("1", "2", "3")]
     sensors = ["axis 1", "axis 2", "axis 3"]
     checks = (

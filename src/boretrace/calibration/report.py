@@ -7,12 +7,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from ..fileio import atomic_open, write_text  # noqa: E402
-from ..tables import POSITIONS  # noqa: E402
-from . import Calibration  # noqa: E402
+from ..fileio import atomic_open, write_text
+from ..tables import POSITIONS
+from . import Calibration
 
 SENSORS = ("1", "2", "3")
 
@@ -24,8 +24,10 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 
 
 def _matrix(m: np.ndarray, fmt: str, row_names: list[str], col_names: list[str]) -> str:
-    return _table(["", *col_names], [[r, *(format(v, fmt) for v in row)]
-                                     for r, row in zip(row_names, m, strict=True)])
+    return _table(
+        ["", *col_names],
+        [[r, *(format(v, fmt) for v in row)] for r, row in zip(row_names, m, strict=True)],
+    )
 
 
 def plot_residuals(cal: Calibration, path: Path) -> None:
@@ -81,18 +83,33 @@ def write_report(cal: Calibration, folder: Path, inputs: dict[str, str]) -> Path
     axes = ["X", "Y", "Z"]
     names = [f"axis {s}" for s in SENSORS]
     check_rows = [
-        [c.status.upper(), c.limit.name, f"{c.value:.4g} {c.limit.unit}", c.where,
-         f"{c.limit.warn:g} / {c.limit.fail:g}", c.limit.meaning]
+        [
+            c.status.upper(),
+            c.limit.name,
+            f"{c.value:.4g} {c.limit.unit}",
+            c.where,
+            f"{c.limit.warn:g} / {c.limit.fail:g}",
+            c.limit.meaning,
+        ]
         for c in d.checks
     ]
     diff = [
-        ("accelerometer bias (pulses/s)", m.accel_bias - p.accel_bias, res.sigma["accelerometer.bias"]),
+        (
+            "accelerometer bias (pulses/s)",
+            m.accel_bias - p.accel_bias,
+            res.sigma["accelerometer.bias"],
+        ),
         ("gyro bias (deg/h)", m.gyro_bias_deg_h - p.gyro_bias_deg_h, res.sigma["gyro.bias_deg_h"]),
-        ("gyro scale diagonal (pulses/arcsec)", np.diag(m.gyro_scale - p.gyro_scale),
-         np.diag(res.sigma["gyro.scale"])),
-        ("gyro g-sensitivity diagonal (deg/h/g)",
-         np.diag(m.gyro_g_sensitivity_deg_h_per_g - p.gyro_g_sensitivity_deg_h_per_g),
-         np.diag(res.sigma["gyro.g_sensitivity_deg_h_per_g"])),
+        (
+            "gyro scale diagonal (pulses/arcsec)",
+            np.diag(m.gyro_scale - p.gyro_scale),
+            np.diag(res.sigma["gyro.scale"]),
+        ),
+        (
+            "gyro g-sensitivity diagonal (deg/h/g)",
+            np.diag(m.gyro_g_sensitivity_deg_h_per_g - p.gyro_g_sensitivity_deg_h_per_g),
+            np.diag(res.sigma["gyro.g_sensitivity_deg_h_per_g"]),
+        ),
     ]
     text = f"""# Calibration report
 
@@ -105,7 +122,9 @@ def write_report(cal: Calibration, folder: Path, inputs: dict[str, str]) -> Path
   gravity {site.gravity_ms2:.6f} m/s² ({"measured" if site.gravity_measured else "WGS84 normal"}),
   earth rate {site.earth_rate_deg_h:.6f} deg/h (ωe·cos L = {site.horizontal_rate_deg_h:.4f},
   ωe·sin L = {site.vertical_rate_deg_h:.4f} deg/h)
-- Turntable heading sense found by the fit: {"clockwise" if res.heading_sense > 0 else "counter-clockwise"} seen from above
+- Turntable heading sense found by the fit: {
+        "clockwise" if res.heading_sense > 0 else "counter-clockwise"
+    } seen from above
 
 ## Checks
 
@@ -113,7 +132,12 @@ def write_report(cal: Calibration, folder: Path, inputs: dict[str, str]) -> Path
 
 ## Coefficients ({cal.method})
 
-Accelerometer bias K0 (pulses/s): {", ".join(f"{v:.4f} ± {s:.4f}" for v, s in zip(m.accel_bias, res.sigma["accelerometer.bias"], strict=True))}
+Accelerometer bias K0 (pulses/s): {
+        ", ".join(
+            f"{v:.4f} ± {s:.4f}"
+            for v, s in zip(m.accel_bias, res.sigma["accelerometer.bias"], strict=True)
+        )
+    }
 
 Accelerometer scale (pulses/s per m/s², row j = [KX, KY, KZ]):
 
@@ -123,13 +147,20 @@ Gyro scale (pulses per arcsecond, row i = [KX, KY, KZ]):
 
 {_matrix(m.gyro_scale, ".8f", names, axes)}
 
-Gyro bias D0 (deg/h): {", ".join(f"{v:.5f} ± {s:.5f}" for v, s in zip(m.gyro_bias_deg_h, res.sigma["gyro.bias_deg_h"], strict=True))}
+Gyro bias D0 (deg/h): {
+        ", ".join(
+            f"{v:.5f} ± {s:.5f}"
+            for v, s in zip(m.gyro_bias_deg_h, res.sigma["gyro.bias_deg_h"], strict=True)
+        )
+    }
 
 Gyro g-sensitivity (deg/h per g, row i = [DX, DY, DZ]):
 
 {_matrix(m.gyro_g_sensitivity_deg_h_per_g, ".5f", names, axes)}
 
-Noise estimated from the residuals: gyro ARW {", ".join(f"{v:.5f}" for v in res.gyro_density_deg_h_rts / 60)} deg/√h;
+Noise estimated from the residuals: gyro ARW {
+        ", ".join(f"{v:.5f}" for v in res.gyro_density_deg_h_rts / 60)
+    } deg/√h;
 accelerometer {", ".join(f"{v:.2f}" for v in res.accel_density_ms2_rts / 9.80665e-6)} µg/√Hz.
 
 ## Misalignment (arcsec)
@@ -147,15 +178,39 @@ Gyros:
 
 ## Scale-factor asymmetry (ppm)
 
-{_table(["", *names], [["accelerometer (+g vs −g)", *(f"{v:.1f}" for v in d.accel_asymmetry_ppm)],
-                       ["gyro (+360° vs −360°)", *(f"{v:.1f}" for v in d.gyro_asymmetry_ppm)]])}
+{
+        _table(
+            ["", *names],
+            [
+                ["accelerometer (+g vs −g)", *(f"{v:.1f}" for v in d.accel_asymmetry_ppm)],
+                ["gyro (+360° vs −360°)", *(f"{v:.1f}" for v in d.gyro_asymmetry_ppm)],
+            ],
+        )
+    }
 
 ## Per position
 
-{_table(["position", "levelling (arcmin)", "horizontal ωe (deg/h)", "accel residual sd (µg)", "gyro residual sd (deg/h)"],
-        [[pos, f"{d.levelling_arcmin[k]:.2f}", f"{d.horizontal_rate_deg_h[k]:.4f}",
-          ", ".join(f"{v:.2f}" for v in d.accel_residual_sd_ug[k]),
-          ", ".join(f"{v:.4f}" for v in d.gyro_residual_sd_deg_h[k])] for k, pos in enumerate(POSITIONS)])}
+{
+        _table(
+            [
+                "position",
+                "levelling (arcmin)",
+                "horizontal ωe (deg/h)",
+                "accel residual sd (µg)",
+                "gyro residual sd (deg/h)",
+            ],
+            [
+                [
+                    pos,
+                    f"{d.levelling_arcmin[k]:.2f}",
+                    f"{d.horizontal_rate_deg_h[k]:.4f}",
+                    ", ".join(f"{v:.2f}" for v in d.accel_residual_sd_ug[k]),
+                    ", ".join(f"{v:.4f}" for v in d.gyro_residual_sd_deg_h[k]),
+                ]
+                for k, pos in enumerate(POSITIONS)
+            ],
+        )
+    }
 
 ![fit residuals](residuals.png)
 
@@ -163,8 +218,15 @@ Gyros:
 
 ## Closed form vs fit (wls − paper, with the fit's 1σ)
 
-{_table(["quantity", "axis 1", "axis 2", "axis 3"],
-        [[n, *(f"{v:.3g} ({s:.2g})" for v, s in zip(dv, sv, strict=True))] for n, dv, sv in diff])}
+{
+        _table(
+            ["quantity", "axis 1", "axis 2", "axis 3"],
+            [
+                [n, *(f"{v:.3g} ({s:.2g})" for v, s in zip(dv, sv, strict=True))]
+                for n, dv, sv in diff
+            ],
+        )
+    }
 
 The closed form averages the headings and ignores the levelling error's leak of
 horizontal earth rate into the up axis (it lands in the g-sensitivities) and any

@@ -10,7 +10,9 @@ from ..survey.qc import NEAR_VERTICAL_DEG
 
 
 def angle_errors(
-    solved: dict[str, NDArray], truth: dict[str, NDArray], near_vertical_deg: float = NEAR_VERTICAL_DEG
+    solved: dict[str, NDArray],
+    truth: dict[str, NDArray],
+    near_vertical_deg: float = NEAR_VERTICAL_DEG,
 ) -> dict[str, NDArray]:
     """Signed errors (solved − truth, degrees). Azimuth and gravity toolface only where the
     true inclination is at least ``near_vertical_deg``; gyro toolface only below it."""

@@ -64,8 +64,11 @@ def read_truth(path: Path) -> tuple[SensorModel, NoiseSpec]:
     """The probe and noise of a truth.json."""
     data = read_json(path)
     if data.get("format") != TRUTH_FORMAT:
-        raise InputError(f"not a virtual-probe truth file (format must be {TRUTH_FORMAT!r})",
-                         path, field="format")
+        raise InputError(
+            f"not a virtual-probe truth file (format must be {TRUTH_FORMAT!r})",
+            path,
+            field="format",
+        )
     names = {f.name for f in fields(NoiseSpec)}
     noise_data = data.get("noise", {})
     try:

@@ -8,13 +8,27 @@ from numpy.typing import NDArray
 from ..earth import Site
 from ..sensors import SensorModel
 from ..tables import ACCEL_COLUMNS, GYRO_COLUMNS, SPREAD_COLUMNS, Table
-from .qc import NEAR_VERTICAL_DEG, StationLimits, station_qc
+from .qc import DEFAULT_LIMITS, NEAR_VERTICAL_DEG, StationLimits, station_qc
 from .solve import NoiseDensity, angle_sigma, solve_outputs
 
 SURVEY_COLUMNS = (
-    "station", "time", "inc_deg", "azi_deg", "gtf_deg", "g_total_ms2", "earth_rate_h_deg_h",
-    "earth_rate_v_deg_h", "sigma_inc_deg", "sigma_azi_deg", "qc",
-    "gyro_tf_deg", "sigma_gtf_deg", "sigma_gyro_tf_deg", "duration_s", "temp_c", "azi_ref",
+    "station",
+    "time",
+    "inc_deg",
+    "azi_deg",
+    "gtf_deg",
+    "g_total_ms2",
+    "earth_rate_h_deg_h",
+    "earth_rate_v_deg_h",
+    "sigma_inc_deg",
+    "sigma_azi_deg",
+    "qc",
+    "gyro_tf_deg",
+    "sigma_gtf_deg",
+    "sigma_gyro_tf_deg",
+    "duration_s",
+    "temp_c",
+    "azi_ref",
 )
 
 __all__ = ["NEAR_VERTICAL_DEG", "SURVEY_COLUMNS", "NoiseDensity", "StationLimits", "solve_table"]
@@ -34,7 +48,7 @@ def solve_table(
     model: SensorModel,
     noise: NoiseDensity,
     site: Site,
-    limits: StationLimits = StationLimits(),
+    limits: StationLimits = DEFAULT_LIMITS,
 ) -> dict[str, NDArray]:
     """Solve every station of a station table; returns the survey columns."""
     gyro, accel = table.stack(GYRO_COLUMNS), table.stack(ACCEL_COLUMNS)

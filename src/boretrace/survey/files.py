@@ -12,10 +12,19 @@ from ..tables import write_table
 from .solve import NoiseDensity
 
 FORMATS = {
-    "inc_deg": ".6f", "azi_deg": ".6f", "gtf_deg": ".6f", "gyro_tf_deg": ".6f",
-    "g_total_ms2": ".7f", "earth_rate_h_deg_h": ".5f", "earth_rate_v_deg_h": ".5f",
-    "sigma_inc_deg": ".6f", "sigma_azi_deg": ".6f", "sigma_gtf_deg": ".6f",
-    "sigma_gyro_tf_deg": ".6f", "duration_s": "g", "temp_c": ".3f",
+    "inc_deg": ".6f",
+    "azi_deg": ".6f",
+    "gtf_deg": ".6f",
+    "gyro_tf_deg": ".6f",
+    "g_total_ms2": ".7f",
+    "earth_rate_h_deg_h": ".5f",
+    "earth_rate_v_deg_h": ".5f",
+    "sigma_inc_deg": ".6f",
+    "sigma_azi_deg": ".6f",
+    "sigma_gtf_deg": ".6f",
+    "sigma_gyro_tf_deg": ".6f",
+    "duration_s": "g",
+    "temp_c": ".3f",
 }
 
 
@@ -28,8 +37,7 @@ def noise_from_calibration(doc: dict[str, Any], source: str) -> NoiseDensity:
     except (KeyError, TypeError, ValueError):
         raise InputError("missing or bad noise densities", source, field="noise") from None
     if gyro.shape != (3,) or accel.shape != (3,) or not np.all(np.isfinite([*gyro, *accel])):
-        raise InputError("noise densities must be three finite numbers each", source,
-                         field="noise")
+        raise InputError("noise densities must be three finite numbers each", source, field="noise")
     return NoiseDensity(gyro, accel)
 
 

@@ -33,12 +33,15 @@ class StationLimits:
     spread_fail_ratio: float = 5.0
 
 
+DEFAULT_LIMITS = StationLimits()
+
+
 def station_qc(
     solution: dict[str, NDArray],
     site: Site,
     rate_sigma_deg_h: NDArray,
     spread_ratio: NDArray | None,
-    limits: StationLimits = StationLimits(),
+    limits: StationLimits = DEFAULT_LIMITS,
 ) -> tuple[NDArray, dict[str, NDArray]]:
     """Grade every station; returns (qc strings, per-rule verdict arrays).
 
@@ -53,12 +56,18 @@ def station_qc(
         limits.g_total_warn_mg * mg,
         limits.g_total_fail_mg * mg,
     )
-    warn = np.maximum(limits.earth_rate_floor_warn_deg_h, limits.earth_rate_warn_sigma * rate_sigma_deg_h)
-    fail = np.maximum(limits.earth_rate_floor_fail_deg_h, limits.earth_rate_fail_sigma * rate_sigma_deg_h)
+    warn = np.maximum(
+        limits.earth_rate_floor_warn_deg_h, limits.earth_rate_warn_sigma * rate_sigma_deg_h
+    )
+    fail = np.maximum(
+        limits.earth_rate_floor_fail_deg_h, limits.earth_rate_fail_sigma * rate_sigma_deg_h
+    )
     rules["earth_rate_h"] = grade(
         solution["earth_rate_h_deg_h"] - site.horizontal_rate_deg_h, warn, fail
     )
-    rules["earth_rate_v"] = grade(solution["earth_rate_v_deg_h"] - site.vertical_rate_deg_h, warn, fail)
+    rules["earth_rate_v"] = grade(
+        solution["earth_rate_v_deg_h"] - site.vertical_rate_deg_h, warn, fail
+    )
     rules["near_vertical"] = np.where(
         solution["inc_deg"] < limits.near_vertical_deg, WARN, PASS
     ).astype(object)

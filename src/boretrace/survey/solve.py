@@ -30,7 +30,10 @@ class NoiseDensity:
     def output_sigma(self, model: SensorModel, duration_s: NDArray) -> NDArray:
         """1σ of each of the six mean outputs (g1..g3, a1..a3), pulses/s, shape (n, 6)."""
         per_rts = np.concatenate(
-            [model.gyro_equivalent * self.gyro_deg_h_rts, model.accel_equivalent * self.accel_ms2_rts]
+            [
+                model.gyro_equivalent * self.gyro_deg_h_rts,
+                model.accel_equivalent * self.accel_ms2_rts,
+            ]
         )
         return per_rts / np.sqrt(np.asarray(duration_s, dtype=float))[:, None]
 
