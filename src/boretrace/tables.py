@@ -230,3 +230,13 @@ def write_table(
         writer.writerow(names)
         for k in range(count.pop() if count else 0):
             writer.writerow([cell(n, columns[n][k]) for n in names])
+
+
+def table_from_columns(columns: Mapping[str, Sequence[object]], source: str = "<memory>") -> Table:
+    """A Table built in memory (for the virtual instrument), without the CSV round trip."""
+    arrays = {
+        name: np.asarray(values, dtype=object if isinstance(values[0], str) else float)
+        for name, values in columns.items()
+    }
+    n = len(next(iter(arrays.values())))
+    return Table(source, arrays, np.arange(2, n + 2))
