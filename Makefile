@@ -4,9 +4,14 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup demo test lint format bench clean
+.PHONY: system-deps setup demo test lint format bench clean
 
-setup: $(STAMP)
+# Debian packages, only when this machine lacks a Python with venv (a bare Debian).
+system-deps:
+	@$(PYTHON) -c "import venv, ensurepip" 2>/dev/null || { \
+	  apt-get update && apt-get install -y --no-install-recommends python3 python3-venv python3-pip; }
+
+setup: system-deps $(STAMP)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)

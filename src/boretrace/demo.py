@@ -14,10 +14,13 @@ import numpy as np
 
 from .earth import Site
 from .sim.compare import angle_errors, summarize
-from .tables import Column, read_table
+from .sim.scenario import read_truth
+from .tables import Column, read_table, write_table
 
 PAPER_INC_DEG = 0.15
 PAPER_AZI_DEG = 1.5
+STATIONS = 60
+DURATION_S = 60.0
 
 
 def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], None]) -> None:
@@ -26,6 +29,17 @@ def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], No
     height = 100.0
     site = [f"--latitude={latitude}", f"--height={height}"]
     cal_dir, survey_dir = out_dir / "calibration", out_dir / "survey"
+    attitudes = survey_dir / "attitudes.csv"
+    rng = np.random.default_rng(seed)
+    inc = np.concatenate([rng.uniform(0.2, 2.8, 6), rng.uniform(3.0, 90.0, STATIONS - 6)])
+    write_table(
+        attitudes,
+        {
+            "inc_deg": inc,
+            "azi_deg": rng.uniform(0, 360, STATIONS),
+            "gtf_deg": rng.uniform(0, 360, STATIONS),
+        },
+    )
     steps = [
         ["simulate", "calibration", *site, f"--seed={seed}", "-o", str(cal_dir)],
         [
@@ -41,7 +55,8 @@ def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], No
             "stations",
             *site,
             f"--seed={seed + 1}",
-            "--count=60",
+            f"--attitudes={attitudes}",
+            f"--duration={DURATION_S:g}",
             f"--probe={cal_dir / 'truth.json'}",
             "-o",
             str(survey_dir),
@@ -68,11 +83,14 @@ def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], No
         [Column(c) for c in ("inc_deg", "azi_deg", "gtf_deg", "gyro_tf_deg")],
     )
     errors = angle_errors(solved.columns, truth.columns)
-    duration, arw = 60.0, 0.005
-    limit = arw * 60.0 / np.sqrt(duration) / Site(latitude, height).horizontal_rate_deg_h
-    limit_deg = float(np.degrees(limit))
+    _, noise = read_truth(cal_dir / "truth.json")
+    rate_noise = noise.gyro_density_deg_h_rts / np.sqrt(DURATION_S)
+    limit_deg = float(np.degrees(rate_noise / Site(latitude, height).horizontal_rate_deg_h))
     echo("")
-    echo(f"Accuracy against truth at latitude {latitude} deg (60 stations, 60 s each):")
+    echo(
+        f"Accuracy against truth at latitude {latitude} deg ({STATIONS} stations, "
+        f"{DURATION_S:g} s each):"
+    )
     echo(f"{'angle':<22}{'n':>4}{'RMS':>10}{'P95':>10}{'max':>10}   paper spec")
     spec = {"inc_deg": f"±{PAPER_INC_DEG}", "azi_deg": f"±{PAPER_AZI_DEG} (inc > 3)"}
     label = {

@@ -18,8 +18,11 @@ SENSORS = ("1", "2", "3")
 
 
 def _table(header: list[str], rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(r) + " |" for r in rows]
+    def cells(values: list[str]) -> str:
+        return "| " + " | ".join(v.replace("|", "\\|") for v in values) + " |"
+
+    lines = [cells(header), "|" + "---|" * len(header)]
+    lines += [cells(r) for r in rows]
     return "\n".join(lines)
 
 
