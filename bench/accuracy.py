@@ -28,7 +28,7 @@ from boretrace.attitude import angles_from_body, body_from_angles
 from boretrace.calibration import calibrate
 from boretrace.calibration.data import rotation_data, six_position_data
 from boretrace.earth import Site
-from boretrace.sim.compare import angle_errors, summarize
+from boretrace.sim.compare import LABELS, accuracy_lines, angle_errors, summarize
 from boretrace.sim.probe import NoiseSpec, random_probe
 from boretrace.sim.stations import random_attitudes, station_table
 from boretrace.sim.turntable import Turntable, rotation_table, six_position_table
@@ -80,16 +80,8 @@ def run(label: str, seeds: range, latitudes: np.ndarray, noise: NoiseSpec, stati
 
 
 def print_table(res: dict, method: str) -> None:
-    print(f"  {'angle':<26}{'n':>7}{'RMS':>10}{'P95':>10}{'max':>10}")
-    names = {
-        "inc_deg": "inclination",
-        "azi_deg": "azimuth (inc >= 3)",
-        "gtf_deg": "gravity toolface (inc >= 3)",
-        "gyro_tf_deg": "gyro toolface (inc < 3)",
-    }
-    for key, label in names.items():
-        s = summarize(res[f"{method}.{key}"])
-        print(f"  {label:<26}{s['n']:>7}{s['rms']:>10.4f}{s['p95']:>10.4f}{s['max']:>10.4f}")
+    errors = {key: res[f"{method}.{key}"] for key in LABELS}
+    print("\n".join(accuracy_lines(errors)))
 
 
 def ratio(res: dict, method: str, mask: np.ndarray | None = None) -> float:

@@ -46,6 +46,19 @@ def make_site(latitude: float, height: float, gravity: float | None) -> Site:
         raise InputError(text, option) from None
 
 
+def parse_pair(
+    text: str, option: str, valid: Callable[[float, float], bool], expected: str
+) -> tuple[float, float]:
+    """Two comma-separated numbers from an option, or an InputError naming it."""
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise InputError(f"expected {expected}, got {text!r}", option) from None
+    if not valid(a, b):
+        raise InputError(f"expected {expected}, got {text!r}", option)
+    return a, b
+
+
 def site_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """--latitude, --height and --gravity, shared by every command that needs the site."""
     func = click.option(
@@ -65,6 +78,19 @@ def site_options(func: Callable[..., Any]) -> Callable[..., Any]:
         "--latitude", type=float, required=True, help="Site latitude, degrees (north positive)."
     )(func)
     return func
+
+
+out_dir_option = click.option(
+    "-o",
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    required=True,
+    help="Output folder.",
+)
+quiet_noise_option = click.option(
+    "--quiet-noise", is_flag=True, help="White noise only (no bias instability)."
+)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -101,15 +127,8 @@ def simulate() -> None:
     default=None,
     help="Turntable levelling error, arcmin (default: random up to 6).",
 )
-@click.option("--quiet-noise", is_flag=True, help="White noise only (no bias instability).")
-@click.option(
-    "-o",
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    required=True,
-    help="Output folder.",
-)
+@quiet_noise_option
+@out_dir_option
 @_fail_cleanly
 def simulate_calibration(
     latitude: float,
@@ -126,12 +145,12 @@ def simulate_calibration(
     from .sim import scenario
 
     site = make_site(latitude, height, gravity)
-    try:
-        turns = tuple(float(x) for x in turn_durations.split(","))
-        if len(turns) != 2 or min(turns) <= 0:
-            raise ValueError
-    except ValueError:
-        raise InputError("expected two positive durations PLUS,MINUS", "--turn-durations") from None
+    turns = parse_pair(
+        turn_durations,
+        "--turn-durations",
+        lambda a, b: min(a, b) > 0,
+        "two positive durations PLUS,MINUS",
+    )
     scenario.write_calibration(out_dir, site, seed, duration, turns, level_error, quiet_noise)
     click.echo(f"wrote {out_dir}/six_position.csv, rotation.csv, truth.json")
 
@@ -172,15 +191,8 @@ def simulate_calibration(
     show_default=True,
     help="Averaging time at each station, s.",
 )
-@click.option("--quiet-noise", is_flag=True, help="White noise only (no bias instability).")
-@click.option(
-    "-o",
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    required=True,
-    help="Output folder.",
-)
+@quiet_noise_option
+@out_dir_option
 @_fail_cleanly
 def simulate_stations(
     latitude: float,
@@ -199,12 +211,12 @@ def simulate_stations(
     from .sim import scenario
 
     site = make_site(latitude, height, gravity)
-    try:
-        lo, hi = (float(x) for x in inc_range.split(","))
-        if not 0 <= lo <= hi <= 180:
-            raise ValueError
-    except ValueError:
-        raise InputError("expected MIN,MAX with 0 <= MIN <= MAX <= 180", "--inc-range") from None
+    lo, hi = parse_pair(
+        inc_range,
+        "--inc-range",
+        lambda a, b: 0 <= a <= b <= 180,
+        "MIN,MAX with 0 <= MIN <= MAX <= 180",
+    )
     scenario.write_stations(
         out_dir, site, seed, count, attitudes, (lo, hi), duration, probe_file, quiet_noise
     )

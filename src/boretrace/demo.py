@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .earth import Site
-from .sim.compare import angle_errors, summarize
+from .sim.compare import accuracy_lines, angle_errors, summarize
 from .sim.scenario import read_truth
 from .tables import Column, read_table, write_table
 
@@ -91,24 +91,14 @@ def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], No
         f"Accuracy against truth at latitude {latitude} deg ({STATIONS} stations, "
         f"{DURATION_S:g} s each):"
     )
-    echo(f"{'angle':<22}{'n':>4}{'RMS':>10}{'P95':>10}{'max':>10}   paper spec")
-    spec = {"inc_deg": f"±{PAPER_INC_DEG}", "azi_deg": f"±{PAPER_AZI_DEG} (inc > 3)"}
-    label = {
-        "inc_deg": "inclination",
-        "azi_deg": "azimuth (inc >= 3)",
-        "gtf_deg": "gravity toolface",
-        "gyro_tf_deg": "gyro toolface (inc<3)",
-    }
-    for name, err in errors.items():
-        s = summarize(err)
-        echo(
-            f"{label[name]:<22}{s['n']:>4}{s['rms']:>10.4f}{s['p95']:>10.4f}{s['max']:>10.4f}"
-            f"   {spec.get(name, '')}"
-        )
+    notes = {"inc_deg": f"paper: ±{PAPER_INC_DEG}", "azi_deg": f"paper: ±{PAPER_AZI_DEG}"}
+    for line in accuracy_lines(errors, notes):
+        echo(line)
     azi = summarize(errors["azi_deg"])
     echo(
-        f"azimuth noise limit (gyro noise over 60 s / (we cos L)): {limit_deg:.4f} deg; "
-        f"RMS / limit = {azi['rms'] / limit_deg:.2f}"
+        f"azimuth noise limit (gyro noise over {DURATION_S:g} s / (we cos L)): "
+        f"{limit_deg:.4f} deg; RMS / limit = {azi['rms'] / limit_deg:.2f} "
+        "(one probe: bench/accuracy.py runs many)"
     )
     ok = summarize(errors["inc_deg"])["p95"] < PAPER_INC_DEG and azi["p95"] < PAPER_AZI_DEG
     echo(f"paper accuracy met at 95 %: {'yes' if ok else 'NO'}; files in {out_dir}")

@@ -42,7 +42,6 @@ class FitResult:
     heading_sense: int  # +1: heading grows clockwise seen from above
     force_at_zero: NDArray  # (6, 3) body specific force at heading 0, m/s²
     horizontal_rate_at_zero: NDArray  # (6, 3) body horizontal earth rate at heading 0, deg/h
-    rotation_rate: NDArray  # (3 axes up, 3 gyros) pulses/s during the turns, bias + earth
     accel_residual_ug: NDArray  # (6, 4, 3)
     gyro_residual_deg_h: NDArray  # (6, 4, 3)
     accel_density_ms2_rts: NDArray  # (3,)
@@ -85,22 +84,22 @@ def _transverse_basis(six: SixPositionData) -> NDArray:
     return basis
 
 
-def fit_rotation(rot: RotationData) -> tuple[NDArray, NDArray, NDArray]:
+def fit_rotation(rot: RotationData) -> tuple[NDArray, NDArray]:
     """Gyro scale from the turns, allowing unequal durations.
 
     Total pulses of a turn: N = ρ·T ± 360°·3600·K_(i,k), with ρ the rate from bias,
-    drift and the earth's axial rate. Returns (scale (3, 3), ρ (3, 3), unscaled
-    variance of each scale element per unit rate-noise density).
+    drift and the earth's axial rate. Returns (scale (3, 3), unscaled variance of each
+    scale element per unit rate-noise density).
     """
-    scale, rate, var = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3))
+    scale, var = np.zeros((3, 3)), np.zeros((3, 3))
     for k in range(3):
         rows = rot.axis == k
         design = np.column_stack([rot.duration_s[rows], rot.sign[rows] * TURN_ARCSEC])
         w = 1.0 / rot.duration_s[rows]  # angle noise variance grows with T
         for i in range(3):
             coef, cov, _ = _wls(design, rot.pulses[rows, i], w)
-            rate[k, i], scale[i, k], var[i, k] = coef[0], coef[1], cov[1, 1]
-    return scale, rate, var
+            scale[i, k], var[i, k] = coef[1], cov[1, 1]
+    return scale, var
 
 
 def fit_accelerometers(
@@ -182,14 +181,15 @@ def _gyro_design(
 
 def fit_gyros(
     six: SixPositionData, site: Site, turn: NDArray, f0: NDArray, gyro_scale: NDArray
-) -> tuple[NDArray, NDArray, NDArray, NDArray, float]:
+) -> tuple[NDArray, NDArray, NDArray, NDArray, NDArray, float]:
     """Linear fit of gyro bias, g-sensitivity and horizontal earth rate per position.
 
     Two passes: the second weights each gyro by its own noise from the first.
     Returns (coefficients (24,), covariance (24, 24), residuals (6, 4, 3) deg/h,
-    noise density (3,) (deg/h)·√s, weighted RSS of the first pass).
+    noise density (3,) (deg/h)·√s, horizontal earth rate at heading 0 (6, 3) deg/h,
+    weighted RSS of the first pass).
     """
-    design, y, _ = _gyro_design(six, site, turn, f0, gyro_scale)
+    design, y, across = _gyro_design(six, site, turn, f0, gyro_scale)
     w_point = np.repeat(six.duration_s.reshape(-1), 3)
     gyro_of_row = np.tile(np.arange(3), 24)
     dof_per_gyro = (len(y) - design.shape[1]) / 3.0
@@ -204,21 +204,22 @@ def fit_gyros(
             np.bincount(gyro_of_row, w_point * res**2, minlength=3) / max(dof_per_gyro, 1.0)
         )
         density = np.maximum(density, 1e-12)
-    return coef, cov, res.reshape(6, 4, 3), density, rss_first
+    horizontal = np.einsum("pab,pb->pa", across, coef[12:].reshape(6, 2))
+    return coef, cov, res.reshape(6, 4, 3), density, horizontal, rss_first
 
 
 def fit(six: SixPositionData, rot: RotationData, site: Site) -> FitResult:
     """Weighted least-squares calibration of all six sensors."""
-    gyro_scale, rotation_rate, scale_var = fit_rotation(rot)
+    gyro_scale, scale_var = fit_rotation(rot)
     trials = []
     for sense in (1, -1):
         turn = heading_rotations(six, sense)
         accel = fit_accelerometers(six, site, turn)
         gyro = fit_gyros(six, site, turn, accel[2], gyro_scale)
-        trials.append((gyro[4], sense, turn, accel, gyro))
-    _, sense, turn, accel, gyro = min(trials, key=lambda t: t[0])
+        trials.append((gyro[-1], sense, accel, gyro))
+    _, sense, accel, gyro = min(trials, key=lambda t: t[0])
     k_mat, k_cov, f0, accel_res, iterations = accel
-    coef, cov, gyro_res, gyro_density = gyro[:4]
+    coef, cov, gyro_res, gyro_density, horizontal, _ = gyro
 
     accel_scale = k_mat[:, 1:]
     accel_equiv = np.linalg.norm(accel_scale, axis=1)
@@ -243,15 +244,12 @@ def fit(six: SixPositionData, rot: RotationData, site: Site) -> FitResult:
         "gyro.bias_deg_h": std[:3],
         "gyro.g_sensitivity_deg_h_per_g": std[3:12].reshape(3, 3),
     }
-    _, _, across = _gyro_design(six, site, turn, f0, gyro_scale)
-    horizontal = np.einsum("pab,pb->pa", across, coef[12:].reshape(6, 2))
     return FitResult(
         model=model,
         sigma=sigma,
         heading_sense=sense,
         force_at_zero=f0,
         horizontal_rate_at_zero=horizontal,
-        rotation_rate=rotation_rate,
         accel_residual_ug=accel_res_ms2 / STANDARD_GRAVITY * 1e6,
         gyro_residual_deg_h=gyro_res,
         accel_density_ms2_rts=accel_density,

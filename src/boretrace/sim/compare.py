@@ -38,3 +38,22 @@ def summarize(errors: NDArray) -> dict[str, float]:
         "p95": float(np.percentile(e, 95)),
         "max": float(e.max()),
     }
+
+
+LABELS = {
+    "inc_deg": "inclination",
+    "azi_deg": "azimuth (inc >= 3)",
+    "gtf_deg": "gravity toolface (inc >= 3)",
+    "gyro_tf_deg": "gyro toolface (inc < 3)",
+}
+
+
+def accuracy_lines(errors: dict[str, NDArray], notes: dict[str, str] | None = None) -> list[str]:
+    """A small table of RMS / P95 / max error per angle, with an optional note per row."""
+    notes = notes or {}
+    lines = [f"  {'angle':<28}{'n':>7}{'RMS':>10}{'P95':>10}{'max':>10}"]
+    for key, label in LABELS.items():
+        s = summarize(errors[key])
+        row = f"  {label:<28}{s['n']:>7}{s['rms']:>10.4f}{s['p95']:>10.4f}{s['max']:>10.4f}"
+        lines.append(f"{row}   {notes[key]}" if key in notes else row)
+    return lines

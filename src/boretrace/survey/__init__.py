@@ -70,6 +70,6 @@ def solve_table(
         "sigma_gtf_deg": out["sigma_gtf_deg"],
         "sigma_gyro_tf_deg": out["sigma_gyro_tf_deg"],
         "duration_s": duration,
-        "temp_c": table["temp_c"] if table.has("temp_c") else np.full(n, np.nan),
+        **({"temp_c": table["temp_c"]} if table.has("temp_c") else {}),
         "azi_ref": np.full(n, "true_north", dtype=object),
     }
