@@ -92,3 +92,15 @@ def test_stationarity_from_sample_spread(tmp_path, factor, expected):
     table, probe, site = make_stations(tmp_path, [30.0], [100.0], [0.0], extra=spread)
     out = solve_table(table, probe, density(spec), site)
     assert out["qc"][0] == (expected if expected == "pass" else f"{expected}:stationarity")
+
+
+def test_simulated_sample_spreads_pass_stationarity(tmp_path):
+    spec = NoiseSpec()
+    rng = np.random.default_rng(5)
+    probe = random_probe(rng)
+    site = Site(34.0)
+    inc, azi, tf = random_attitudes(rng, 100, (5.0, 90.0))
+    rows = station_table(probe, spec, site, inc, azi, tf, rng, sample_rate_hz=10.0)
+    write_table(tmp_path / "s.csv", rows)
+    out = solve_table(read_table(tmp_path / "s.csv", STATIONS), probe, density(spec), site)
+    assert np.all(out["qc"] == "pass")

@@ -191,6 +191,12 @@ def simulate_calibration(
     show_default=True,
     help="Averaging time at each station, s.",
 )
+@click.option(
+    "--sample-rate",
+    type=click.FloatRange(min=0.0, min_open=True),
+    default=None,
+    help="Also write each channel's sample spread at this rate, Hz (for the stationarity check).",
+)
 @quiet_noise_option
 @out_dir_option
 @_fail_cleanly
@@ -204,6 +210,7 @@ def simulate_stations(
     attitudes: Path | None,
     inc_range: str,
     duration: float,
+    sample_rate: float | None,
     quiet_noise: bool,
     out_dir: Path,
 ) -> None:
@@ -218,7 +225,16 @@ def simulate_stations(
         "MIN,MAX with 0 <= MIN <= MAX <= 180",
     )
     scenario.write_stations(
-        out_dir, site, seed, count, attitudes, (lo, hi), duration, probe_file, quiet_noise
+        out_dir,
+        site,
+        seed,
+        count,
+        attitudes,
+        (lo, hi),
+        duration,
+        probe_file,
+        quiet_noise,
+        sample_rate,
     )
     click.echo(f"wrote {out_dir}/stations.csv, truth.csv")
 

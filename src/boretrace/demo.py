@@ -57,6 +57,7 @@ def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], No
             f"--seed={seed + 1}",
             f"--attitudes={attitudes}",
             f"--duration={DURATION_S:g}",
+            "--sample-rate=10",
             f"--probe={cal_dir / 'truth.json'}",
             "-o",
             str(survey_dir),

@@ -88,6 +88,7 @@ def write_stations(
     duration_s: float,
     probe_file: Path | None,
     quiet: bool,
+    sample_rate_hz: float | None = None,
 ) -> None:
     """stations.csv and truth.csv for the probe of ``probe_file`` (or a new one)."""
     probe, noise, rng = make_probe(seed, quiet)
@@ -100,7 +101,9 @@ def write_stations(
         inc, azi, tf = t["inc_deg"], t["azi_deg"], t["gtf_deg"]
     else:
         inc, azi, tf = random_attitudes(rng, count, inc_range)
-    rows = station_table(probe, noise, site, inc, azi, tf, rng, duration_s)
+    rows = station_table(
+        probe, noise, site, inc, azi, tf, rng, duration_s, sample_rate_hz=sample_rate_hz
+    )
     angles = angles_from_body(body_from_angles(inc, azi, tf))
     truth = {
         "station": rows["station"],

@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..attitude import body_from_angles
 from ..earth import Site
 from ..sensors import SensorModel
-from ..tables import format_time
+from ..tables import SPREAD_COLUMNS, format_time
 from .probe import NoiseSource, NoiseSpec, append_outputs, new_rows, noisy_outputs
 
 
@@ -35,8 +35,14 @@ def station_table(
     start: datetime | None = None,
     move_s: float = 120.0,
     temp_c: ArrayLike = 25.0,
+    sample_rate_hz: float | None = None,
 ) -> dict[str, list]:
-    """Rows of a station table for the probe held at each (inc, azi, toolface)."""
+    """Rows of a station table for the probe held at each (inc, azi, toolface).
+
+    With ``sample_rate_hz`` the table also gets each channel's sample standard
+    deviation within the average (``g1_sd`` … ``a3_sd``), drawn as the spread of
+    white-noise samples at that rate, for the stationarity check.
+    """
     rots = body_from_angles(inc_deg, azi_deg, tf_deg).reshape(-1, 3, 3)
     temps = np.broadcast_to(np.asarray(temp_c, dtype=float), (len(rots),))
     start = start or datetime.fromisoformat("2026-01-01T00:00:00+00:00")
@@ -52,4 +58,27 @@ def station_table(
         rows["temp_c"].append(float(temps[k]))
         append_outputs(rows, gyro, accel)
         t += duration_s + move_s
+    if sample_rate_hz is not None:
+        rows.update(sample_spreads(probe, noise, len(rots), duration_s, sample_rate_hz, rng))
     return rows
+
+
+def sample_spreads(
+    probe: SensorModel,
+    noise: NoiseSpec,
+    count: int,
+    duration_s: float,
+    sample_rate_hz: float,
+    rng: np.random.Generator,
+) -> dict[str, list]:
+    """Sample standard deviations (pulses/s) of white-noise samples, for ``count`` records."""
+    per_sample = np.sqrt(sample_rate_hz) * np.concatenate(
+        [
+            probe.gyro_equivalent * noise.gyro_density_deg_h_rts,
+            probe.accel_equivalent * noise.accel_density_ms2_rts,
+        ]
+    )
+    dof = max(int(duration_s * sample_rate_hz) - 1, 1)
+    spread = per_sample * np.sqrt(rng.chisquare(dof, (count, 6)) / dof)
+    columns = {c: spread[:, k].tolist() for k, c in enumerate(SPREAD_COLUMNS)}
+    return {**columns, "sample_rate_hz": [float(sample_rate_hz)] * count}
