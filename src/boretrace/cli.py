@@ -6,90 +6,19 @@ output file is written unless the whole command succeeded.
 
 from __future__ import annotations
 
-import functools
-import sys
-from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import click
 import numpy as np
 
 from . import __version__
-from .earth import Site
-from .errors import InputError
-
-
-def _fail_cleanly(func: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn InputError into one clear line and exit status 2."""
-
-    @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
-        try:
-            return func(*args, **kwargs)
-        except InputError as exc:
-            click.echo(f"error: {exc}", err=True)
-            sys.exit(2)
-
-    return wrapper
-
-
-def make_site(latitude: float, height: float, gravity: float | None) -> Site:
-    """A Site from CLI options; an impossible value is an InputError naming the option."""
-    try:
-        return Site(latitude, height, gravity)
-    except ValueError as exc:
-        text = str(exc)
-        option = (
-            "--latitude" if "latitude" in text else "--height" if "height" in text else "--gravity"
-        )
-        raise InputError(text, option) from None
-
-
-def parse_pair(
-    text: str, option: str, valid: Callable[[float, float], bool], expected: str
-) -> tuple[float, float]:
-    """Two comma-separated numbers from an option, or an InputError naming it."""
-    try:
-        a, b = (float(x) for x in text.split(","))
-    except ValueError:
-        raise InputError(f"expected {expected}, got {text!r}", option) from None
-    if not valid(a, b):
-        raise InputError(f"expected {expected}, got {text!r}", option)
-    return a, b
-
-
-def site_options(func: Callable[..., Any]) -> Callable[..., Any]:
-    """--latitude, --height and --gravity, shared by every command that needs the site."""
-    func = click.option(
-        "--gravity",
-        type=float,
-        default=None,
-        help="Measured local gravity, m/s² (default: WGS84 normal gravity).",
-    )(func)
-    func = click.option(
-        "--height",
-        type=float,
-        default=0.0,
-        show_default=True,
-        help="Site height above the ellipsoid, m.",
-    )(func)
-    func = click.option(
-        "--latitude", type=float, required=True, help="Site latitude, degrees (north positive)."
-    )(func)
-    return func
-
-
-out_dir_option = click.option(
-    "-o",
-    "--out",
-    "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    required=True,
-    help="Output folder.",
-)
-quiet_noise_option = click.option(
-    "--quiet-noise", is_flag=True, help="White noise only (no bias instability)."
+from .commands.common import (
+    fail_cleanly,
+    make_site,
+    out_dir_option,
+    parse_pair,
+    quiet_noise_option,
+    site_options,
 )
 
 
@@ -129,7 +58,7 @@ def simulate() -> None:
 )
 @quiet_noise_option
 @out_dir_option
-@_fail_cleanly
+@fail_cleanly
 def simulate_calibration(
     latitude: float,
     height: float,
@@ -199,7 +128,7 @@ def simulate_calibration(
 )
 @quiet_noise_option
 @out_dir_option
-@_fail_cleanly
+@fail_cleanly
 def simulate_stations(
     latitude: float,
     height: float,
@@ -265,7 +194,7 @@ def simulate_stations(
     default=None,
     help="Report folder (default: OUT's folder / calibration_report).",
 )
-@_fail_cleanly
+@fail_cleanly
 def calibrate(
     six_position: Path,
     rotation: Path,
@@ -314,7 +243,7 @@ def calibrate(
     required=True,
     help="Output survey.csv.",
 )
-@_fail_cleanly
+@fail_cleanly
 def solve(
     stations: Path,
     cal_file: Path,
@@ -354,9 +283,25 @@ def solve(
 )
 @click.option("--seed", type=int, default=7, show_default=True, help="Random seed.")
 @click.option("--latitude", type=float, default=34.0, show_default=True, help="Site latitude.")
-@_fail_cleanly
+@fail_cleanly
 def demo(out_dir: Path, seed: int, latitude: float) -> None:
     """The main job on the virtual instrument: simulate, calibrate, solve, check accuracy."""
     from .demo import run_demo
 
     run_demo(out_dir, seed, latitude, echo=click.echo)
+
+
+def _register_commands() -> None:
+    """Attach the sub-commands that live in ``boretrace.commands`` modules."""
+    import importlib
+    import pkgutil
+
+    from . import commands
+
+    for info in pkgutil.iter_modules(commands.__path__):
+        module = importlib.import_module(f"{commands.__name__}.{info.name}")
+        for command in getattr(module, "COMMANDS", ()):
+            main.add_command(command)
+
+
+_register_commands()

@@ -68,6 +68,15 @@ STATIONS = (
     Column("sample_rate_hz", optional=True, positive=True),
 )
 
+SURVEY = (
+    Column("md_m"),
+    Column("inc_deg"),
+    Column("azi_deg"),
+    Column("gtf_deg", optional=True),
+    Column("time", "time", optional=True),
+    Column("temp_c", optional=True),
+)
+
 
 @dataclass(frozen=True)
 class Table:

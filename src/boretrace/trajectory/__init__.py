@@ -1,0 +1,1 @@
+"""Well trajectory from a survey (MD, inclination, azimuth): positions, listing, interpolation."""

@@ -1,0 +1,51 @@
+"""Minimum curvature, the default trajectory method, as vectorised kernels.
+
+The dogleg between two stations is computed as β = 2·atan2(|t2 − t1|, |t2 + t1|)
+from the unit tangents, which is accurate for tiny and for near-180° doglegs alike
+(no arccos of a number near 1). The ratio factor tan(β/2)/(β/2) uses its series
+below 1e-4 rad.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def unit_tangent(inc_deg: ArrayLike, azi_deg: ArrayLike) -> NDArray:
+    """Unit vector along the hole in NED, shape (..., 3)."""
+    inc = np.radians(np.asarray(inc_deg, dtype=float))
+    azi = np.radians(np.asarray(azi_deg, dtype=float))
+    s = np.sin(inc)
+    return np.stack([s * np.cos(azi), s * np.sin(azi), np.cos(inc)], axis=-1)
+
+
+def dogleg(t1: NDArray, t2: NDArray) -> NDArray:
+    """Angle between unit tangents, rad (stable for all angles)."""
+    return 2.0 * np.arctan2(np.linalg.norm(t2 - t1, axis=-1), np.linalg.norm(t2 + t1, axis=-1))
+
+
+def ratio_factor(beta: NDArray) -> NDArray:
+    """tan(β/2) / (β/2), with its Taylor series for small β."""
+    half = 0.5 * np.asarray(beta, dtype=float)
+    small = np.abs(half) < 5e-5
+    safe = np.where(small, 1.0, half)
+    return np.where(small, 1.0 + half**2 / 3.0, np.tan(safe) / safe)
+
+
+def minimum_curvature(
+    md_m: ArrayLike, inc_deg: ArrayLike, azi_deg: ArrayLike, tie_ned_m: ArrayLike = (0, 0, 0)
+) -> tuple[NDArray, NDArray]:
+    """Station positions (n, 3) NED in metres and the dogleg of each interval (n − 1,), rad.
+
+    The first station sits at ``tie_ned_m`` (north, east, TVD).
+    """
+    md = np.asarray(md_m, dtype=float)
+    t = unit_tangent(inc_deg, azi_deg)
+    beta = dogleg(t[:-1], t[1:])
+    step = (0.5 * np.diff(md) * ratio_factor(beta))[:, None] * (t[:-1] + t[1:])
+    pos = np.empty((len(md), 3))
+    pos[0] = tie_ned_m
+    np.cumsum(step, axis=0, out=pos[1:])
+    pos[1:] += pos[0]
+    return pos, beta

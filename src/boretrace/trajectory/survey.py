@@ -1,0 +1,83 @@
+"""The survey a trajectory is computed from: MD, inclination, azimuth (+ extras), checked.
+
+Every reader (CSV here; TXT and LAS importers elsewhere) ends in :func:`make_survey`,
+so all forms get the same checks and the same error messages.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InputError
+from ..tables import SURVEY, read_table
+
+EXTRA_COLUMNS = ("gtf_deg", "time", "temp_c")
+
+
+@dataclass(frozen=True)
+class Survey:
+    """Survey stations in MD order. ``extras`` holds the optional columns carried through."""
+
+    source: str
+    md_m: NDArray
+    inc_deg: NDArray
+    azi_deg: NDArray
+    lines: NDArray
+    extras: dict[str, NDArray] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.md_m)
+
+
+def make_survey(
+    source: str,
+    md_m: NDArray,
+    inc_deg: NDArray,
+    azi_deg: NDArray,
+    lines: NDArray,
+    extras: dict[str, NDArray] | None = None,
+) -> Survey:
+    """Check a survey and build it; raise InputError naming the first bad line and field."""
+    md, inc, azi = (np.asarray(a, dtype=float) for a in (md_m, inc_deg, azi_deg))
+    lines = np.asarray(lines)
+    for name, values in (("md_m", md), ("inc_deg", inc), ("azi_deg", azi)):
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise InputError("not a finite number", source, int(lines[bad[0]]), name)
+    if len(md) < 2:
+        raise InputError("a survey needs at least two stations", source, field="md_m")
+    bad = np.flatnonzero(np.diff(md) <= 0)
+    if bad.size:
+        k = bad[0] + 1
+        raise InputError(
+            f"measured depth must increase: {md[k]:g} follows {md[k - 1]:g}",
+            source,
+            int(lines[k]),
+            "md_m",
+        )
+    bad = np.flatnonzero((inc < 0) | (inc > 180))
+    if bad.size:
+        k = bad[0]
+        raise InputError(
+            f"inclination {inc[k]:g} is outside 0-180 deg", source, int(lines[k]), "inc_deg"
+        )
+    bad = np.flatnonzero((azi < 0) | (azi > 360))
+    if bad.size:
+        k = bad[0]
+        raise InputError(
+            f"azimuth {azi[k]:g} is outside 0-360 deg", source, int(lines[k]), "azi_deg"
+        )
+    return Survey(source, md, inc, azi % 360.0, lines, dict(extras or {}))
+
+
+def read_survey_csv(path: str | Path) -> Survey:
+    """Read a survey table (``md_m,inc_deg,azi_deg`` + optional ``gtf_deg,time,temp_c``)."""
+    table = read_table(path, SURVEY)
+    extras = {c: table[c] for c in EXTRA_COLUMNS if table.has(c)}
+    return make_survey(
+        table.path, table["md_m"], table["inc_deg"], table["azi_deg"], table.lines, extras
+    )
