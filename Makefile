@@ -4,12 +4,17 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: system-deps setup demo test lint format bench clean
+FW_BUILD := build/firmware
+DEBIAN_PACKAGES := python3 python3-venv python3-pip cmake make gcc libc6-dev libcmocka-dev
 
-# Debian packages, only when this machine lacks a Python with venv (a bare Debian).
+.PHONY: system-deps setup demo test lint format bench firmware firmware-test clean
+
+# Debian packages, installed only when something is missing (a bare Debian machine).
 system-deps:
-	@$(PYTHON) -c "import venv, ensurepip" 2>/dev/null || { \
-	  apt-get update && apt-get install -y --no-install-recommends python3 python3-venv python3-pip; }
+	@if ! $(PYTHON) -c "import venv, ensurepip" 2>/dev/null || ! command -v cmake >/dev/null \
+	    || ! command -v cc >/dev/null || [ ! -f /usr/include/cmocka.h ]; then \
+	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y \
+	    --no-install-recommends $(DEBIAN_PACKAGES); fi
 
 setup: system-deps $(STAMP)
 
@@ -30,8 +35,15 @@ format: setup
 	$(BIN)/ruff format src tests bench
 	$(BIN)/ruff check --fix src tests bench
 
-test: setup lint
+test: setup lint firmware-test
 	$(BIN)/python -m pytest
+
+firmware: system-deps
+	cmake -S firmware -B $(FW_BUILD) -DCMAKE_BUILD_TYPE=Debug -DPython3_EXECUTABLE=$$(command -v $(PYTHON))
+	cmake --build $(FW_BUILD) -j2
+
+firmware-test: firmware
+	ctest --test-dir $(FW_BUILD) --output-on-failure
 
 bench: setup
 	$(BIN)/python bench/accuracy.py

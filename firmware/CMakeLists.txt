@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.16)
+project(boretrace_firmware C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+
+option(BT_TESTS "Build the host unit tests (needs cmocka)" ON)
+
+add_compile_options(-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion)
+
+add_library(bt_core STATIC
+    core/src/crc.c
+    core/src/cobs.c
+    core/src/frame.c
+)
+target_include_directories(bt_core PUBLIC core/include)
+
+if(BT_TESTS)
+    enable_testing()
+    find_package(Python3 REQUIRED COMPONENTS Interpreter)
+    find_library(CMOCKA_LIBRARY cmocka REQUIRED)
+    find_path(CMOCKA_INCLUDE cmocka.h REQUIRED)
+    set(VECTORS_JSON ${CMAKE_CURRENT_SOURCE_DIR}/../protocol/vectors.json)
+    set(VECTORS_H ${CMAKE_CURRENT_BINARY_DIR}/generated/vectors.h)
+    add_custom_command(
+        OUTPUT ${VECTORS_H}
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/generated
+        COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/../protocol/vectors_to_c.py
+                ${VECTORS_JSON} ${VECTORS_H}
+        DEPENDS ${VECTORS_JSON} ${CMAKE_CURRENT_SOURCE_DIR}/../protocol/vectors_to_c.py
+    )
+    add_custom_target(bt_vectors DEPENDS ${VECTORS_H})
+
+    foreach(name crc cobs frame)
+        add_executable(test_${name} tests/test_${name}.c)
+        target_include_directories(test_${name} PRIVATE ${CMOCKA_INCLUDE}
+                                   ${CMAKE_CURRENT_BINARY_DIR}/generated)
+        target_link_libraries(test_${name} PRIVATE bt_core ${CMOCKA_LIBRARY})
+        add_dependencies(test_${name} bt_vectors)
+        add_test(NAME ${name} COMMAND test_${name})
+    endforeach()
+endif()

@@ -1,0 +1,124 @@
+"""Generate protocol/vectors.json: byte-exact test vectors for the wire protocol.
+
+The expected bytes come from implementations independent of both the firmware and the
+Python client: the standard library's binascii.crc_hqx (CRC-16/CCITT-FALSE with init
+0xFFFF) and binascii.crc32, and the `cobs` package for COBS. The C tests (firmware/
+tests) and the Python tests both check their own code against this file; a Python test
+checks that re-running this script reproduces it exactly.
+
+Usage: python protocol/make_vectors.py > protocol/vectors.json
+"""
+
+from __future__ import annotations
+
+import binascii
+import json
+import random
+import sys
+
+from cobs import cobs
+
+
+def crc16(data: bytes) -> int:
+    """CRC-16/CCITT-FALSE."""
+    return binascii.crc_hqx(data, 0xFFFF)
+
+
+def frame(payload: bytes) -> bytes:
+    """COBS(payload || CRC-16 big-endian) || 0x00."""
+    return cobs.encode(payload + crc16(payload).to_bytes(2, "big")) + b"\x00"
+
+
+def classify(wire: bytes) -> str:
+    """What a correct decoder must report for these frame bytes (by the reference COBS)."""
+    try:
+        body = cobs.decode(wire)
+    except cobs.DecodeError:
+        return "cobs"
+    if len(body) < 2:
+        return "short"
+    if len(body) - 2 > 250:
+        return "long"
+    return "ok" if crc16(body[:-2]) == int.from_bytes(body[-2:], "big") else "crc"
+
+
+def vectors() -> dict:
+    rng = random.Random(20261214)
+    check = b"123456789"
+    samples = [
+        b"",
+        b"\x00",
+        b"\x00\x00",
+        b"\x11\x22\x00\x33",
+        b"\x11\x00\x00\x00",
+        bytes(range(1, 255)),
+        bytes(range(1, 256)),
+        bytes(range(0, 256)),
+        bytes(rng.randrange(256) for _ in range(100)),
+        b"\x01" * 253,
+        b"\x01" * 254,
+    ]
+    cobs_cases = [{"raw": s.hex(), "encoded": cobs.encode(s).hex()} for s in samples]
+
+    payloads = [
+        b"",
+        b"\x01\x01\x01",
+        b"\x01\x7f\x00\x00\x00",
+        bytes(rng.randrange(256) for _ in range(64)),
+        bytes(rng.randrange(256) for _ in range(250)),
+    ]
+    frames = [{"payload": p.hex(), "wire": frame(p).hex()} for p in payloads]
+
+    bad = []
+    good = frame(b"\x01\x05\x02hello")[:-1]
+    flipped = bytearray(good)
+    flipped[3] ^= 0x40
+    bad.append({"wire": bytes(flipped).hex(), "error": "crc", "why": "one bit flipped"})
+    body = b"\x01\x05\x02hello" + ((crc16(b"\x01\x05\x02hello") ^ 1).to_bytes(2, "big"))
+    bad.append({"wire": cobs.encode(body).hex(), "error": "crc", "why": "wrong CRC"})
+    for cut in (1, 2, 3):
+        bad.append(
+            {
+                "wire": good[:-cut].hex(),
+                "error": classify(good[:-cut]),
+                "why": f"last {cut} byte(s) lost",
+            }
+        )
+    bad.append(
+        {"wire": cobs.encode(b"A").hex(), "error": "short", "why": "one byte: no room for a CRC"}
+    )
+    bad.append(
+        {
+            "wire": (good[:4] + b"\x00" + good[5:]).hex(),
+            "error": "cobs",
+            "why": "zero byte inside the block",
+        }
+    )
+    bad.append({"wire": "05414243", "error": "cobs", "why": "code runs past the end"})
+    too_long = cobs.encode(bytes(range(1, 255)) + b"\x01\x02" + b"\x03\x04")
+    bad.append({"wire": too_long.hex(), "error": "long", "why": "payload over 250 bytes"})
+
+    for case in bad:
+        assert classify(bytes.fromhex(case["wire"])) == case["error"], case
+    return {
+        "format": "boretrace-protocol-vectors",
+        "version": 1,
+        "crc16_ccitt_false": [
+            {"data": check.hex(), "crc": f"{crc16(check):04x}"},
+            {"data": "", "crc": f"{crc16(b''):04x}"},
+            *({"data": s.hex(), "crc": f"{crc16(s):04x}"} for s in samples[3:9]),
+        ],
+        "crc32": [
+            {"data": check.hex(), "crc": f"{binascii.crc32(check):08x}"},
+            {"data": "", "crc": f"{binascii.crc32(b''):08x}"},
+            *({"data": s.hex(), "crc": f"{binascii.crc32(s):08x}"} for s in samples[3:9]),
+        ],
+        "cobs": cobs_cases,
+        "frames": frames,
+        "bad_frames": bad,
+    }
+
+
+if __name__ == "__main__":
+    json.dump(vectors(), sys.stdout, indent=1)
+    sys.stdout.write("\n")
