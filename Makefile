@@ -28,8 +28,8 @@ demo: setup
 	$(BIN)/boretrace demo --out out/demo
 
 lint: setup
-	$(BIN)/ruff check src tests bench
-	$(BIN)/ruff format --check src tests bench
+	$(BIN)/ruff check src tests bench protocol
+	$(BIN)/ruff format --check src tests bench protocol
 
 format: setup
 	$(BIN)/ruff format src tests bench

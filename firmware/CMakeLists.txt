@@ -13,7 +13,14 @@ add_library(bt_core STATIC
     core/src/crc.c
     core/src/cobs.c
     core/src/frame.c
+    core/src/record.c
+    core/src/log.c
 )
+
+# The host port's hardware models, shared by the simulator and the tests.
+add_library(bt_host_models STATIC port/host/xmem_sim.c)
+target_include_directories(bt_host_models PUBLIC port/host)
+target_link_libraries(bt_host_models PUBLIC bt_core)
 target_include_directories(bt_core PUBLIC core/include)
 
 if(BT_TESTS)
@@ -32,11 +39,11 @@ if(BT_TESTS)
     )
     add_custom_target(bt_vectors DEPENDS ${VECTORS_H})
 
-    foreach(name crc cobs frame)
+    foreach(name crc cobs frame log)
         add_executable(test_${name} tests/test_${name}.c)
         target_include_directories(test_${name} PRIVATE ${CMOCKA_INCLUDE}
                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)
-        target_link_libraries(test_${name} PRIVATE bt_core ${CMOCKA_LIBRARY})
+        target_link_libraries(test_${name} PRIVATE bt_core bt_host_models ${CMOCKA_LIBRARY})
         add_dependencies(test_${name} bt_vectors)
         add_test(NAME ${name} COMMAND test_${name})
     endforeach()
