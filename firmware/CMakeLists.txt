@@ -15,6 +15,8 @@ add_library(bt_core STATIC
     core/src/frame.c
     core/src/record.c
     core/src/log.c
+    core/src/config.c
+    core/src/settings.c
 )
 
 # The host port's hardware models, shared by the simulator and the tests.
@@ -39,7 +41,7 @@ if(BT_TESTS)
     )
     add_custom_target(bt_vectors DEPENDS ${VECTORS_H})
 
-    foreach(name crc cobs frame log)
+    foreach(name crc cobs frame log config)
         add_executable(test_${name} tests/test_${name}.c)
         target_include_directories(test_${name} PRIVATE ${CMOCKA_INCLUDE}
                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)

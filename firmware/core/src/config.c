@@ -1,0 +1,149 @@
+/* Configuration rules, encoding and the schedule. */
+#include "bt/config.h"
+
+#include <string.h>
+
+#include "bt/record.h"
+
+#define DAY_S 86400u
+
+void bt_config_default(bt_config *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    cfg->warmup_s = 60;
+    cfg->averaging_s = 60;
+    cfg->rtd_gain_ppm = 1000000;
+}
+
+static uint32_t busy_s(const bt_config *cfg)
+{
+    return (uint32_t)cfg->warmup_s + cfg->averaging_s + BT_MIN_GAP_MARGIN_S;
+}
+
+static bt_cfg_reason validate_timed(const bt_config *cfg)
+{
+    if (cfg->n_times == 0) {
+        return BT_CFG_NO_TIMES;
+    }
+    if (cfg->n_times > BT_MAX_TIMES) {
+        return BT_CFG_TOO_MANY_TIMES;
+    }
+    for (uint32_t i = 0; i < cfg->n_times; i++) {
+        if (cfg->times_min[i] >= 1440u) {
+            return BT_CFG_TIME_OUT_OF_DAY;
+        }
+        if (i > 0 && cfg->times_min[i] <= cfg->times_min[i - 1]) {
+            return BT_CFG_TIMES_UNORDERED;
+        }
+    }
+    for (uint32_t i = 0; i < cfg->n_times; i++) {
+        /* gap to the next time, the last one wrapping to the first of the next day */
+        uint32_t next = i + 1u < cfg->n_times ? cfg->times_min[i + 1u]
+                                              : cfg->times_min[0] + 1440u;
+        if (cfg->n_times > 1u && (next - cfg->times_min[i]) * 60u < busy_s(cfg)) {
+            return BT_CFG_TIMES_TOO_CLOSE;
+        }
+    }
+    return BT_CFG_OK;
+}
+
+bt_cfg_reason bt_config_validate(const bt_config *cfg, uint32_t now)
+{
+    if (cfg->warmup_s == 0 || cfg->averaging_s == 0 || cfg->warmup_s > 3600u ||
+        cfg->averaging_s > 3600u) {
+        return BT_CFG_BAD_TIMING;
+    }
+    if (cfg->latitude_e6 < -90000000 || cfg->latitude_e6 > 90000000 ||
+        cfg->longitude_e6 < -180000000 || cfg->longitude_e6 > 180000000 ||
+        cfg->altitude_cm < -1200000 || cfg->altitude_cm > 1200000) {
+        return BT_CFG_BAD_SITE;
+    }
+    if (cfg->rtd_gain_ppm < 900000 || cfg->rtd_gain_ppm > 1100000) {
+        return BT_CFG_BAD_RTD;
+    }
+    switch (cfg->mode) {
+    case BT_MODE_NONE:
+        return BT_CFG_OK;
+    case BT_MODE_CONTINUOUS:
+        if (cfg->count == 0) {
+            return BT_CFG_BAD_COUNT;
+        }
+        if (cfg->count > 1u && cfg->interval_s < busy_s(cfg)) {
+            return BT_CFG_INTERVAL_TOO_SHORT;
+        }
+        if (cfg->first_time <= now || cfg->first_time - now < cfg->warmup_s) {
+            return BT_CFG_FIRST_IN_PAST;
+        }
+        return BT_CFG_OK;
+    case BT_MODE_TIMED:
+        return validate_timed(cfg);
+    default:
+        return BT_CFG_BAD_MODE;
+    }
+}
+
+void bt_config_encode(const bt_config *cfg, uint8_t out[BT_CONFIG_SIZE])
+{
+    memset(out, 0, BT_CONFIG_SIZE);
+    out[0] = cfg->mode;
+    out[1] = cfg->n_times;
+    bt_put_u16(out + 2, cfg->count);
+    bt_put_u32(out + 4, cfg->first_time);
+    bt_put_u32(out + 8, cfg->interval_s);
+    for (uint32_t i = 0; i < BT_MAX_TIMES; i++) {
+        bt_put_u16(out + 12 + 2 * i, cfg->times_min[i]);
+    }
+    bt_put_u32(out + 60, (uint32_t)cfg->latitude_e6);
+    bt_put_u32(out + 64, (uint32_t)cfg->longitude_e6);
+    bt_put_u32(out + 68, (uint32_t)cfg->altitude_cm);
+    bt_put_u16(out + 72, cfg->warmup_s);
+    bt_put_u16(out + 74, cfg->averaging_s);
+    bt_put_u32(out + 76, (uint32_t)cfg->rtd_offset_mc);
+    bt_put_u32(out + 80, (uint32_t)cfg->rtd_gain_ppm);
+}
+
+int bt_config_decode(const uint8_t in[BT_CONFIG_SIZE], bt_config *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    cfg->mode = in[0];
+    cfg->n_times = in[1];
+    cfg->count = bt_get_u16(in + 2);
+    cfg->first_time = bt_get_u32(in + 4);
+    cfg->interval_s = bt_get_u32(in + 8);
+    for (uint32_t i = 0; i < BT_MAX_TIMES; i++) {
+        cfg->times_min[i] = bt_get_u16(in + 12 + 2 * i);
+    }
+    cfg->latitude_e6 = (int32_t)bt_get_u32(in + 60);
+    cfg->longitude_e6 = (int32_t)bt_get_u32(in + 64);
+    cfg->altitude_cm = (int32_t)bt_get_u32(in + 68);
+    cfg->warmup_s = bt_get_u16(in + 72);
+    cfg->averaging_s = bt_get_u16(in + 74);
+    cfg->rtd_offset_mc = (int32_t)bt_get_u32(in + 76);
+    cfg->rtd_gain_ppm = (int32_t)bt_get_u32(in + 80);
+    return cfg->mode <= BT_MODE_TIMED && cfg->n_times <= BT_MAX_TIMES ? 0 : -1;
+}
+
+int bt_schedule_next(const bt_config *cfg, uint32_t taken, uint32_t after, uint32_t *due)
+{
+    if (cfg->mode == BT_MODE_CONTINUOUS) {
+        if (taken >= cfg->count) {
+            return -1;
+        }
+        uint32_t t = cfg->first_time + taken * cfg->interval_s;
+        *due = t > after ? t : after; /* late (e.g. a slow retry): take it now */
+        return 0;
+    }
+    if (cfg->mode == BT_MODE_TIMED && cfg->n_times > 0) {
+        uint32_t day = after / DAY_S;
+        for (uint32_t d = day; d <= day + 1u; d++) {
+            for (uint32_t i = 0; i < cfg->n_times && i < BT_MAX_TIMES; i++) {
+                uint32_t t = d * DAY_S + cfg->times_min[i] * 60u;
+                if (t >= after) {
+                    *due = t;
+                    return 0;
+                }
+            }
+        }
+    }
+    return -1;
+}
