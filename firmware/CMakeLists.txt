@@ -19,11 +19,14 @@ add_library(bt_core STATIC
     core/src/settings.c
     core/src/rtd.c
     core/src/max31865.c
+    core/src/device.c
+    core/src/proto.c
 )
 target_link_libraries(bt_core PUBLIC m)
 
 # The host port's hardware models, shared by the simulator and the tests.
-add_library(bt_host_models STATIC port/host/xmem_sim.c port/host/max31865_sim.c)
+add_library(bt_host_models STATIC port/host/xmem_sim.c port/host/max31865_sim.c
+            port/host/board.c)
 target_include_directories(bt_host_models PUBLIC port/host)
 target_link_libraries(bt_host_models PUBLIC bt_core)
 target_include_directories(bt_core PUBLIC core/include)
@@ -44,7 +47,7 @@ if(BT_TESTS)
     )
     add_custom_target(bt_vectors DEPENDS ${VECTORS_H})
 
-    foreach(name crc cobs frame log config rtd)
+    foreach(name crc cobs frame log config rtd device)
         add_executable(test_${name} tests/test_${name}.c)
         target_include_directories(test_${name} PRIVATE ${CMOCKA_INCLUDE}
                                    ${CMAKE_CURRENT_BINARY_DIR}/generated)

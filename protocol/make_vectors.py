@@ -19,6 +19,9 @@ import sys
 from cobs import cobs
 
 
+MAX_PAYLOAD = 1000
+
+
 def crc16(data: bytes) -> int:
     """CRC-16/CCITT-FALSE."""
     return binascii.crc_hqx(data, 0xFFFF)
@@ -37,7 +40,7 @@ def classify(wire: bytes) -> str:
         return "cobs"
     if len(body) < 2:
         return "short"
-    if len(body) - 2 > 250:
+    if len(body) - 2 > MAX_PAYLOAD:
         return "long"
     return "ok" if crc16(body[:-2]) == int.from_bytes(body[-2:], "big") else "crc"
 
@@ -95,14 +98,15 @@ def vectors() -> dict:
         }
     )
     bad.append({"wire": "05414243", "error": "cobs", "why": "code runs past the end"})
-    too_long = cobs.encode(bytes(range(1, 255)) + b"\x01\x02" + b"\x03\x04")
-    bad.append({"wire": too_long.hex(), "error": "long", "why": "payload over 250 bytes"})
+    too_long = cobs.encode(bytes(rng.randrange(1, 256) for _ in range(MAX_PAYLOAD + 3)))
+    bad.append({"wire": too_long.hex(), "error": "long", "why": "payload over 1000 bytes"})
 
     for case in bad:
         assert classify(bytes.fromhex(case["wire"])) == case["error"], case
     return {
         "format": "boretrace-protocol-vectors",
         "version": 1,
+        "max_payload": MAX_PAYLOAD,
         "crc16_ccitt_false": [
             {"data": check.hex(), "crc": f"{crc16(check):04x}"},
             {"data": "", "crc": f"{crc16(b''):04x}"},

@@ -10,7 +10,7 @@
 
 #include "bt/cobs.h"
 
-#define BT_FRAME_MAX_PAYLOAD 250u
+#define BT_FRAME_MAX_PAYLOAD 1000u
 #define BT_FRAME_MAX_WIRE (BT_COBS_MAX_ENCODED(BT_FRAME_MAX_PAYLOAD + 2u) + 1u)
 
 typedef enum {

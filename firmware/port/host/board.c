@@ -1,0 +1,212 @@
+/* Virtual board implementing the HAL. */
+#include "board.h"
+
+#include <string.h>
+
+#include "bt/frame.h"
+#include "bt/record.h"
+
+size_t board_queue_put(board_queue *q, const uint8_t *data, size_t len)
+{
+    size_t n = 0;
+    while (n < len && q->len < BOARD_QUEUE) {
+        q->data[(q->head + q->len) % BOARD_QUEUE] = data[n++];
+        q->len++;
+    }
+    return n;
+}
+
+size_t board_queue_get(board_queue *q, uint8_t *data, size_t cap)
+{
+    size_t n = 0;
+    while (n < cap && q->len > 0) {
+        data[n++] = q->data[q->head];
+        q->head = (q->head + 1u) % BOARD_QUEUE;
+        q->len--;
+    }
+    return n;
+}
+
+static board *B(void *ctx)
+{
+    return ctx;
+}
+
+static uint32_t rtc_get(void *ctx, bool *valid)
+{
+    *valid = B(ctx)->rtc_valid;
+    return (uint32_t)(B(ctx)->now_ms / 1000u);
+}
+
+static void rtc_set(void *ctx, uint32_t t)
+{
+    board *b = B(ctx);
+    uint64_t into_second = b->now_ms % 1000u;
+    b->now_ms = (uint64_t)t * 1000u + into_second;
+    b->rtc_valid = true;
+}
+
+static uint32_t millis(void *ctx)
+{
+    return (uint32_t)(B(ctx)->now_ms - B(ctx)->boot_ms);
+}
+
+static void stub_run(board *b)
+{
+    uint8_t chunk[256];
+    size_t n;
+    while ((n = board_queue_get(&b->module_out, chunk, sizeof chunk)) > 0) {
+        for (size_t i = 0; i < n; i++) {
+            if (!bt_frame_rx_push(&b->stub_rx, chunk[i])) {
+                continue;
+            }
+            uint8_t req[64];
+            size_t len = 0;
+            if (!b->module_powered || b->stub_rx.overflow ||
+                bt_frame_decode(b->stub_rx.buf, b->stub_rx.len, req, sizeof req, &len) != BT_FRAME_OK ||
+                len != 5 || req[2] != 0x41) {
+                continue;
+            }
+            b->stub_seq = req[1];
+            b->stub_averaging_s = bt_get_u16(req + 3);
+            b->stub_reply_at_ms = b->now_ms + (uint64_t)b->stub_averaging_s * 1000u;
+        }
+    }
+    if (b->stub_reply_at_ms != 0 && b->now_ms >= b->stub_reply_at_ms) {
+        b->stub_reply_at_ms = 0;
+        if (!b->module_powered || b->stub_silent) {
+            return;
+        }
+        uint8_t reply[48] = {1, b->stub_seq, 0xC1, 0};
+        uint32_t t = (uint32_t)(b->now_ms / 1000u);
+        bt_put_u32(reply + 4, 123456u);          /* 12.3456 deg inclination */
+        bt_put_u32(reply + 8, 2345678u);         /* 234.5678 deg azimuth */
+        bt_put_u32(reply + 12, (uint32_t)-456789); /* toolface */
+        bt_put_u16(reply + 16, (uint16_t)(4000 + t % 100u));
+        for (int k = 0; k < 6; k++) {
+            float v = (float)k * 100.0f + 0.25f;
+            uint32_t bits;
+            memcpy(&bits, &v, sizeof bits);
+            bt_put_u32(reply + 18 + 4 * k, bits);
+        }
+        bt_put_u16(reply + 42, b->stub_averaging_s);
+        uint8_t wire[96];
+        size_t w = bt_frame_encode(reply, 44, wire, sizeof wire);
+        board_queue_put(&b->module_in, wire, w);
+    }
+}
+
+void board_advance(board *b, uint64_t ms)
+{
+    b->now_ms += ms;
+    if (b->stub_module) {
+        stub_run(b);
+    }
+}
+
+static void delay_ms(void *ctx, uint32_t ms)
+{
+    board_advance(B(ctx), ms);
+}
+
+static void sleep_until(void *ctx, uint32_t until)
+{
+    board *b = B(ctx);
+    b->sleep_calls++;
+    if (b->stub_module) {
+        stub_run(b);
+    }
+    if (!b->jump_when_idle || b->pc_in.len > 0 || b->module_in.len > 0) {
+        return;
+    }
+    uint64_t target = (uint64_t)until * 1000u;
+    if (b->stub_reply_at_ms != 0 && (until == 0 || b->stub_reply_at_ms < target)) {
+        target = b->stub_reply_at_ms;
+    }
+    if (target > b->now_ms) {
+        board_advance(b, target - b->now_ms);
+    }
+}
+
+static size_t uart_read(void *ctx, int port, uint8_t *buf, size_t cap)
+{
+    board *b = B(ctx);
+    if (b->stub_module) {
+        stub_run(b);
+    }
+    return board_queue_get(port == BT_UART_PC ? &b->pc_in : &b->module_in, buf, cap);
+}
+
+static int uart_write(void *ctx, int port, const uint8_t *buf, size_t len)
+{
+    board *b = B(ctx);
+    board_queue *q = port == BT_UART_PC ? &b->pc_out : &b->module_out;
+    return board_queue_put(q, buf, len) == len ? 0 : -1;
+}
+
+static int spi_transfer(void *ctx, const uint8_t *tx, uint8_t *rx, size_t len)
+{
+    return max31865_sim_transfer(&B(ctx)->rtd, tx, rx, len);
+}
+
+static void module_power(void *ctx, bool on)
+{
+    board *b = B(ctx);
+    if (on && !b->module_powered) {
+        b->module_on_since_ms = b->now_ms;
+    }
+    if (!on) {
+        b->stub_reply_at_ms = 0; /* a powered-off module forgets its request */
+    }
+    b->module_powered = on;
+}
+
+static uint16_t battery_mv(void *ctx)
+{
+    return B(ctx)->battery_mv;
+}
+
+static int16_t board_temp(void *ctx)
+{
+    return B(ctx)->board_temp_c100;
+}
+
+static void watchdog_kick(void *ctx)
+{
+    B(ctx)->watchdog_kicks++;
+}
+
+static uint8_t reset_cause(void *ctx)
+{
+    return B(ctx)->reset_cause;
+}
+
+void board_init(board *b, uint64_t now_ms, uint32_t seed)
+{
+    memset(b, 0, sizeof *b);
+    b->now_ms = now_ms;
+    b->boot_ms = now_ms;
+    b->battery_mv = 3900;
+    b->board_temp_c100 = 2500;
+    b->reset_cause = BT_RESET_POWER_ON;
+    b->jump_when_idle = true;
+    b->stub_module = true;
+    xmem_sim_init(&b->records, 65536u, 128u, seed);
+    xmem_sim_init(&b->settings, 1024u, 128u, seed + 1u);
+    max31865_sim_init(&b->rtd, 430.0);
+    b->hal = (bt_hal){b, rtc_get, rtc_set, millis, delay_ms, sleep_until, uart_read, uart_write,
+                      spi_transfer, module_power, battery_mv, board_temp, watchdog_kick,
+                      reset_cause, &b->records.port, &b->settings.port};
+}
+
+void board_reboot(board *b, bool rtc_backup, uint8_t reset_cause)
+{
+    b->rtc_valid = rtc_backup && b->rtc_valid;
+    b->boot_ms = b->now_ms;
+    b->reset_cause = reset_cause;
+    b->module_powered = false;
+    b->stub_reply_at_ms = 0;
+    b->pc_in.len = b->pc_out.len = b->module_in.len = b->module_out.len = 0;
+    xmem_sim_power_on(&b->records);
+    xmem_sim_power_on(&b->settings);
+}

@@ -1,0 +1,291 @@
+/* The controller end to end on the virtual board: protocol, schedule, module link,
+ * records, retries, faults, power cycles. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "board.h"
+#include "bt/config.h"
+#include "bt/crc.h"
+#include "bt/device.h"
+#include "bt/record.h"
+
+#define T0 1800000000u
+
+static board brd;
+static bt_device dev;
+static uint8_t seq_no;
+static uint8_t resp[BT_FRAME_MAX_PAYLOAD];
+static size_t resp_len;
+
+static void boot(void)
+{
+    bt_device_init(&dev, &brd.hal);
+}
+
+/* Send a request (a fresh sequence number unless `seq` is given), step until a reply. */
+static uint8_t call_seq(uint8_t seq, uint8_t cmd, const uint8_t *arg, size_t n)
+{
+    uint8_t req[128] = {1, seq, cmd};
+    memcpy(req + 3, arg, n);
+    uint8_t wire[BT_FRAME_MAX_WIRE];
+    size_t w = bt_frame_encode(req, n + 3, wire, sizeof wire);
+    board_queue_put(&brd.pc_in, wire, w);
+    bt_frame_rx rx;
+    bt_frame_rx_init(&rx);
+    for (int step = 0; step < 10; step++) {
+        bt_device_step(&dev);
+        uint8_t c;
+        while (board_queue_get(&brd.pc_out, &c, 1) == 1) {
+            if (bt_frame_rx_push(&rx, c)) {
+                assert_int_equal(bt_frame_decode(rx.buf, rx.len, resp, sizeof resp, &resp_len),
+                                 BT_FRAME_OK);
+                assert_int_equal(resp[1], seq);
+                assert_int_equal(resp[2], cmd | 0x80);
+                return resp[3];
+            }
+        }
+    }
+    fail_msg("no reply");
+    return 0xFF;
+}
+
+static uint8_t call(uint8_t cmd, const uint8_t *arg, size_t n)
+{
+    seq_no = (uint8_t)(seq_no % 255u + 1u);
+    return call_seq(seq_no, cmd, arg, n);
+}
+
+static void set_time(uint32_t t)
+{
+    uint8_t arg[4];
+    bt_put_u32(arg, t);
+    assert_int_equal(call(0x03, arg, 4), 0);
+}
+
+static uint8_t set_config(const bt_config *c)
+{
+    uint8_t raw[BT_CONFIG_SIZE];
+    bt_config_encode(c, raw);
+    return call(0x05, raw, sizeof raw);
+}
+
+static bt_config continuous(uint32_t first, uint32_t interval, uint16_t count)
+{
+    bt_config c;
+    bt_config_default(&c);
+    c.mode = BT_MODE_CONTINUOUS;
+    c.first_time = first;
+    c.interval_s = interval;
+    c.count = count;
+    return c;
+}
+
+static void run_until_state(uint8_t state, int max_steps)
+{
+    for (int i = 0; i < max_steps; i++) {
+        bt_device_step(&dev);
+        if (bt_device_state(&dev) == state) {
+            return;
+        }
+    }
+    fail_msg("state %d not reached (now %d)", state, bt_device_state(&dev));
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    board_init(&brd, (uint64_t)T0 * 1000u, 7u);
+    boot();
+    return 0;
+}
+
+static void fresh_tool_reports_itself_and_refuses_to_arm(void **state)
+{
+    (void)state;
+    assert_int_equal(call(0x01, NULL, 0), 0);
+    assert_int_equal(resp[4], BT_FW_MAJOR);
+    assert_int_equal(bt_get_u32(resp + 12), 510u); /* capacity */
+    assert_int_equal(bt_get_u32(resp + 16), 0u);   /* records */
+    assert_int_equal(resp[24], 0);                 /* clock not set */
+    assert_int_equal(call(0x06, NULL, 0), 6);      /* E_STATE */
+    assert_int_equal(resp[4], 1);                  /* clock not set */
+    set_time(T0);
+    assert_int_equal(call(0x06, NULL, 0), 6);
+    assert_int_equal(resp[4], 2); /* no schedule */
+}
+
+static void bad_requests_change_nothing(void **state)
+{
+    (void)state;
+    assert_int_equal(call(0x33, NULL, 0), 3); /* unknown */
+    uint8_t two[2] = {1, 2};
+    assert_int_equal(call(0x03, two, 2), 4); /* SET_TIME with 2 bytes */
+    bt_config c = continuous(T0 - 10u, 600u, 3u);
+    set_time(T0);
+    assert_int_equal(set_config(&c), 5);
+    assert_int_equal(resp[4], BT_CFG_FIRST_IN_PAST);
+    c = continuous(T0 + 300u, 60u, 3u);
+    assert_int_equal(set_config(&c), 5);
+    assert_int_equal(resp[4], BT_CFG_INTERVAL_TOO_SHORT);
+    /* a corrupted frame gets the NAK */
+    uint8_t req[3] = {1, 9, 0x01};
+    uint8_t wire[16];
+    size_t w = bt_frame_encode(req, 3, wire, sizeof wire);
+    wire[1] ^= 0x20;
+    board_queue_put(&brd.pc_in, wire, w);
+    bt_device_step(&dev);
+    uint8_t out[16];
+    size_t n = board_queue_get(&brd.pc_out, out, sizeof out);
+    uint8_t payload[8];
+    size_t plen = 0;
+    assert_int_equal(bt_frame_decode(out, n - 1, payload, sizeof payload, &plen), BT_FRAME_OK);
+    const uint8_t nak[4] = {1, 0, 0xFF, 1};
+    assert_memory_equal(payload, nak, 4);
+    assert_int_equal(dev.log.count, 0);
+}
+
+static void continuous_schedule_runs_and_records(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 900u, 3u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(0x06, NULL, 0), 0);
+    assert_int_equal(bt_get_u32(resp + 4), T0 + 600u); /* first due */
+    assert_int_equal(call(0x05, resp, 0), 4);        /* wrong length first */
+    assert_int_equal(set_config(&c), 6);             /* armed: refused */
+    run_until_state(BT_STATE_DONE, 5000);
+    assert_int_equal(dev.log.count, 3);
+    assert_false(brd.module_powered);
+    uint8_t arg[5];
+    bt_put_u32(arg, 0);
+    arg[4] = 15;
+    assert_int_equal(call(0x0A, arg, 5), 0);
+    assert_int_equal(resp[8], 3);
+    uint32_t crc = BT_CRC32_INIT;
+    for (uint32_t k = 0; k < 3; k++) {
+        bt_record r;
+        assert_int_equal(bt_record_decode(resp + 9 + 64 * k, &r), 0);
+        crc = bt_crc32(crc, resp + 9 + 64 * k, 64);
+        assert_int_equal(r.seq, k);
+        /* measured at the due time; stored when the module's average ended */
+        assert_int_equal(r.time, T0 + 600u + 900u * k + c.averaging_s);
+        assert_int_equal(r.inc_e4, 123456);
+        assert_true(r.status & BT_REC_OK_ANGLES);
+        assert_true(r.status & BT_REC_OK_BOREHOLE);
+        assert_int_equal(r.attempts, 1);
+    }
+    assert_int_equal(call(0x0C, NULL, 0), 0);
+    assert_int_equal(bt_get_u32(resp + 4), 3);
+    assert_int_equal(bt_get_u32(resp + 8), crc);
+    assert_int_equal(call(0x08, NULL, 0), 0); /* STATUS: energy account */
+    assert_int_equal(resp[4], BT_STATE_DONE);
+    uint32_t module_s = bt_get_u32(resp + 7);
+    assert_true(module_s >= 3u * 120u && module_s <= 3u * 125u);
+}
+
+static void retried_request_is_not_executed_twice(void **state)
+{
+    (void)state;
+    set_time(T0);
+    assert_int_equal(call_seq(77, 0x09, NULL, 0), 0); /* MEASURE NOW */
+    assert_int_equal(call_seq(77, 0x09, NULL, 0), 0); /* the same again: cached */
+    run_until_state(BT_STATE_IDLE, 5000);
+    assert_int_equal(dev.log.count, 1);
+    assert_int_equal(call_seq(78, 0x09, NULL, 0), 0); /* a new one runs */
+    run_until_state(BT_STATE_IDLE, 5000);
+    assert_int_equal(dev.log.count, 2);
+    bt_record r;
+    assert_int_equal(bt_log_read(&dev.log, 0, &r), BT_LOG_OK);
+    assert_true(r.status & BT_REC_SURFACE);
+}
+
+static void silent_module_gives_a_failed_record_after_retries(void **state)
+{
+    (void)state;
+    brd.stub_silent = true;
+    set_time(T0);
+    assert_int_equal(call(0x09, NULL, 0), 0);
+    run_until_state(BT_STATE_IDLE, 5000);
+    bt_record r;
+    assert_int_equal(bt_log_read(&dev.log, 0, &r), BT_LOG_OK);
+    assert_int_equal(r.attempts, BT_MODULE_ATTEMPTS);
+    assert_false(r.status & BT_REC_OK_ANGLES);
+    assert_true(r.faults & BT_FAULT_MODULE_TIMEOUT);
+    assert_false(brd.module_powered);
+}
+
+static void erase_needs_the_token(void **state)
+{
+    (void)state;
+    set_time(T0);
+    assert_int_equal(call(0x09, NULL, 0), 0);
+    run_until_state(BT_STATE_IDLE, 5000);
+    uint8_t arg[4];
+    bt_put_u32(arg, 12345u);
+    assert_int_equal(call(0x0B, arg, 4), 7);
+    assert_int_equal(dev.log.count, 1);
+    bt_put_u32(arg, dev.log.epoch ^ 0x45524153u);
+    assert_int_equal(call(0x0B, arg, 4), 0);
+    assert_int_equal(dev.log.count, 0);
+    assert_int_equal(bt_get_u32(resp + 4), dev.log.epoch);
+}
+
+static void power_loss_keeps_records_and_blocks_until_clock_set(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 900u, 5u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(0x06, NULL, 0), 0);
+    for (int i = 0; i < 5000 && dev.log.count < 2; i++) {
+        bt_device_step(&dev);
+    }
+    assert_int_equal(dev.log.count, 2);
+    board_reboot(&brd, false, BT_RESET_BROWN_OUT); /* battery dropped out: RTC lost */
+    boot();
+    assert_int_equal(dev.log.count, 2);
+    assert_false(dev.clock_set);
+    assert_true(dev.faults & BT_FAULT_CLOCK_LOST);
+    assert_true(dev.faults & BT_FAULT_BROWN_OUT);
+    assert_int_equal(bt_device_next_wake(&dev), 0); /* no measuring on a lost clock */
+    for (int i = 0; i < 50; i++) {
+        bt_device_step(&dev);
+    }
+    assert_int_equal(dev.log.count, 2);
+    set_time((uint32_t)(brd.now_ms / 1000u));
+    run_until_state(BT_STATE_DONE, 5000); /* the schedule resumes where it stood */
+    assert_int_equal(dev.log.count, 5);
+}
+
+static void full_log_stops_and_flags(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 130u, 600u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(0x06, NULL, 0), 0);
+    run_until_state(BT_STATE_FULL, 200000);
+    assert_int_equal(dev.log.count, 510);
+    assert_false(brd.module_powered);
+    assert_int_equal(call(0x09, NULL, 0), 6); /* MEASURE NOW refused: full */
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup(fresh_tool_reports_itself_and_refuses_to_arm, setup),
+        cmocka_unit_test_setup(bad_requests_change_nothing, setup),
+        cmocka_unit_test_setup(continuous_schedule_runs_and_records, setup),
+        cmocka_unit_test_setup(retried_request_is_not_executed_twice, setup),
+        cmocka_unit_test_setup(silent_module_gives_a_failed_record_after_retries, setup),
+        cmocka_unit_test_setup(erase_needs_the_token, setup),
+        cmocka_unit_test_setup(power_loss_keeps_records_and_blocks_until_clock_set, setup),
+        cmocka_unit_test_setup(full_log_stops_and_flags, setup),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
