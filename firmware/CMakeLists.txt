@@ -31,6 +31,11 @@ target_include_directories(bt_host_models PUBLIC port/host)
 target_link_libraries(bt_host_models PUBLIC bt_core)
 target_include_directories(bt_core PUBLIC core/include)
 
+# The host simulator: the same core behind pseudo-terminals.
+add_executable(boretrace-fw-sim port/host/main.c)
+target_link_libraries(boretrace-fw-sim PRIVATE bt_host_models bt_core m)
+target_compile_options(boretrace-fw-sim PRIVATE -Wno-conversion)
+
 if(BT_TESTS)
     enable_testing()
     find_package(Python3 REQUIRED COMPONENTS Interpreter)

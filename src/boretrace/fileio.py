@@ -17,8 +17,14 @@ def atomic_open(path: str | Path, mode: str = "w") -> Iterator[IO[Any]]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(fd, 0o666 & ~umask)  # an ordinary file's permissions, not mkstemp's 0600
+    text = "b" not in mode
     try:
-        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
+        with os.fdopen(
+            fd, mode, newline="" if text else None, encoding="utf-8" if text else None
+        ) as handle:
             yield handle
             handle.flush()
             os.fsync(handle.fileno())

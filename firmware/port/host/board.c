@@ -116,8 +116,9 @@ static void sleep_until(void *ctx, uint32_t until)
     if (b->stub_module) {
         stub_run(b);
     }
-    if (!b->jump_when_idle || b->pc_in.len > 0 || b->module_in.len > 0) {
-        return;
+    if (!b->jump_when_idle || b->pc_in.len > 0 || b->module_in.len > 0 ||
+        (!b->stub_module && b->module_powered)) {
+        return; /* an external module runs in real time: never jump past it */
     }
     uint64_t target = (uint64_t)until * 1000u;
     if (b->stub_reply_at_ms != 0 && (until == 0 || b->stub_reply_at_ms < target)) {
