@@ -99,8 +99,8 @@ def test_schedule_download_power_cut_and_restart(tmp_path):
             assert struct.unpack_from("<I", rec, 8)[0] == T0 + 300 + 600 * k + 60
         status, data = sim.request(0x0C)
         assert struct.unpack("<II", data) == (2, binascii.crc32(records[1], binascii.crc32(records[0])))
-        assert sim.ctl("cut") == "ok power-cut"
-        assert sim.close() == 3
+        sim.control.write(b"cut\n")  # power fails at once: the process ends with status 3
+        assert sim.proc.wait(timeout=5) == 3
     finally:
         sim.close()
 

@@ -151,6 +151,7 @@ static void control_command(int fd, char *cmd)
         snprintf(out, sizeof out, "ok");
     } else if (strcmp(word, "cut") == 0) {
         reply_line(fd, "ok power-cut");
+        usleep(100000); /* let the reply reach the reader before the link goes down */
         _exit(EXIT_POWER_CUT);
     } else if (strcmp(word, "cut-after") == 0 && have == 2 && value >= 1) {
         xmem_sim_cut_after(&brd.records, (uint32_t)value);
