@@ -1,0 +1,272 @@
+"""The trajectory listing (``listing.csv`` + ``listing.csv.meta.json``) as every export reads it.
+
+The listing's columns and units are fixed by the lead's format (metres or feet, chosen by
+``md_m`` or ``md_ft`` in the header); the meta file says where the numbers come from
+(north reference, convergence, CRS, datum, tool, calibration). A listing without its meta
+file is accepted: the north reference then comes from the ``azi_ref`` column, everything
+else is "unknown".
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InputError
+from ..tables import Column, read_table
+
+FOOT_M = 0.3048
+"""One international foot in metres."""
+
+LENGTH_UNITS = ("m", "ft")
+AZI_REFS = {"true_north": "true", "grid_north": "grid"}
+"""``azi_ref`` column values and the north reference each one states."""
+
+
+@dataclass(frozen=True)
+class Field:
+    """One listing quantity: its role, column name, unit and the names other formats use."""
+
+    role: str
+    name: str
+    unit: str
+    mnemonic: str  # LAS curve mnemonic
+    title: str  # TXT column title
+    description: str
+    kind: str = "float"  # "float", "time" or "choice"
+
+
+def fields_for(unit: str) -> tuple[Field, ...]:
+    """Every listing column in the format's order for length unit ``m`` or ``ft``."""
+    course = "30m" if unit == "m" else "100ft"
+    rate = f"deg/{course}"
+    return (
+        Field("md", f"md_{unit}", unit, "DEPT", "MD", "Measured depth"),
+        Field("inc", "inc_deg", "deg", "INC", "INC", "Inclination"),
+        Field("azi", "azi_deg", "deg", "AZI", "AZI", "Azimuth"),
+        Field("tvd", f"tvd_{unit}", unit, "TVD", "TVD", "True vertical depth"),
+        Field("tvdss", f"tvdss_{unit}", unit, "TVDSS", "TVDSS", "True vertical depth subsea"),
+        Field("north", f"north_{unit}", unit, "NS", "NORTH", "North of the surface location"),
+        Field("east", f"east_{unit}", unit, "EW", "EAST", "East of the surface location"),
+        Field("dls", f"dls_deg_{course}", rate, "DLS", "DLS", "Dogleg severity"),
+        Field("build", f"build_deg_{course}", rate, "BUILD", "BUILD", "Build rate"),
+        Field("turn", f"turn_deg_{course}", rate, "TURN", "TURN", "Turn rate"),
+        Field("vs", f"vs_{unit}", unit, "VS", "VS", "Vertical section"),
+        Field("closure", f"closure_{unit}", unit, "CLOS", "CLOSURE", "Closure distance"),
+        Field("closure_azi", "closure_azi_deg", "deg", "CLAZ", "CLOS_AZI", "Closure azimuth"),
+        Field("gtf", "gtf_deg", "deg", "GTF", "GTF", "Gravity toolface"),
+        Field("time", "time", "UTC", "TIME", "TIME", "Station time, ISO 8601", "time"),
+        Field("temp", "temp_c", "degC", "TEMP", "TEMP", "Temperature"),
+        Field("azi_ref", "azi_ref", "", "AZIREF", "AZI_REF", "Azimuth reference", "choice"),
+    )
+
+
+REQUIRED_ROLES = ("md", "inc", "azi", "tvd", "north", "east", "dls", "vs")
+"""Roles a listing must have; the others are carried through when present."""
+
+
+@dataclass(frozen=True)
+class Meta:
+    """The listing's meta file, checked; None where the file (or the key) is absent."""
+
+    path: str | None
+    north_reference: str  # "true", "grid" or "unknown"
+    convergence_deg: float | None
+    crs: str | None
+    surface_location: dict[str, float | None] | None
+    datum_elevation_m: float | None
+    vs_azimuth_deg: float | None
+    method: str | None
+    tie_on: dict[str, float | None] | None
+    source: str | None
+    tool: str | None
+    calibration: str | None
+    well: str | None
+    wellbore: str | None
+
+
+@dataclass(frozen=True)
+class Listing:
+    """A trajectory listing: checked columns by role, in the listing's own length unit."""
+
+    source: str
+    unit: str
+    fields: tuple[Field, ...]
+    values: dict[str, NDArray]
+    lines: NDArray
+    meta: Meta
+
+    def __getitem__(self, role: str) -> NDArray:
+        return self.values[role]
+
+    def __len__(self) -> int:
+        return len(self.lines)
+
+    def has(self, role: str) -> bool:
+        """Whether the listing has the column of this role."""
+        return role in self.values
+
+    def field(self, role: str) -> Field:
+        """The present column of this role."""
+        return next(f for f in self.fields if f.role == role)
+
+    @property
+    def to_m(self) -> float:
+        """Factor from the listing's length unit to metres."""
+        return 1.0 if self.unit == "m" else FOOT_M
+
+
+def meta_path(path: str | Path) -> Path:
+    """Where a listing's meta file lives: ``<listing>.meta.json`` beside it."""
+    path = Path(path)
+    return path.with_name(path.name + ".meta.json")
+
+
+def _header(path: str | Path) -> tuple[int, list[str]]:
+    source = str(path)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as handle:
+            for number, row in enumerate(csv.reader(handle), start=1):
+                if row and not row[0].startswith("#") and any(c.strip() for c in row):
+                    return number, [c.strip() for c in row]
+    except FileNotFoundError:
+        raise InputError("file not found", source) from None
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"cannot read the file: {exc}", source) from None
+    raise InputError("the file is empty: expected a header row", source)
+
+
+def listing_unit(path: str | Path) -> str:
+    """``m`` or ``ft``, from whether the header has ``md_m`` or ``md_ft``."""
+    line, header = _header(path)
+    units = [u for u in LENGTH_UNITS if f"md_{u}" in header]
+    if len(units) != 1:
+        raise InputError(
+            "the header must have exactly one of md_m or md_ft", str(path), line, "md_m"
+        )
+    return units[0]
+
+
+def _schema(fields: tuple[Field, ...]) -> tuple[Column, ...]:
+    def column(f: Field) -> Column:
+        optional = f.role not in REQUIRED_ROLES
+        if f.kind == "choice":
+            return Column(f.name, "choice", tuple(AZI_REFS), optional=optional)
+        return Column(f.name, f.kind, optional=optional)
+
+    return tuple(column(f) for f in fields)
+
+
+def read_listing(path: str | Path) -> Listing:
+    """Read and check a listing and its meta file; raise InputError naming file, line, field."""
+    source = str(path)
+    unit = listing_unit(path)
+    table = read_table(path, _schema(fields_for(unit)))
+    present = tuple(f for f in fields_for(unit) if table.has(f.name))
+    values = {f.role: table[f.name] for f in present}
+    meta = read_meta(meta_path(path))
+    if "azi_ref" in values:
+        meta = _north_from_column(meta, values["azi_ref"], table.lines, source)
+    md = values["md"]
+    if len(md) < 2:
+        raise InputError("a listing needs at least two stations", source, field=f"md_{unit}")
+    bad = np.flatnonzero(np.diff(md) <= 0)
+    if bad.size:
+        k = bad[0] + 1
+        raise InputError(
+            f"measured depth must increase: {md[k]:g} follows {md[k - 1]:g}",
+            source,
+            int(table.lines[k]),
+            f"md_{unit}",
+        )
+    return Listing(source, unit, present, values, table.lines, meta)
+
+
+def _north_from_column(meta: Meta, refs: NDArray, lines: NDArray, source: str) -> Meta:
+    stated = [AZI_REFS[str(r)] for r in refs]
+    for k, ref in enumerate(stated):
+        if ref != stated[0]:
+            raise InputError(
+                f"azi_ref changes from {refs[0]} to {refs[k]}", source, int(lines[k]), "azi_ref"
+            )
+    if meta.north_reference == "unknown":
+        return replace(meta, north_reference=stated[0])
+    if meta.north_reference != stated[0]:
+        raise InputError(
+            f"azi_ref says {refs[0]} but the meta file says north_reference "
+            f"{meta.north_reference!r}",
+            source,
+            int(lines[0]),
+            "azi_ref",
+        )
+    return meta
+
+
+def _number(doc: dict[str, Any], key: str, source: str) -> float | None:
+    value = doc.get(key)
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise InputError(f"expected a finite number or null, got {value!r}", source, field=key)
+    return float(value)
+
+
+def _text(doc: dict[str, Any], key: str, source: str) -> str | None:
+    value = doc.get(key)
+    if value is None or isinstance(value, str):
+        return value or None
+    raise InputError(f"expected a string or null, got {value!r}", source, field=key)
+
+
+def _numbers(doc: dict[str, Any], key: str, keys: tuple[str, ...], source: str) -> Any:
+    value = doc.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise InputError(f"expected an object with {', '.join(keys)}", source, field=key)
+    return {k: _number(value, k, source) for k in keys}
+
+
+def read_meta(path: str | Path) -> Meta:
+    """The meta file beside a listing, checked; an absent file gives an all-unknown Meta."""
+    source = str(path)
+    if not Path(path).exists():
+        return Meta(None, "unknown", *([None] * 12))
+    try:
+        doc = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the file: {exc}", source) from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"not valid JSON: {exc.msg}", source, exc.lineno) from None
+    if not isinstance(doc, dict):
+        raise InputError("expected a JSON object", source)
+    north = doc.get("north_reference")
+    if north not in ("true", "grid", None):
+        raise InputError(
+            f"expected 'true', 'grid' or null, got {north!r}", source, field="north_reference"
+        )
+    return Meta(
+        path=source,
+        north_reference=north or "unknown",
+        convergence_deg=_number(doc, "convergence_deg", source),
+        crs=_text(doc, "crs", source),
+        surface_location=_numbers(
+            doc, "surface_location", ("latitude", "longitude", "easting", "northing"), source
+        ),
+        datum_elevation_m=_number(doc, "datum_elevation_m", source),
+        vs_azimuth_deg=_number(doc, "vs_azimuth_deg", source),
+        method=_text(doc, "method", source),
+        tie_on=_numbers(doc, "tie_on", ("md_m", "tvd_m", "north_m", "east_m"), source),
+        source=_text(doc, "source", source),
+        tool=_text(doc, "tool", source),
+        calibration=_text(doc, "calibration", source),
+        well=_text(doc, "well", source),
+        wellbore=_text(doc, "wellbore", source),
+    )

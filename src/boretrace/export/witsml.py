@@ -1,0 +1,130 @@
+"""WITSML 1.4.1.1 trajectory export: ``trajectorys`` / ``trajectory`` / ``trajectoryStation``.
+
+Elements follow the schema's order (the write schema of WITSML 1.4.1.1, which the tests
+check with the PyXB bindings): well and wellbore names and uids, mdMn/mdMx, grid
+convergence, VS azimuth, memory survey, aziRef, then one station per listing row with
+md, tvd, incl, azi, gtf, dispNs, dispEw, vertSect, dls, rateTurn, rateBuild (uom on
+each), the station time and the temperature as an extension. The header block goes into
+``commonData/comments``.
+"""
+
+from __future__ import annotations
+
+import re
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+from ..fileio import write_text
+from ..tables import format_time
+from .listing import Listing
+from .metadata import Identity, header_items
+
+NS = "http://www.witsml.org/schemas/1series"
+VERSION = "1.4.1.1"
+AZI_REF = {"true": "true north", "grid": "grid north", "unknown": "unknown"}
+TEXT_MAX = 40
+"""WITSML's limit for short enumerated strings (typeSurveyTool, calcAlgorithm)."""
+
+STATION_ELEMENTS = (
+    ("md", "md"),
+    ("tvd", "tvd"),
+    ("incl", "inc"),
+    ("azi", "azi"),
+    ("gtf", "gtf"),
+    ("dispNs", "north"),
+    ("dispEw", "east"),
+    ("vertSect", "vs"),
+    ("dls", "dls"),
+    ("rateTurn", "turn"),
+    ("rateBuild", "build"),
+)
+"""WITSML station element and the listing role it holds, in schema order."""
+
+
+def uid(name: str) -> str:
+    """A WITSML uid from a name: letters, digits, '.', '_' and '-' only."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-") or "unnamed"
+
+
+def _uom(unit: str) -> str:
+    return {"deg": "dega"}.get(unit, unit.replace("deg/", "dega/"))
+
+
+def _sub(parent: ET.Element, tag: str, text: object = None, **attrs: str) -> ET.Element:
+    child = ET.SubElement(parent, f"{{{NS}}}{tag}", attrs)
+    if text is not None:
+        child.text = text if isinstance(text, str) else repr(float(text))  # type: ignore[arg-type]
+    return child
+
+
+def _station(parent: ET.Element, listing: Listing, k: int) -> None:
+    meta = listing.meta
+    station = _sub(parent, "trajectoryStation", uid=f"stn-{k + 1}")
+    if listing.has("time"):
+        _sub(station, "dTimStn", str(listing["time"][k]))
+    tie = meta.tie_on is not None and meta.tie_on["md_m"] is not None
+    if k == 0 and tie and abs(listing["md"][0] * listing.to_m - meta.tie_on["md_m"]) < 1e-6:
+        kind = "tie in point"
+    else:
+        kind = "gyro north seeking" if meta.tool else "unknown"
+    _sub(station, "typeTrajStation", kind)
+    if meta.tool:
+        _sub(station, "typeSurveyTool", meta.tool[:TEXT_MAX])
+    if meta.method:
+        _sub(station, "calcAlgorithm", meta.method.replace("-", " ")[:TEXT_MAX])
+    for tag, role in STATION_ELEMENTS:
+        if listing.has(role):
+            _sub(station, tag, listing[role][k], uom=_uom(listing.field(role).unit))
+    if listing.has("temp"):
+        ext = _sub(station, "extensionNameValue", uid=f"temp-{k + 1}")
+        _sub(ext, "name", "temperature")
+        _sub(ext, "value", listing["temp"][k], uom="degC")
+        _sub(ext, "dataType", "double")
+
+
+def build_witsml(listing: Listing, ident: Identity) -> ET.Element:
+    """The ``trajectorys`` document as an element tree."""
+    ET.register_namespace("", NS)
+    meta = listing.meta
+    root = ET.Element(f"{{{NS}}}trajectorys", version=VERSION)
+    traj = _sub(
+        root,
+        "trajectory",
+        uidWell=uid(ident.well),
+        uidWellbore=uid(ident.wellbore),
+        uid=uid(f"{ident.wellbore}-survey"),
+    )
+    _sub(traj, "nameWell", ident.well)
+    _sub(traj, "nameWellbore", ident.wellbore)
+    _sub(traj, "name", f"{ident.wellbore} survey")
+    if listing.has("time"):
+        _sub(traj, "dTimTrajStart", str(listing["time"][0]))
+        _sub(traj, "dTimTrajEnd", str(listing["time"][-1]))
+    md_uom = listing.field("md").unit
+    _sub(traj, "mdMn", listing["md"][0], uom=md_uom)
+    _sub(traj, "mdMx", listing["md"][-1], uom=md_uom)
+    if meta.convergence_deg is not None:
+        _sub(traj, "gridConUsed", meta.convergence_deg, uom="dega")
+    if meta.vs_azimuth_deg is not None:
+        _sub(traj, "aziVertSect", meta.vs_azimuth_deg, uom="dega")
+    _sub(traj, "memory", "true")
+    _sub(traj, "aziRef", AZI_REF[meta.north_reference])
+    for k in range(len(listing)):
+        _station(traj, listing, k)
+    common = _sub(traj, "commonData")
+    _sub(common, "sourceName", "boretrace")
+    _sub(common, "dTimCreation", format_time(ident.created))
+    _sub(common, "comments", "\n".join(f"{a}: {b}" for a, b in header_items(listing, ident)))
+    return root
+
+
+def render_witsml(listing: Listing, ident: Identity) -> str:
+    """The WITSML document as indented XML text with its declaration."""
+    root = build_witsml(listing, ident)
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def write_witsml(path: str | Path, listing: Listing, ident: Identity) -> None:
+    """Write the WITSML file atomically (UTF-8)."""
+    write_text(path, render_witsml(listing, ident))
