@@ -27,7 +27,8 @@ class Sim:
     def __init__(self, state: Path, *extra: str) -> None:
         self.proc = subprocess.Popen(
             [str(SIM), "--state", str(state), "--jump", "--start-time", str(T0), *extra],
-            stdout=subprocess.PIPE, text=True,
+            stdout=subprocess.PIPE,
+            text=True,
         )
         names = {}
         for _ in range(4):
@@ -98,7 +99,10 @@ def test_schedule_download_power_cut_and_restart(tmp_path):
             assert struct.unpack_from("<I", rec, 4)[0] == k
             assert struct.unpack_from("<I", rec, 8)[0] == T0 + 300 + 600 * k + 60
         status, data = sim.request(0x0C)
-        assert struct.unpack("<II", data) == (2, binascii.crc32(records[1], binascii.crc32(records[0])))
+        assert struct.unpack("<II", data) == (
+            2,
+            binascii.crc32(records[1], binascii.crc32(records[0])),
+        )
         sim.control.write(b"cut\n")  # power fails at once: the process ends with status 3
         assert sim.proc.wait(timeout=5) == 3
     finally:
