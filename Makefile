@@ -5,14 +5,16 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
 FW_BUILD := build/firmware
-DEBIAN_PACKAGES := python3 python3-venv python3-pip cmake make gcc libc6-dev libcmocka-dev
+DEBIAN_PACKAGES := python3 python3-venv python3-pip cmake make gcc libc6-dev libcmocka-dev \
+                   gcc-arm-none-eabi libnewlib-arm-none-eabi
 
-.PHONY: system-deps setup demo test lint format bench firmware firmware-test clean
+.PHONY: system-deps setup demo test lint format bench firmware firmware-test firmware-arm clean
 
 # Debian packages, installed only when something is missing (a bare Debian machine).
 system-deps:
 	@if ! $(PYTHON) -c "import venv, ensurepip" 2>/dev/null || ! command -v cmake >/dev/null \
-	    || ! command -v cc >/dev/null || [ ! -f /usr/include/cmocka.h ]; then \
+	    || ! command -v cc >/dev/null || [ ! -f /usr/include/cmocka.h ] \
+	    || ! command -v arm-none-eabi-gcc >/dev/null; then \
 	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y \
 	    --no-install-recommends $(DEBIAN_PACKAGES); fi
 
@@ -42,8 +44,14 @@ firmware: system-deps
 	cmake -S firmware -B $(FW_BUILD) -DCMAKE_BUILD_TYPE=Debug -DPython3_EXECUTABLE=$$(command -v $(PYTHON))
 	cmake --build $(FW_BUILD) -j2
 
-firmware-test: firmware
+firmware-test: firmware firmware-arm
 	ctest --test-dir $(FW_BUILD) --output-on-failure
+
+# Cross-compile the Cortex-M0+ image and print its size report.
+firmware-arm: system-deps
+	cmake -S firmware -B build/arm -DCMAKE_BUILD_TYPE=MinSizeRel -DBT_TESTS=OFF \
+	  -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/firmware/cmake/arm-none-eabi.cmake
+	cmake --build build/arm -j2
 
 bench: setup
 	$(BIN)/python bench/accuracy.py

@@ -24,12 +24,26 @@ add_library(bt_core STATIC
 )
 target_link_libraries(bt_core PUBLIC m)
 
+target_include_directories(bt_core PUBLIC core/include)
+
+if(CMAKE_CROSSCOMPILING)
+    # The Cortex-M0+ image for the STM32L073 board.
+    add_executable(boretrace-fw.elf port/stm32l0/startup.c port/stm32l0/board.c
+                   port/stm32l0/main.c)
+    target_link_libraries(boretrace-fw.elf PRIVATE bt_core)
+    target_link_options(boretrace-fw.elf PRIVATE
+        -T${CMAKE_CURRENT_SOURCE_DIR}/port/stm32l0/linker.ld
+        -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/boretrace-fw.map)
+    add_custom_command(TARGET boretrace-fw.elf POST_BUILD
+        COMMAND arm-none-eabi-size --format=berkeley boretrace-fw.elf)
+    return()
+endif()
+
 # The host port's hardware models, shared by the simulator and the tests.
 add_library(bt_host_models STATIC port/host/xmem_sim.c port/host/max31865_sim.c
             port/host/board.c)
 target_include_directories(bt_host_models PUBLIC port/host)
 target_link_libraries(bt_host_models PUBLIC bt_core)
-target_include_directories(bt_core PUBLIC core/include)
 
 # The host simulator: the same core behind pseudo-terminals.
 add_executable(boretrace-fw-sim port/host/main.c)
