@@ -6,15 +6,16 @@ STAMP := $(VENV)/.installed
 
 FW_BUILD := build/firmware
 DEBIAN_PACKAGES := python3 python3-venv python3-pip cmake make gcc libc6-dev libcmocka-dev \
-                   gcc-arm-none-eabi libnewlib-arm-none-eabi
+                   gcc-arm-none-eabi libnewlib-arm-none-eabi clang libclang-rt-14-dev
 
-.PHONY: system-deps setup demo test lint format bench firmware firmware-test firmware-arm clean
+.PHONY: system-deps setup demo test lint format bench firmware firmware-test firmware-arm firmware-fuzz clean
 
 # Debian packages, installed only when something is missing (a bare Debian machine).
 system-deps:
 	@if ! $(PYTHON) -c "import venv, ensurepip" 2>/dev/null || ! command -v cmake >/dev/null \
 	    || ! command -v cc >/dev/null || [ ! -f /usr/include/cmocka.h ] \
-	    || ! command -v arm-none-eabi-gcc >/dev/null; then \
+	    || ! command -v arm-none-eabi-gcc >/dev/null || ! command -v clang >/dev/null \
+	    || [ -z "$$(ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a 2>/dev/null)" ]; then \
 	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y \
 	    --no-install-recommends $(DEBIAN_PACKAGES); fi
 
@@ -44,8 +45,17 @@ firmware: system-deps
 	cmake -S firmware -B $(FW_BUILD) -DCMAKE_BUILD_TYPE=Debug -DPython3_EXECUTABLE=$$(command -v $(PYTHON))
 	cmake --build $(FW_BUILD) -j2
 
-firmware-test: firmware firmware-arm
+firmware-test: firmware firmware-arm firmware-fuzz
 	ctest --test-dir $(FW_BUILD) --output-on-failure
+
+# libFuzzer targets (clang), each run for a bounded time.
+FUZZ_SECONDS ?= 20
+firmware-fuzz: system-deps
+	CC=clang cmake -S firmware -B build/fuzz -DCMAKE_BUILD_TYPE=Debug -DBT_TESTS=OFF -DBT_FUZZ=ON
+	cmake --build build/fuzz -j2
+	mkdir -p build/fuzz/corpus-protocol build/fuzz/corpus-log
+	build/fuzz/fuzz_protocol -max_total_time=$(FUZZ_SECONDS) -max_len=2048 build/fuzz/corpus-protocol
+	build/fuzz/fuzz_log_mount -max_total_time=$(FUZZ_SECONDS) -max_len=4096 build/fuzz/corpus-log
 
 # Cross-compile the Cortex-M0+ image and print its size report.
 firmware-arm: system-deps

@@ -6,8 +6,14 @@ set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
 option(BT_TESTS "Build the host unit tests (needs cmocka)" ON)
+option(BT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion)
+if(BT_FUZZ)
+    # instrument everything for coverage and sanitizers; the targets add the fuzzer main
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g)
+    add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_library(bt_core STATIC
     core/src/crc.c
@@ -49,6 +55,15 @@ target_link_libraries(bt_host_models PUBLIC bt_core)
 add_executable(boretrace-fw-sim port/host/main.c)
 target_link_libraries(boretrace-fw-sim PRIVATE bt_host_models bt_core m)
 target_compile_options(boretrace-fw-sim PRIVATE -Wno-conversion)
+
+if(BT_FUZZ)
+    foreach(name fuzz_protocol fuzz_log_mount)
+        add_executable(${name} tests/${name}.c)
+        target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+        target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+        target_link_libraries(${name} PRIVATE bt_host_models bt_core)
+    endforeach()
+endif()
 
 if(BT_TESTS)
     enable_testing()

@@ -275,6 +275,46 @@ static void full_log_stops_and_flags(void **state)
     assert_int_equal(call(0x09, NULL, 0), 6); /* MEASURE NOW refused: full */
 }
 
+/* Download the full 510-record log with READ (15 records a frame) and count every wire
+ * byte both ways: the protocol's efficiency and the time it implies at 115200 baud. */
+static void full_log_download_efficiency(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 130u, 600u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(0x06, NULL, 0), 0);
+    run_until_state(BT_STATE_FULL, 200000);
+    uint32_t wire_bytes = 0, trips = 0, payload = 0, crc = BT_CRC32_INIT;
+    for (uint32_t index = 0; index < dev.log.count; trips++) {
+        uint8_t arg[5];
+        bt_put_u32(arg, index);
+        arg[4] = 15;
+        uint8_t req[8] = {1, (uint8_t)(trips % 255u + 1u), 0x0A};
+        memcpy(req + 3, arg, 5);
+        uint8_t wire[BT_FRAME_MAX_WIRE];
+        wire_bytes += (uint32_t)bt_frame_encode(req, 8, wire, sizeof wire);
+        assert_int_equal(call_seq(req[1], 0x0A, arg, 5), 0);
+        wire_bytes += (uint32_t)bt_frame_encode(resp, resp_len, wire, sizeof wire);
+        uint32_t n = resp[8];
+        for (uint32_t k = 0; k < n; k++) {
+            crc = bt_crc32(crc, resp + 9 + 64 * k, 64);
+        }
+        payload += n * 64u;
+        index += n;
+    }
+    assert_int_equal(call(0x0C, NULL, 0), 0);
+    assert_int_equal(bt_get_u32(resp + 8), crc);
+    double efficiency = (double)payload / (double)wire_bytes;
+    double seconds = (double)wire_bytes * 10.0 / 115200.0; /* 8N1: 10 bits a byte */
+    print_message("full-log download: %u records, %u round trips, %u record bytes, %u wire "
+                  "bytes, efficiency %.1f %%, %.2f s at 115200 baud (%.2f s of payload)\n",
+                  dev.log.count, trips, payload, wire_bytes, 100.0 * efficiency, seconds,
+                  (double)payload * 10.0 / 115200.0);
+    assert_int_equal(payload, 510u * 64u);
+    assert_true(efficiency >= 0.90);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -286,6 +326,7 @@ int main(void)
         cmocka_unit_test_setup(erase_needs_the_token, setup),
         cmocka_unit_test_setup(power_loss_keeps_records_and_blocks_until_clock_set, setup),
         cmocka_unit_test_setup(full_log_stops_and_flags, setup),
+        cmocka_unit_test_setup(full_log_download_efficiency, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
