@@ -14,10 +14,10 @@ from __future__ import annotations
 import binascii
 import json
 import random
+import struct
 import sys
 
 from cobs import cobs
-
 
 MAX_PAYLOAD = 1000
 
@@ -43,6 +43,76 @@ def classify(wire: bytes) -> str:
     if len(body) - 2 > MAX_PAYLOAD:
         return "long"
     return "ok" if crc16(body[:-2]) == int.from_bytes(body[-2:], "big") else "crc"
+
+
+T0 = 1_800_000_000
+ERASE_KEY = 0x45524153
+
+
+def config_bytes(mode: int = 0, count: int = 0, first: int = 0, interval: int = 0) -> bytes:
+    """The 96-byte configuration of docs/protocol.md (no times, site zero, 60 s + 60 s)."""
+    cfg = bytearray(96)
+    struct.pack_into("<BBHII", cfg, 0, mode, 0, count, first, interval)
+    struct.pack_into("<HH", cfg, 72, 60, 60)
+    struct.pack_into("<i", cfg, 80, 1_000_000)
+    return bytes(cfg)
+
+
+def exchanges() -> list[dict]:
+    """Requests and the replies a fresh controller must give, in this order.
+
+    Device state at the start: blank memories (64 KiB records, capacity 510, epoch 1),
+    serial 0, clock at 1800000000 s but not set, firmware 1.0.0, protocol 1.
+    """
+    seq = 0
+    out = []
+
+    def step(
+        name: str, cmd: int, args: bytes, status: int, data: bytes = b"", same: bool = False
+    ) -> None:
+        nonlocal seq
+        if not same:
+            seq += 1
+        request = bytes([1, seq, cmd]) + args
+        reply = bytes([1, seq, cmd | 0x80, status]) + data
+        out.append({"name": name, "request": frame(request).hex(), "reply": frame(reply).hex()})
+
+    info = struct.pack("<BBBBIIIIBBHH", 1, 0, 0, 1, 0, 510, 0, 1, 0, 0, 64, MAX_PAYLOAD)
+    cont = config_bytes(1, 3, T0 + 600, 600)
+    step("INFO on a fresh tool", 0x01, b"", 0, info)
+    step("SET_TIME", 0x03, struct.pack("<I", T0), 0)
+    step("GET_TIME after setting", 0x02, b"", 0, struct.pack("<IB", T0, 1))
+    step("GET_CONFIG: defaults", 0x04, b"", 0, config_bytes())
+    step("SET_CONFIG continuous", 0x05, cont, 0)
+    step("SET_CONFIG interval too short", 0x05, config_bytes(1, 3, T0 + 600, 60), 5, b"\x03")
+    step("unknown command", 0x33, b"", 3)
+    step("SET_TIME with 2 bytes", 0x03, b"\x01\x02", 4)
+    step("READ an empty log", 0x0A, struct.pack("<IB", 0, 1), 8)
+    step("ERASE with a wrong token", 0x0B, struct.pack("<I", 1), 7)
+    step("LOG_CRC of an empty log", 0x0C, b"", 0, struct.pack("<II", 0, 0))
+    step(
+        "LOG_CRC again with the same sequence: the cached reply",
+        0x0C,
+        b"",
+        0,
+        struct.pack("<II", 0, 0),
+        same=True,
+    )
+    step("DISARM when not armed", 0x07, b"", 6, b"\x05")
+    step("ERASE with the token", 0x0B, struct.pack("<I", 1 ^ ERASE_KEY), 0, struct.pack("<I", 2))
+    step("ARM", 0x06, b"", 0, struct.pack("<I", T0 + 600))
+    step("SET_CONFIG while armed", 0x05, cont, 6, b"\x04")
+    good = frame(bytes([1, 99, 0x01]))
+    bad = bytearray(good)
+    bad[2] ^= 0x20
+    out.append(
+        {
+            "name": "corrupted frame: NAK",
+            "request": bytes(bad).hex(),
+            "reply": frame(bytes([1, 0, 0xFF, 1])).hex(),
+        }
+    )
+    return out
 
 
 def vectors() -> dict:
@@ -120,6 +190,7 @@ def vectors() -> dict:
         "cobs": cobs_cases,
         "frames": frames,
         "bad_frames": bad,
+        "exchanges": exchanges(),
     }
 
 

@@ -40,6 +40,7 @@ def main(src: str, dst: str) -> None:
     table("cobs_vectors", [(r["raw"], r["encoded"], 0, "") for r in v["cobs"]])
     table("frame_vectors", [(r["payload"], r["wire"], 0, "") for r in v["frames"]])
     table("bad_frame_vectors", [(r["wire"], "", 0, r["error"]) for r in v["bad_frames"]])
+    table("exchange_vectors", [(r["request"], r["reply"], 0, r["name"]) for r in v["exchanges"]])
     with open(dst, "w", encoding="utf-8") as handle:
         handle.write("\n".join(out) + "\n")
 

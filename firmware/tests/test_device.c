@@ -12,6 +12,7 @@
 #include "bt/crc.h"
 #include "bt/device.h"
 #include "bt/record.h"
+#include "vectors.h"
 
 #define T0 1800000000u
 
@@ -315,6 +316,34 @@ static void full_log_download_efficiency(void **state)
     assert_true(efficiency >= 0.90);
 }
 
+/* The request/reply exchanges of protocol/vectors.json, byte for byte, in order. */
+static void shared_exchange_vectors(void **state)
+{
+    (void)state;
+    for (size_t k = 0; k < EXCHANGE_VECTORS_COUNT; k++) {
+        const bt_vector *v = &exchange_vectors[k];
+        board_queue_put(&brd.pc_in, v->a, v->a_len);
+        uint8_t out[BT_FRAME_MAX_WIRE];
+        size_t n = 0;
+        for (int step = 0; step < 10 && n == 0; step++) {
+            bt_device_step(&dev);
+            n = board_queue_get(&brd.pc_out, out, sizeof out);
+        }
+        if (n != v->b_len || memcmp(out, v->b, n) != 0) {
+            print_error("exchange %u (%s): reply differs\n got:  ", (unsigned)k, v->tag);
+            for (size_t i = 0; i < n; i++) {
+                print_error("%02x", out[i]);
+            }
+            print_error("\n want: ");
+            for (size_t i = 0; i < v->b_len; i++) {
+                print_error("%02x", v->b[i]);
+            }
+            print_error("\n");
+            fail();
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -327,6 +356,7 @@ int main(void)
         cmocka_unit_test_setup(power_loss_keeps_records_and_blocks_until_clock_set, setup),
         cmocka_unit_test_setup(full_log_stops_and_flags, setup),
         cmocka_unit_test_setup(full_log_download_efficiency, setup),
+        cmocka_unit_test_setup(shared_exchange_vectors, setup),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
