@@ -187,6 +187,10 @@ static void continuous_schedule_runs_and_records(void **state)
     assert_int_equal(resp[4], BT_STATE_DONE);
     uint32_t module_s = bt_get_u32(resp + 7);
     assert_true(module_s >= 3u * 120u && module_s <= 3u * 125u);
+    uint32_t awake_s = bt_get_u32(resp + 11);
+    assert_true(awake_s < module_s); /* the controller slept between measurements */
+    uint32_t energy_j = bt_get_u32(resp + 15);
+    assert_true(energy_j >= module_s * 6u && energy_j <= (module_s + 1u) * 6u + awake_s);
 }
 
 static void retried_request_is_not_executed_twice(void **state)

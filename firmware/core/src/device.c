@@ -323,6 +323,7 @@ void bt_device_step(bt_device *dev)
     } else {
         dev->hal->sleep_until(dev->hal->ctx, bt_device_next_wake(dev)); /* 0: a byte */
     }
+    dev->last_ms = dev->hal->millis(dev->hal->ctx); /* sleeping is not awake time */
 }
 
 void bt_device_measure_now(bt_device *dev)
