@@ -1,0 +1,123 @@
+"""``boretrace uncertainty``: ISCWSA-style position covariance of a survey under a tool model."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import click
+
+from ..errors import InputError
+from .common import fail_cleanly, make_site, site_options
+
+
+def _magnetic(model, dip: float | None, declination: float | None, total_field: float | None):
+    """The magnetic reference from the options, checked; None for a non-magnetic model."""
+    from ..uncertainty.propagate import MagneticField
+
+    if not model.magnetic:
+        return None
+    given = {"--dip": dip, "--declination": declination, "--total-field": total_field}
+    for option, value in given.items():
+        if value is None:
+            raise InputError(
+                f"model {model.name} is magnetic: it needs --dip, --declination and --total-field",
+                option,
+            )
+        if not math.isfinite(value):
+            raise InputError(f"not a finite number: {value!r}", option)
+    if not -90.0 < dip < 90.0:
+        raise InputError(f"dip {dip:g} deg must lie in (-90, 90)", "--dip")
+    if not -180.0 <= declination <= 180.0:
+        raise InputError(
+            f"declination {declination:g} deg must lie in [-180, 180]", "--declination"
+        )
+    if not 0.0 < total_field < 1e6:
+        raise InputError(f"total field {total_field:g} nT must lie in (0, 1e6)", "--total-field")
+    return MagneticField(dip, declination, total_field)
+
+
+@click.command("uncertainty")
+@click.argument(
+    "survey_file", metavar="SURVEY.csv", type=click.Path(dir_okay=False, path_type=Path)
+)
+@click.option(
+    "--model",
+    "model_name",
+    required=True,
+    help="Built-in model (iscwsa-mwd-rev4, GYRO-NS, GYRO-NS-CT, boretrace-fog) or a "
+    "tool-model file (YAML or JSON, see docs/uncertainty.md).",
+)
+@site_options
+@click.option("--dip", type=float, default=None, help="Magnetic dip, degrees (magnetic models).")
+@click.option(
+    "--declination",
+    type=float,
+    default=None,
+    help="Magnetic declination, degrees east of true north (magnetic models).",
+)
+@click.option(
+    "--total-field", type=float, default=None, help="Total magnetic field, nT (magnetic models)."
+)
+@click.option(
+    "--confidence",
+    type=float,
+    default=0.95,
+    show_default=True,
+    help="Confidence of the horizontal ellipse (2-D), strictly between 0 and 1.",
+)
+@click.option(
+    "-o",
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="Output covariance CSV (one row per station, m²).",
+)
+@click.option(
+    "--terms-out",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also write each term's NEV covariance per station to this CSV.",
+)
+@fail_cleanly
+def uncertainty(
+    survey_file: Path,
+    model_name: str,
+    latitude: float,
+    height: float,
+    gravity: float | None,
+    dip: float | None,
+    declination: float | None,
+    total_field: float | None,
+    confidence: float,
+    out_file: Path,
+    terms_out: Path | None,
+) -> None:
+    """Position covariance of every station of SURVEY.csv (md_m,inc_deg,azi_deg) under a
+    tool error model (ISCWSA framework, SPE 67616): NEV and HLA covariance and the
+    horizontal error ellipse at --confidence. Azimuths are true north."""
+    from ..trajectory.survey import read_survey_csv
+    from ..uncertainty.model import load_model
+    from ..uncertainty.propagate import position_covariance
+    from ..uncertainty.table import write_covariance, write_terms
+
+    if not (math.isfinite(confidence) and 0.0 < confidence < 1.0):
+        raise InputError(
+            f"confidence must lie strictly between 0 and 1, got {confidence:g}", "--confidence"
+        )
+    site = make_site(latitude, height, gravity)
+    model = load_model(model_name)
+    magnetic = _magnetic(model, dip, declination, total_field)
+    survey = read_survey_csv(survey_file)
+    cov = position_covariance(survey, model, site, magnetic, per_term=terms_out is not None)
+    write_covariance(out_file, cov, confidence)
+    if terms_out is not None:
+        write_terms(terms_out, cov)
+    click.echo(
+        f"{len(survey)} stations, model {model.name} ({len(model)} terms); wrote {out_file}"
+        + (f" and {terms_out}" if terms_out is not None else "")
+    )
+
+
+COMMANDS = [uncertainty]

@@ -1,0 +1,1 @@
+"""The PC side of the controller: wire protocol, serial client, port scan."""

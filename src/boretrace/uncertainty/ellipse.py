@@ -1,0 +1,54 @@
+"""What a covariance means along the hole: HLA axes and the horizontal error ellipse.
+
+HLA is high side, lateral (right) and along-hole; the rotation from NEV follows
+Williamson (SPE 67616, eq. A-28). The horizontal ellipse is the NE block of the
+covariance, its semi-axes scaled to a confidence level with the 2-D chi-square
+quantile k = √(−2 ln(1 − p)).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .propagate import full_matrix
+
+
+def nev_to_hla(inc_rad: ArrayLike, azi_rad: ArrayLike) -> NDArray:
+    """Rows H, L, A expressed in NEV, shape (n, 3, 3)."""
+    inc, azi = np.asarray(inc_rad, dtype=float), np.asarray(azi_rad, dtype=float)
+    si, ci, sa, ca = np.sin(inc), np.cos(inc), np.sin(azi), np.cos(azi)
+    zero = np.zeros_like(inc)
+    high = np.stack([ci * ca, ci * sa, -si], axis=-1)
+    lateral = np.stack([-sa, ca, zero], axis=-1)
+    along = np.stack([si * ca, si * sa, ci], axis=-1)
+    return np.stack([high, lateral, along], axis=-2)
+
+
+def hla_covariance(nev6: NDArray, inc_rad: ArrayLike, azi_rad: ArrayLike) -> NDArray:
+    """HLA covariance, six components HH, LL, AA, HL, HA, LA (n, 6), from NEV (n, 6)."""
+    rot = nev_to_hla(inc_rad, azi_rad)
+    hla = rot @ full_matrix(nev6) @ np.swapaxes(rot, -1, -2)
+    return np.stack(
+        [hla[:, 0, 0], hla[:, 1, 1], hla[:, 2, 2], hla[:, 0, 1], hla[:, 0, 2], hla[:, 1, 2]],
+        axis=-1,
+    )
+
+
+def chi2_2d_scale(confidence: float) -> float:
+    """Semi-axis multiplier k of a 2-D normal at ``confidence``: P(r² ≤ k²) = p."""
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must lie in (0, 1), got {confidence!r}")
+    return float(np.sqrt(-2.0 * np.log1p(-confidence)))
+
+
+def horizontal_ellipse(nev6: NDArray, confidence: float) -> dict[str, NDArray]:
+    """Semi-major, semi-minor (m, at ``confidence``) and major-axis azimuth (0–180°)."""
+    nn, ee, ne = nev6[:, 0], nev6[:, 1], nev6[:, 3]
+    mean = 0.5 * (nn + ee)
+    radius = np.hypot(0.5 * (nn - ee), ne)
+    k = chi2_2d_scale(confidence)
+    major = k * np.sqrt(np.maximum(mean + radius, 0.0))
+    minor = k * np.sqrt(np.maximum(mean - radius, 0.0))
+    azimuth = np.degrees(0.5 * np.arctan2(2.0 * ne, nn - ee)) % 180.0
+    return {"semi_major_m": major, "semi_minor_m": minor, "major_azi_deg": azimuth}

@@ -1,0 +1,324 @@
+"""ISCWSA error propagation (SPE 67616): weighting functions → error vectors → covariance.
+
+For each term and station k the weighting functions (∂depth, ∂inc, ∂azi per unit
+error) are turned into NEV error vectors with the derivatives of position with
+respect to the survey measurements (Williamson eqs. A-4 to A-6, balanced tangential):
+
+    e*_k = σ · ∂r_k/∂p_k · w_k                      (the station itself)
+    e_k  = σ · (∂r_k/∂p_k + ∂r_{k+1}/∂p_k) · w_k     (every station after it)
+
+and accumulated by propagation mode: random ``Σ_{j<k} e_j e_jᵀ + e*_k e*_kᵀ``;
+systematic (within one survey leg), per-well and global ``E_k E_kᵀ`` with
+``E_k = Σ_{j<k} e_j + e*_k`` (legs are independent for systematic terms; within
+one well per-well and global coincide). At vertical stations a term's singular
+vector replaces its weighting functions (ISCWSA). The first station is the tie-on
+and carries no error, as in the ISCWSA Rev4 example workbook. Everything is
+vectorised over terms and stations; covariances are kept as their six distinct
+components NN, EE, VV, NE, NV, EV; error vectors are stored component first,
+(3, terms, stations), so that every operation runs over contiguous station arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..earth import EARTH_RATE_RAD_S, Site
+from ..errors import InputError
+from ..trajectory.mincurve import minimum_curvature
+from ..trajectory.survey import Survey
+from .expr import MEMO
+from .model import ToolModel
+
+COMPONENTS = ("nn", "ee", "vv", "ne", "nv", "ev")
+"""The six distinct covariance components, in the order kept in every array."""
+_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+@dataclass(frozen=True)
+class MagneticField:
+    """The geomagnetic reference a magnetic model needs: degrees and nT."""
+
+    dip_deg: float
+    declination_deg: float
+    total_field_nt: float
+
+
+@dataclass(frozen=True)
+class Covariance:
+    """Total (and, when asked for, per-term) NEV position covariance per station, m²."""
+
+    md_m: NDArray
+    inc_rad: NDArray
+    azi_rad: NDArray
+    names: tuple[str, ...]
+    modes: tuple[str, ...]
+    nev: NDArray  # (stations, 6), components in COMPONENTS order
+    per_term: NDArray | None = None  # (terms, stations, 6)
+
+
+def outer6(v: NDArray) -> NDArray:
+    """The six distinct components of v vᵀ for vectors stored component-first (3, ...)."""
+    return np.stack([v[a] * v[b] for a, b in _PAIRS])
+
+
+def _outer6_sum(v: NDArray) -> NDArray:
+    """Σ over terms of v vᵀ, for v (3, terms, n): shape (6, n)."""
+    return np.stack([np.einsum("tn,tn->n", v[a], v[b]) for a, b in _PAIRS])
+
+
+def full_matrix(c6: NDArray) -> NDArray:
+    """Symmetric 3×3 matrices (..., 3, 3) from six components (..., 6)."""
+    m = np.empty((*c6.shape[:-1], 3, 3))
+    for k, (a, b) in enumerate(_PAIRS):
+        m[..., a, b] = c6[..., k]
+        m[..., b, a] = c6[..., k]
+    return m
+
+
+def _namespace(
+    survey: Survey, tvd: NDArray, site: Site, magnetic: MagneticField | None, model: ToolModel
+) -> dict[str, Any]:
+    """The values the weighting-function formulas read (radians, m, m/s², rad/h, nT)."""
+    inc, azi = np.radians(survey.inc_deg), np.radians(survey.azi_deg)
+    prev = np.r_[0, np.arange(len(inc) - 1)]
+    ns: dict[str, Any] = {
+        "md": survey.md_m,
+        "tvd": tvd,
+        "inc": inc,
+        "azi": azi,
+        "md_prev": survey.md_m[prev],
+        "inc_prev": inc[prev],
+        "azi_prev": azi[prev],
+        "latitude": float(np.radians(site.latitude_deg)),
+        "gravity": site.gravity_ms2,
+        "earth_rate": EARTH_RATE_RAD_S * 3600.0,
+        **model.parameters,
+        MEMO: {},
+    }
+    if magnetic is not None:
+        declination = float(np.radians(magnetic.declination_deg))
+        ns.update(
+            dip=float(np.radians(magnetic.dip_deg)),
+            declination=declination,
+            total_field=magnetic.total_field_nt,
+            azm=azi - declination,
+        )
+    return ns
+
+
+def _weights(model: ToolModel, ns: dict[str, Any], n: int) -> tuple[NDArray, NDArray]:
+    """Weighting functions and singular vectors (zero where none), both (3, terms, n)."""
+    w = np.zeros((3, len(model.terms), n))
+    sing = np.zeros((3, len(model.terms), n))
+    for t, term in enumerate(model.terms):
+        for c, expr in enumerate((term.depth, term.inclination, term.azimuth)):
+            if not expr.is_zero:
+                w[c, t] = expr(ns)
+        for c, expr in enumerate(term.singular or ()):
+            sing[c, t] = expr(ns)
+    return w, sing
+
+
+def error_vectors(
+    md: NDArray,
+    inc: NDArray,
+    azi: NDArray,
+    w: NDArray,
+    sing: NDArray,
+    has_sing: NDArray,
+    vertical: NDArray,
+    tangential: NDArray,
+) -> tuple[NDArray, NDArray]:
+    """Per-unit-magnitude error vectors e and e*, NEV component first: (3, terms, n), m.
+
+    ``w`` holds the depth, inclination and azimuth weighting functions (3, terms, n);
+    ``sing`` the singular vectors of the terms marked in ``has_sing``, used at
+    ``vertical`` stations; ``tangential`` marks terms whose error covers the whole
+    preceding interval and nothing else (e = e*).
+    """
+    si, ci, sa, ca = np.sin(inc), np.cos(inc), np.sin(azi), np.cos(azi)
+    t = np.stack([si * ca, si * sa, ci])
+    dt_di = np.stack([ci * ca, ci * sa, -si])
+    dt_da = np.stack([-si * sa, si * ca, np.zeros_like(si)])
+    half_prev = np.r_[0.0, 0.5 * np.diff(md)]
+    half_next = np.r_[0.5 * np.diff(md), 0.0]
+    d_star = np.zeros_like(t)
+    d_star[:, 1:] = 0.5 * (t[:, :-1] + t[:, 1:])
+    d_next = np.zeros_like(t)
+    d_next[:, :-1] = -0.5 * (t[:, :-1] + t[:, 1:])
+    half_both = half_prev + half_next
+    depth = np.flatnonzero(np.any(w[0] != 0.0, axis=-1))
+    e = np.empty_like(w)
+    estar = np.empty_like(w)
+    with np.errstate(invalid="ignore", over="ignore"):  # non-finite results are checked later
+        for d in range(3):
+            angular = w[1] * dt_di[d]
+            angular += w[2] * dt_da[d]
+            np.multiply(angular, half_prev, out=estar[d])
+            np.multiply(angular, half_both, out=e[d])
+            if depth.size:
+                estar[d, depth] += w[0, depth] * d_star[d]
+                e[d, depth] += w[0, depth] * (d_star[d] + d_next[d])
+            if np.any(tangential):
+                e[d, tangential] = estar[d, tangential] = 2.0 * half_prev * angular[tangential]
+        if np.any(vertical) and np.any(has_sing):
+            rows = np.flatnonzero(has_sing)[:, None]
+            cols = np.flatnonzero(vertical)[None, :]
+            balanced = ~tangential[rows]
+            own = np.where(balanced, half_prev[cols], 2.0 * half_prev[cols])
+            after = np.where(balanced, (half_prev + half_next)[cols], own)
+            for d in range(3):
+                estar[d, rows, cols] = own * sing[d, rows, cols]
+                e[d, rows, cols] = after * sing[d, rows, cols]
+    e[..., 0] = 0.0  # the tie-on station carries no error (ISCWSA Rev4 example workbook)
+    estar[..., 0] = 0.0
+    return e, estar
+
+
+def _exclusive_cumsum(x: NDArray) -> NDArray:
+    """Σ_{j<k} x_j along the last (station) axis."""
+    out = np.zeros_like(x)
+    np.cumsum(x[..., :-1], axis=-1, out=out[..., 1:])
+    return out
+
+
+def accumulate(
+    e: NDArray,
+    estar: NDArray,
+    modes: tuple[str, ...],
+    legs: NDArray | None = None,
+    per_term: bool = True,
+) -> tuple[NDArray, NDArray | None]:
+    """Total covariance (n, 6) and per-term covariance (terms, n, 6) or None.
+
+    ``e`` and ``e*`` are the scaled error vectors (3, terms, n). ``legs`` labels each
+    station with its survey leg (non-decreasing integers); only systematic terms see it:
+    they are correlated within a leg and independent between legs.
+    """
+    modes_arr = np.asarray(modes)
+    random = modes_arr == "random"
+    systematic = (modes_arr == "systematic") if legs is not None else np.zeros_like(random)
+    correlated = ~random
+    running = _exclusive_cumsum(e[:, correlated]) + estar[:, correlated]
+    prior = None
+    if np.any(systematic):
+        legs = np.asarray(legs)
+        starts = np.r_[0, np.flatnonzero(np.diff(legs)) + 1]
+        leg_of = np.cumsum(np.r_[0, np.diff(legs) != 0])
+        sub = systematic[correlated]
+        before = _exclusive_cumsum(e[:, systematic])
+        running[:, sub] -= before[:, :, starts][:, :, leg_of]
+        leg_total = np.add.reduceat(e[:, systematic], starts, axis=-1)
+        prior = (leg_of, leg_total)
+    if per_term:
+        cov = np.empty((6, *e.shape[1:]))
+        cov[:, random] = _exclusive_cumsum(outer6(e[:, random])) + outer6(estar[:, random])
+        cov[:, correlated] = outer6(running)
+        if prior is not None:
+            leg_of, leg_total = prior
+            cov[:, systematic] += _exclusive_cumsum(outer6(leg_total))[..., leg_of]
+        return cov.sum(axis=1).T, np.moveaxis(cov, 0, -1)
+    total = _exclusive_cumsum(_outer6_sum(e[:, random])) + _outer6_sum(estar[:, random])
+    total += _outer6_sum(running)
+    if prior is not None:
+        leg_of, leg_total = prior
+        total += _exclusive_cumsum(_outer6_sum(leg_total))[:, leg_of]
+    return total.T, None
+
+
+def _check_finite(
+    model: ToolModel,
+    survey: Survey,
+    total: NDArray,
+    e: NDArray,
+    estar: NDArray,
+    w: NDArray,
+    vertical: NDArray,
+) -> None:
+    """Refuse a model whose error vectors are not finite where they reach the result."""
+    if np.isfinite(total).all():
+        return
+    bad = ~np.isfinite(estar).all(axis=0)
+    bad[:, :-1] |= ~np.isfinite(e[:, :, :-1]).all(axis=0)
+    t, k = np.argwhere(bad)[0] if bad.any() else (0, int(np.argmax(~np.isfinite(total).all(1))))
+    term = model.terms[t]
+    names = ("depth", "inclination", "azimuth")
+    fields = [n for c, n in enumerate(names) if not np.isfinite(w[c, t, k])]
+    if vertical[k] and term.singular is not None:
+        fields = ["singular"]
+    field = fields[0] if fields else "azimuth"
+    hint = " (singular at vertical: give a 'singular' vector)" if vertical[k] else ""
+    raise InputError(
+        f"term {term.name}: the {field} weighting function is not finite at MD "
+        f"{survey.md_m[k]:g} m, inclination {survey.inc_deg[k]:g} deg{hint}",
+        model.source,
+        field=f"{term.name}.{field}",
+    )
+
+
+def check_survey(survey: Survey, model: ToolModel) -> None:
+    """Refuse grid-north azimuths and stations outside the model's inclination range."""
+    north = getattr(survey, "north_reference", "true")
+    if north != "true":
+        raise InputError(
+            f"azimuths are referenced to {north} north; the error models need true north",
+            survey.source,
+            field="azi_ref",
+        )
+    lo, hi = model.inclination_limits_deg
+    bad = np.flatnonzero((survey.inc_deg < lo) | (survey.inc_deg > hi))
+    if bad.size:
+        k = bad[0]
+        raise InputError(
+            f"inclination {survey.inc_deg[k]:g} deg is outside the {lo:g}-{hi:g} deg "
+            f"range of model {model.name}",
+            survey.source,
+            int(survey.lines[k]),
+            "inc_deg",
+        )
+
+
+def position_covariance(
+    survey: Survey,
+    model: ToolModel,
+    site: Site,
+    magnetic: MagneticField | None = None,
+    legs: NDArray | None = None,
+    tvd_m: NDArray | None = None,
+    per_term: bool = True,
+) -> Covariance:
+    """NEV covariance of every station of ``survey`` under ``model``, total and per term.
+
+    ``tvd_m`` defaults to minimum curvature with the hole taken as vertical above
+    the first station. A magnetic model needs ``magnetic``. ``per_term=False`` keeps
+    only the total (faster, less memory).
+    """
+    if model.magnetic and magnetic is None:
+        raise InputError(
+            f"model {model.name} is magnetic: give --dip, --declination and --total-field",
+            "--dip",
+        )
+    check_survey(survey, model)
+    md = survey.md_m
+    if tvd_m is None:
+        pos, _ = minimum_curvature(md, survey.inc_deg, survey.azi_deg, (0.0, 0.0, md[0]))
+        tvd_m = pos[:, 2]
+    ns = _namespace(survey, np.asarray(tvd_m, dtype=float), site, magnetic, model)
+    inc, azi = ns["inc"], ns["azi"]
+    w, sing = _weights(model, ns, len(md))
+    vertical = np.abs(survey.inc_deg) < model.vertical_inc_limit_deg
+    has_sing = np.array([t.singular is not None for t in model.terms])
+    tangential = np.array([t.tangential for t in model.terms])
+    e, estar = error_vectors(md, inc, azi, w, sing, has_sing, vertical, tangential)
+    sigma = np.array([t.magnitude for t in model.terms])[:, None]
+    e *= sigma
+    estar *= sigma
+    modes = tuple(t.propagation for t in model.terms)
+    total, terms = accumulate(e, estar, modes, legs, per_term)
+    _check_finite(model, survey, total, e, estar, w, vertical)
+    names = tuple(t.name for t in model.terms)
+    return Covariance(md, inc, azi, names, modes, total, terms)

@@ -1,0 +1,64 @@
+"""The Python side of the wire protocol against the shared byte-exact vectors."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from boretrace.device.framing import (
+    FrameError,
+    FrameReader,
+    cobs_decode,
+    cobs_encode,
+    crc16,
+    crc32,
+    decode_frame,
+    encode_frame,
+)
+
+VECTORS = json.loads(
+    (Path(__file__).resolve().parents[1] / "protocol" / "vectors.json").read_text()
+)
+
+
+def test_crcs_match_vectors():
+    for case in VECTORS["crc16_ccitt_false"]:
+        assert crc16(bytes.fromhex(case["data"])) == int(case["crc"], 16)
+    for case in VECTORS["crc32"]:
+        assert crc32(bytes.fromhex(case["data"])) == int(case["crc"], 16)
+
+
+def test_cobs_matches_vectors():
+    for case in VECTORS["cobs"]:
+        raw, enc = bytes.fromhex(case["raw"]), bytes.fromhex(case["encoded"])
+        assert cobs_encode(raw) == enc
+        assert cobs_decode(enc) == raw
+
+
+def test_frames_match_vectors():
+    for case in VECTORS["frames"]:
+        payload, wire = bytes.fromhex(case["payload"]), bytes.fromhex(case["wire"])
+        assert encode_frame(payload) == wire
+        assert decode_frame(wire[:-1]) == payload
+
+
+@pytest.mark.parametrize("case", VECTORS["bad_frames"], ids=lambda c: c["why"])
+def test_bad_frames_are_refused_with_the_right_reason(case):
+    with pytest.raises(FrameError) as err:
+        decode_frame(bytes.fromhex(case["wire"]))
+    assert err.value.kind == case["error"]
+
+
+def test_exchange_requests_are_well_formed_frames():
+    for case in VECTORS["exchanges"][:-1]:
+        request = decode_frame(bytes.fromhex(case["request"])[:-1])
+        reply = decode_frame(bytes.fromhex(case["reply"])[:-1])
+        assert request[0] == reply[0] == 1
+        assert reply[1] == request[1] and reply[2] == request[2] | 0x80
+
+
+def test_reader_splits_resynchronises_and_bounds():
+    wire = encode_frame(b"\x01\x02\x03")
+    reader = FrameReader(limit=50)
+    assert reader.feed(b"\x00" + wire[:3]) == []
+    assert reader.feed(wire[3:] + b"\x55" * 80 + b"\x00" + wire) == [wire[:-1], None, wire[:-1]]
