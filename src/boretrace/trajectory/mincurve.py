@@ -33,6 +33,19 @@ def ratio_factor(beta: NDArray) -> NDArray:
     return np.where(small, 1.0 + half**2 / 3.0, np.tan(safe) / safe)
 
 
+def minimum_curvature_steps(
+    md_m: ArrayLike, inc_deg: ArrayLike, azi_deg: ArrayLike
+) -> tuple[NDArray, NDArray]:
+    """NED displacement of each interval (n − 1, 3), m, and its dogleg (n − 1,), rad.
+
+    ΔP = ΔMD/2 · RF(β) · (t1 + t2): the chord of the circular arc between the stations.
+    """
+    t = unit_tangent(inc_deg, azi_deg)
+    beta = dogleg(t[:-1], t[1:])
+    step = (0.5 * np.diff(np.asarray(md_m, dtype=float)) * ratio_factor(beta))[:, None]
+    return step * (t[:-1] + t[1:]), beta
+
+
 def minimum_curvature(
     md_m: ArrayLike, inc_deg: ArrayLike, azi_deg: ArrayLike, tie_ned_m: ArrayLike = (0, 0, 0)
 ) -> tuple[NDArray, NDArray]:
@@ -40,11 +53,8 @@ def minimum_curvature(
 
     The first station sits at ``tie_ned_m`` (north, east, TVD).
     """
-    md = np.asarray(md_m, dtype=float)
-    t = unit_tangent(inc_deg, azi_deg)
-    beta = dogleg(t[:-1], t[1:])
-    step = (0.5 * np.diff(md) * ratio_factor(beta))[:, None] * (t[:-1] + t[1:])
-    pos = np.empty((len(md), 3))
+    step, beta = minimum_curvature_steps(md_m, inc_deg, azi_deg)
+    pos = np.empty((len(step) + 1, 3))
     pos[0] = tie_ned_m
     np.cumsum(step, axis=0, out=pos[1:])
     pos[1:] += pos[0]

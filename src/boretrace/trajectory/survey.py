@@ -13,14 +13,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..tables import SURVEY, read_table
+from ..tables import SURVEY, Column, read_table
 
 EXTRA_COLUMNS = ("gtf_deg", "time", "temp_c")
+
+NORTH_REFERENCES = {"true_north": "true", "grid_north": "grid"}
+"""``azi_ref`` values a survey file may carry, and the north reference each states."""
+
+_SURVEY_IN = (*SURVEY, Column("azi_ref", "choice", tuple(NORTH_REFERENCES), optional=True))
 
 
 @dataclass(frozen=True)
 class Survey:
-    """Survey stations in MD order. ``extras`` holds the optional columns carried through."""
+    """Survey stations in MD order. ``extras`` holds the optional columns carried through;
+    ``north_reference`` (``true`` or ``grid``) is the north the azimuths are measured from."""
 
     source: str
     md_m: NDArray
@@ -28,6 +34,7 @@ class Survey:
     azi_deg: NDArray
     lines: NDArray
     extras: dict[str, NDArray] = field(default_factory=dict)
+    north_reference: str = "true"
 
     def __len__(self) -> int:
         return len(self.md_m)
@@ -40,8 +47,11 @@ def make_survey(
     azi_deg: NDArray,
     lines: NDArray,
     extras: dict[str, NDArray] | None = None,
+    north_reference: str = "true",
 ) -> Survey:
     """Check a survey and build it; raise InputError naming the first bad line and field."""
+    if north_reference not in NORTH_REFERENCES.values():
+        raise ValueError(f"north_reference must be true or grid, got {north_reference!r}")
     md, inc, azi = (np.asarray(a, dtype=float) for a in (md_m, inc_deg, azi_deg))
     lines = np.asarray(lines)
     for name, values in (("md_m", md), ("inc_deg", inc), ("azi_deg", azi)):
@@ -71,13 +81,29 @@ def make_survey(
         raise InputError(
             f"azimuth {azi[k]:g} is outside 0-360 deg", source, int(lines[k]), "azi_deg"
         )
-    return Survey(source, md, inc, azi % 360.0, lines, dict(extras or {}))
+    return Survey(source, md, inc, azi % 360.0, lines, dict(extras or {}), north_reference)
 
 
 def read_survey_csv(path: str | Path) -> Survey:
-    """Read a survey table (``md_m,inc_deg,azi_deg`` + optional ``gtf_deg,time,temp_c``)."""
-    table = read_table(path, SURVEY)
+    """Read a survey table (``md_m,inc_deg,azi_deg`` + optional ``gtf_deg,time,temp_c``).
+
+    An ``azi_ref`` column, where present, states the north reference (``true_north`` or
+    ``grid_north``); it must be the same on every row. Without one, true north.
+    """
+    table = read_table(path, _SURVEY_IN)
     extras = {c: table[c] for c in EXTRA_COLUMNS if table.has(c)}
+    north = "true"
+    if table.has("azi_ref"):
+        refs = table["azi_ref"]
+        bad = np.flatnonzero(refs != refs[0])
+        if bad.size:
+            raise InputError(
+                f"azi_ref changes from {refs[0]} to {refs[bad[0]]} within the file",
+                table.path,
+                int(table.lines[bad[0]]),
+                "azi_ref",
+            )
+        north = NORTH_REFERENCES[str(refs[0])]
     return make_survey(
-        table.path, table["md_m"], table["inc_deg"], table["azi_deg"], table.lines, extras
+        table.path, table["md_m"], table["inc_deg"], table["azi_deg"], table.lines, extras, north
     )

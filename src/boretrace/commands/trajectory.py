@@ -1,0 +1,398 @@
+"""``boretrace trajectory``: a survey table → trajectory listing CSV and its meta sidecar.
+
+All checking (options, survey, tie-on, CRS, interpolation depths) happens before
+anything is written; bad input is an InputError naming the file, line and field or
+the option, and leaves no output behind.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import click
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InputError
+from ..tables import Column, read_table
+from .common import fail_cleanly, parse_pair
+
+if TYPE_CHECKING:
+    from ..trajectory.compute import TieOn
+    from ..trajectory.north import Location
+    from ..trajectory.survey import Survey
+
+MAX_ROWS = 10_000_000
+"""Most rows an interpolated listing may have (a guard against a typo in --step)."""
+
+
+def _finite(value: float | None, option: str) -> float | None:
+    if value is not None and not math.isfinite(value):
+        raise InputError(f"expected a finite number, got {value!r}", option)
+    return value
+
+
+def _choice(value: str, option: str, choices: list[str]) -> str:
+    if value not in choices:
+        raise InputError(f"unknown value {value!r}; choose one of {', '.join(choices)}", option)
+    return value
+
+
+def _numbers(text: str, option: str, column: str) -> NDArray:
+    """Numbers from a comma-separated list, or from the ``column`` of a CSV file."""
+    if Path(text).is_file():
+        return read_table(text, (Column(column),))[column]
+    try:
+        values = np.array([float(x) for x in text.split(",")])
+    except ValueError:
+        raise InputError(
+            f"expected a CSV file with a {column} column or a comma-separated list of numbers, "
+            f"got {text!r}",
+            option,
+        ) from None
+    if not np.all(np.isfinite(values)):
+        raise InputError(f"expected finite numbers, got {text!r}", option)
+    return values
+
+
+def _tie_on(text: str | None, survey: Survey) -> TieOn:
+    """The tie-on from --tie-on, or the default; InputError naming the option."""
+    from ..trajectory.compute import TieOn, default_tie_on
+
+    if text is None:
+        return default_tie_on(survey)
+    expected = "MD,TVD,NORTH,EAST (four numbers, metres)"
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise InputError(f"expected {expected}, got {text!r}", "--tie-on") from None
+    if len(values) != 4 or not all(math.isfinite(v) for v in values):
+        raise InputError(f"expected {expected}, got {text!r}", "--tie-on")
+    tie = TieOn(*values)
+    if tie.md_m > survey.md_m[0]:
+        raise InputError(
+            f"tie-on MD {tie.md_m:g} m is below the first station ({survey.md_m[0]:g} m)",
+            "--tie-on",
+        )
+    return tie
+
+
+def _location(
+    crs_text: str | None,
+    easting: float | None,
+    northing: float | None,
+    lat: float | None,
+    lon: float | None,
+) -> Location | None:
+    """The surface location from the options, or None; InputError naming the option."""
+    from ..trajectory import north
+
+    grid = (easting, northing) != (None, None)
+    geographic = (lat, lon) != (None, None)
+    if grid and None in (easting, northing):
+        raise InputError("give both --easting and --northing", "--easting")
+    if geographic and None in (lat, lon):
+        raise InputError("give both --lat and --lon", "--lat")
+    if grid and geographic:
+        raise InputError("give --easting/--northing or --lat/--lon, not both", "--lat")
+    if geographic and not (-90.0 <= lat <= 90.0 and -180.0 <= lon <= 360.0):
+        raise InputError(f"({lat:g}, {lon:g}) is not a latitude and longitude", "--lat")
+    if crs_text is None:
+        if grid:
+            raise InputError("--easting/--northing need --crs", "--easting")
+        return north.Location(lat, lon) if geographic else None
+    try:
+        crs = north.projected_crs(crs_text)
+    except ValueError as exc:
+        raise InputError(str(exc), "--crs") from None
+    if not (grid or geographic):
+        raise InputError("--crs needs --easting/--northing or --lat/--lon", "--crs")
+    try:
+        if grid:
+            return north.from_grid(crs, easting, northing)
+        return north.from_geographic(crs, lat, lon)
+    except ValueError as exc:
+        raise InputError(str(exc), "--easting" if grid else "--lat") from None
+
+
+@click.command("trajectory")
+@click.argument("survey_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--method",
+    default="minimum-curvature",
+    show_default=True,
+    help="minimum-curvature, radius-of-curvature, balanced-tangential, average-angle "
+    "or tangential.",
+)
+@click.option(
+    "--tie-on",
+    default=None,
+    help="Known point MD,TVD,NORTH,EAST (m, listing north) at or above the first station; "
+    "straight along the first station's direction down to it. Default: the first station "
+    "at TVD = MD, north = east = 0.",
+)
+@click.option(
+    "--vs-azimuth",
+    type=float,
+    default=None,
+    help="Vertical-section azimuth, deg in the listing's north (default: closure azimuth at TD).",
+)
+@click.option(
+    "--datum-elevation",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="Elevation of the depth reference above sea level, m (TVDSS = TVD - this).",
+)
+@click.option("--crs", default=None, help="Projected CRS of the location, e.g. EPSG:32633.")
+@click.option("--easting", type=float, default=None, help="Surface easting in --crs.")
+@click.option("--northing", type=float, default=None, help="Surface northing in --crs.")
+@click.option("--lat", type=float, default=None, help="Surface latitude, deg (with --lon).")
+@click.option("--lon", type=float, default=None, help="Surface longitude, deg (with --lat).")
+@click.option(
+    "--north",
+    "north_ref",
+    default="true",
+    show_default=True,
+    help="North reference of the listing: true or grid (grid needs --crs and a location).",
+)
+@click.option(
+    "--units",
+    default="m",
+    show_default=True,
+    help="Listing units: m (rates per 30 m) or ft (per 100 ft). Option lengths are metres.",
+)
+@click.option(
+    "--step",
+    type=float,
+    default=None,
+    help="List every STEP m of MD on the minimum-curvature arcs (with the first and last MD).",
+)
+@click.option(
+    "--at-md",
+    default=None,
+    help="List at these MDs (m): a comma-separated list or a CSV file with an md_m column.",
+)
+@click.option(
+    "--at-tvd",
+    default=None,
+    help="List every crossing of these TVDs (m): a list or a CSV file with a tvd_m column.",
+)
+@click.option(
+    "--stations",
+    "with_stations",
+    is_flag=True,
+    help="Add the survey stations to the rows of --step/--at-md/--at-tvd.",
+)
+@click.option("--tool", default=None, help="Tool name, recorded in the meta file.")
+@click.option("--calibration", default=None, help="Calibration used, recorded in the meta file.")
+@click.option(
+    "-o",
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="Output listing CSV; its meta goes beside it as OUT.meta.json.",
+)
+@fail_cleanly
+def trajectory(
+    survey_file: Path,
+    method: str,
+    tie_on: str | None,
+    vs_azimuth: float | None,
+    datum_elevation: float,
+    crs: str | None,
+    easting: float | None,
+    northing: float | None,
+    lat: float | None,
+    lon: float | None,
+    north_ref: str,
+    units: str,
+    step: float | None,
+    at_md: str | None,
+    at_tvd: str | None,
+    with_stations: bool,
+    tool: str | None,
+    calibration: str | None,
+    out_file: Path,
+) -> None:
+    """Compute the trajectory listing of a survey (md_m,inc_deg,azi_deg): TVD, TVDSS,
+    north/east, DLS/build/turn, vertical section and closure, in true or grid north."""
+    from ..trajectory import compute
+    from ..trajectory.listing import UNITS, column_units, columns, write_listing
+    from ..trajectory.methods import DEFAULT_METHOD, METHODS
+    from ..trajectory.survey import read_survey_csv
+
+    _choice(method, "--method", list(METHODS))
+    _choice(north_ref, "--north", ["true", "grid"])
+    _choice(units, "--units", list(UNITS))
+    for value, option in (
+        (vs_azimuth, "--vs-azimuth"),
+        (datum_elevation, "--datum-elevation"),
+        (easting, "--easting"),
+        (northing, "--northing"),
+        (lat, "--lat"),
+        (lon, "--lon"),
+        (step, "--step"),
+    ):
+        _finite(value, option)
+    interpolating = step is not None or at_md is not None or at_tvd is not None
+    if interpolating and method != DEFAULT_METHOD:
+        raise InputError(
+            "--step/--at-md/--at-tvd interpolate on the minimum-curvature arcs: "
+            f"use --method {DEFAULT_METHOD}",
+            "--method",
+        )
+    if with_stations and not interpolating:
+        raise InputError("--stations adds stations to --step/--at-md/--at-tvd rows", "--stations")
+
+    survey = read_survey_csv(survey_file)
+    tie = _tie_on(tie_on, survey)
+    location = _location(crs, easting, northing, lat, lon)
+    gamma = None if location is None else location.convergence_deg
+    try:
+        frame = compute.frame(survey.north_reference, north_ref, gamma)
+    except ValueError as exc:
+        raise InputError(str(exc), "--north") from None
+
+    stations = compute.station_rows(survey, tie, frame, method)
+    rows = stations
+    if interpolating:
+        md = _requested_mds(survey, tie, step, at_md, at_tvd)
+        if with_stations:
+            md = np.concatenate([md, survey.md_m])
+        rows = compute.interpolated_rows(survey, tie, frame, md)
+
+    if vs_azimuth is None:
+        td = stations.pos_ned_m[-1]
+        vs = float(np.mod(np.degrees(np.arctan2(td[1], td[0])), 360.0))
+        vs_source = "closure azimuth at TD"
+    else:
+        vs, vs_source = float(np.mod(vs_azimuth, 360.0)), "--vs-azimuth"
+    table = columns(rows, north_ref, units, vs, datum_elevation)
+    meta = {
+        "units": column_units(list(table)),
+        "north_reference": north_ref,
+        "convergence_deg": gamma if frame.survey_north != frame.listing_north else None,
+        "crs": None if location is None else location.crs,
+        "surface_location": None if location is None else location.as_dict(),
+        "datum_elevation_m": datum_elevation,
+        "vs_azimuth_deg": vs,
+        "vs_azimuth_source": vs_source,
+        "method": method,
+        "tie_on": tie.as_dict(),
+        "source": str(survey_file),
+        "tool": tool,
+        "calibration": calibration,
+        "survey_north_reference": survey.north_reference,
+        "rows": "interpolated on the minimum-curvature arcs" if interpolating else "stations",
+    }
+    sidecar = write_listing(out_file, table, meta)
+    last = rows.pos_ned_m[-1]
+    click.echo(
+        f"{len(rows.md_m)} rows ({method}, {north_ref} north); last row MD {rows.md_m[-1]:.2f} m "
+        f"TVD {last[2]:.2f} m; wrote {out_file} and {sidecar}"
+    )
+
+
+def _requested_mds(
+    survey: Survey, tie: TieOn, step: float | None, at_md: str | None, at_tvd: str | None
+) -> NDArray:
+    """The MDs asked for by --step, --at-md and --at-tvd (InputError naming the option)."""
+    from ..trajectory import compute
+
+    md0, td = float(survey.md_m[0]), float(survey.md_m[-1])
+    parts = []
+    if step is not None:
+        if step <= 0:
+            raise InputError(f"expected a step greater than zero, got {step:g}", "--step")
+        if (td - md0) / step > MAX_ROWS:
+            raise InputError(f"a step of {step:g} m gives more than {MAX_ROWS} rows", "--step")
+        parts.append(compute.step_mds(survey, step))
+    if at_md is not None:
+        md = _numbers(at_md, "--at-md", "md_m")
+        outside = md[(md < md0) | (md > td)]
+        if outside.size:
+            raise InputError(
+                f"MD {outside[0]:g} m is outside the survey ({md0:g} to {td:g} m)", "--at-md"
+            )
+        parts.append(md)
+    if at_tvd is not None:
+        for tvd in _numbers(at_tvd, "--at-tvd", "tvd_m"):
+            crossings = compute.tvd_crossings(survey, tie, float(tvd))
+            if crossings.size == 0:
+                raise InputError(f"the well never reaches TVD {tvd:g} m", "--at-tvd")
+            parts.append(crossings)
+    md = np.concatenate(parts)
+    if md.size > MAX_ROWS:
+        raise InputError(f"more than {MAX_ROWS} rows requested", "--at-md")
+    return md
+
+
+@click.command("positions-to-survey")
+@click.argument("positions_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--first",
+    default=None,
+    help="Direction at the first position, INC,AZI deg (default: from the circle through "
+    "the first three positions).",
+)
+@click.option(
+    "--md0",
+    type=float,
+    default=None,
+    help="MD of the first position, m (default: its md_m if the file has one, else 0).",
+)
+@click.option(
+    "-o",
+    "--out",
+    "out_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="Output survey CSV (md_m,inc_deg,azi_deg[,azi_ref]).",
+)
+@fail_cleanly
+def positions_to_survey(
+    positions_file: Path, first: str | None, md0: float | None, out_file: Path
+) -> None:
+    """Reconstruct the minimum-curvature survey through stations given as positions
+    (north_m,east_m,tvd_m, e.g. a trajectory listing) by fitting circular arcs."""
+    from ..tables import write_table
+    from ..trajectory.inverse import CoincidentPositions, survey_from_positions
+
+    schema = (
+        Column("north_m"),
+        Column("east_m"),
+        Column("tvd_m"),
+        Column("md_m", optional=True),
+        Column("azi_ref", "choice", ("true_north", "grid_north"), optional=True),
+    )
+    table = read_table(positions_file, schema)
+    inc0 = azi0 = None
+    if first is not None:
+        inc0, azi0 = parse_pair(
+            first, "--first", lambda i, a: 0 <= i <= 180 and 0 <= a <= 360, "INC,AZI in degrees"
+        )
+    start = _finite(md0, "--md0")
+    if start is None:
+        start = float(table["md_m"][0]) if table.has("md_m") else 0.0
+    if len(table) < 2:
+        raise InputError("at least two positions are needed", positions_file, field="north_m")
+    pos = table.stack(["north_m", "east_m", "tvd_m"])
+    try:
+        md, inc, azi = survey_from_positions(pos, inc0, azi0, start)
+    except CoincidentPositions as exc:
+        line = int(table.lines[exc.index])
+        raise InputError(
+            "the position is the same as the one before it", positions_file, line, "north_m"
+        ) from None
+    columns = {"md_m": md, "inc_deg": inc, "azi_deg": azi}
+    if table.has("azi_ref"):
+        columns["azi_ref"] = table["azi_ref"]
+    write_table(out_file, columns)
+    click.echo(f"{len(md)} stations, MD {md[0]:.2f} to {md[-1]:.2f} m; wrote {out_file}")
+
+
+COMMANDS = [trajectory, positions_to_survey]
