@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -33,9 +34,6 @@ STRAIGHT_CURVATURE = 1e-200
 
 TOUCH = 1e-14
 """|discriminant| below which a TVD is touched at a turning point rather than crossed twice."""
-
-_CHUNK = 8192
-"""Queries evaluated per block: the block's temporaries stay in the CPU cache."""
 
 
 @dataclass(frozen=True)
@@ -70,15 +68,15 @@ def arcs(
     return Arcs(md, pos, table)
 
 
-def _interval_index(md: NDArray, query_sorted: NDArray) -> NDArray:
-    """Interval of each sorted query: k with md[k] ≤ q < md[k + 1] (the last includes TD)."""
+def _interval_counts(md: NDArray, query_sorted: NDArray) -> NDArray:
+    """How many sorted queries fall in each interval, md[k] ≤ q < md[k + 1] (the last
+    includes TD)."""
     below = np.searchsorted(query_sorted, md[1:-1], side="left")
-    counts = np.diff(below, prepend=0, append=len(query_sorted))
-    return np.repeat(np.arange(len(md) - 1), counts)
+    return np.diff(below, prepend=0, append=len(query_sorted))
 
 
-def _blocks(arcs: Arcs, md_m: ArrayLike, angles: bool) -> tuple[NDArray, ...]:
-    """Sort and check the queries, evaluate them block by block, restore their order."""
+def _evaluate(arcs: Arcs, md_m: ArrayLike, angles: bool) -> tuple[NDArray, ...]:
+    """Sort and check the queries, evaluate them in one compiled pass, restore their order."""
     query = np.asarray(md_m, dtype=float).ravel()
     if not np.all(np.isfinite(query)):
         raise ValueError("MD must be finite")
@@ -88,11 +86,17 @@ def _blocks(arcs: Arcs, md_m: ArrayLike, angles: bool) -> tuple[NDArray, ...]:
         query = query[order]
     if query.size and not (arcs.md[0] <= query[0] and query[-1] <= arcs.md[-1]):
         raise ValueError(f"MD must lie within the survey, {arcs.md[0]:g} to {arcs.md[-1]:g} m")
-    index = _interval_index(arcs.md, query)
-    out = [np.empty((query.size, 3))] + [np.empty(query.size) for _ in range(2 * angles)]
-    for start in range(0, query.size, _CHUNK):
-        block = slice(start, start + _CHUNK)
-        _evaluate(arcs.table, index[block], query[block], *(a[block] for a in out))
+    counts = _interval_counts(arcs.md, query)
+    pos = np.empty((query.size, 3))
+    tangent = np.empty((3, query.size if angles else 0))
+    _arc_kernel(arcs.table, counts, query, pos, tangent, angles)
+    out = [pos]
+    if angles:
+        north, east, down = tangent
+        inc = np.arctan2(np.sqrt(north * north + east * east), down)
+        azi = np.arctan2(east, north)
+        np.add(azi, 2.0 * np.pi, out=azi, where=azi < 0.0)
+        out += [np.degrees(inc, out=inc), np.degrees(azi, out=azi)]
     if order is not None:
         for a in out:
             a[order] = a.copy()
@@ -101,7 +105,7 @@ def _blocks(arcs: Arcs, md_m: ArrayLike, angles: bool) -> tuple[NDArray, ...]:
 
 def position_at_md(arcs: Arcs, md_m: ArrayLike) -> NDArray:
     """Position (m, 3) NED at each MD, exactly on the arcs (any order, within the survey)."""
-    return _blocks(arcs, md_m, angles=False)[0]
+    return _evaluate(arcs, md_m, angles=False)[0]
 
 
 def at_md(arcs: Arcs, md_m: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
@@ -109,40 +113,37 @@ def at_md(arcs: Arcs, md_m: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
 
     MDs may come in any order; each must lie within the survey, else ``ValueError``.
     """
-    pos, inc, azi = _blocks(arcs, md_m, angles=True)
+    pos, inc, azi = _evaluate(arcs, md_m, angles=True)
     return pos, inc, azi
 
 
-def _evaluate(
-    table: NDArray,
-    index: NDArray,
-    md: NDArray,
-    pos: NDArray,
-    inc: NDArray | None = None,
-    azi: NDArray | None = None,
-) -> None:
-    """Fill ``pos`` (and ``inc``, ``azi`` if given) for one block of queries.
+@numba.njit(cache=True, nogil=True)
+def _arc_kernel(
+    table: NDArray, counts: NDArray, md: NDArray, pos: NDArray, tangent: NDArray, angles: bool
+) -> None:  # pragma: no cover - compiled; exercised through position_at_md / at_md
+    """Positions (and unit tangents) of the sorted queries, interval by interval, in one
+    compiled pass: numpy's passes over a gathered per-query table cost several times more.
 
     cos h comes from sin h as √((1 − s)(1 + s)) (h ≤ β/2 ≤ 90°): as accurate as cos
-    except within a few µrad of a 180° dogleg, where the arc itself is undefined.
+    except within a few µrad of a 180° dogleg, where the arc itself is undefined. The
+    angles are left to numpy's vectorised arctan2, much faster than a scalar one.
     """
-    g = np.take(table, index, axis=0)
-    s = np.sin((md - g[:, 0]) * g[:, 1])
-    c = np.sqrt((1.0 - s) * (1.0 + s))
-    along = g[:, 2] * s
-    across = along * s
-    along *= c
-    for axis in range(3):
-        pos[:, axis] = g[:, 3 + axis] + along * g[:, 6 + axis] + across * g[:, 9 + axis]
-    if inc is None or azi is None:
-        return
-    cos_phi, sin_phi = 1.0 - 2.0 * s * s, 2.0 * s * c
-    north, east, down = (cos_phi * g[:, 6 + k] + sin_phi * g[:, 9 + k] for k in range(3))
-    np.arctan2(np.sqrt(north * north + east * east), down, out=inc)
-    np.arctan2(east, north, out=azi)
-    np.add(azi, 2.0 * np.pi, out=azi, where=azi < 0)
-    inc *= 180.0 / np.pi
-    azi *= 180.0 / np.pi
+    q = 0
+    for k in range(counts.size):
+        row = table[k]
+        for _ in range(counts[k]):
+            s = np.sin((md[q] - row[0]) * row[1])
+            c = np.sqrt((1.0 - s) * (1.0 + s))
+            along = row[2] * s * c
+            across = row[2] * s * s
+            for axis in range(3):
+                pos[q, axis] = row[3 + axis] + along * row[6 + axis] + across * row[9 + axis]
+            if angles:
+                cos_phi = 1.0 - 2.0 * s * s
+                sin_phi = 2.0 * s * c
+                for axis in range(3):
+                    tangent[axis, q] = cos_phi * row[6 + axis] + sin_phi * row[9 + axis]
+            q += 1
 
 
 def at_tvd(arcs: Arcs, tvd_m: float) -> NDArray:
