@@ -120,7 +120,7 @@ int bt_config_decode(const uint8_t in[BT_CONFIG_SIZE], bt_config *cfg)
     cfg->averaging_s = bt_get_u16(in + 74);
     cfg->rtd_offset_mc = (int32_t)bt_get_u32(in + 76);
     cfg->rtd_gain_ppm = (int32_t)bt_get_u32(in + 80);
-    return cfg->mode <= BT_MODE_TIMED && cfg->n_times <= BT_MAX_TIMES ? 0 : -1;
+    return cfg->mode <= BT_MODE_TIMED ? 0 : -1; /* the rest is bt_config_validate's job */
 }
 
 int bt_schedule_next(const bt_config *cfg, uint32_t taken, uint32_t after, uint32_t *due)

@@ -50,7 +50,7 @@ void bt_config_default(bt_config *cfg);
 bt_cfg_reason bt_config_validate(const bt_config *cfg, uint32_t now);
 
 void bt_config_encode(const bt_config *cfg, uint8_t out[BT_CONFIG_SIZE]);
-/* Returns 0, or -1 if the bytes cannot be a configuration (bad mode or count). */
+/* Returns 0, or -1 for an unknown mode; the other rules are bt_config_validate's. */
 int bt_config_decode(const uint8_t in[BT_CONFIG_SIZE], bt_config *cfg);
 
 /* Next measurement time at or after `after` (s), given how many were taken; returns 0

@@ -1,0 +1,214 @@
+"""Serial client for the controller: one request at a time, retries that never run a
+command twice, and a resumable, verified download.
+
+Every request carries a sequence number; a retry after a timeout or a damaged reply
+re-sends the *same* bytes, which the controller answers from its reply cache without
+executing the command again (docs/protocol.md).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import serial
+
+from .framing import FrameError, FrameReader, crc32, decode_frame, encode_frame
+from .messages import (
+    ERASE_KEY,
+    READ_MAX,
+    RECORD_SIZE,
+    Cmd,
+    Config,
+    Info,
+    Record,
+    Reply,
+    Status,
+    request,
+)
+
+
+class LinkError(RuntimeError):
+    """No valid reply after every retry: cable, port or tool not answering."""
+
+
+class DeviceError(RuntimeError):
+    """The tool answered with an error status."""
+
+    def __init__(self, reply: Reply) -> None:
+        super().__init__(reply.explain())
+        self.reply = reply
+
+
+class Client:
+    """A link to one controller over a serial port (a path or an open pyserial port)."""
+
+    def __init__(
+        self,
+        port: str | serial.SerialBase,
+        timeout_s: float = 1.0,
+        retries: int = 4,
+        baudrate: int = 115200,
+    ) -> None:
+        if isinstance(port, str):
+            try:
+                port = serial.Serial(port, baudrate, timeout=0.05)
+            except serial.SerialException as exc:
+                raise LinkError(f"cannot open {port}: {exc}") from None
+        self.port = port
+        self.timeout_s = timeout_s
+        self.retries = retries
+        self._seq = 0
+        self._reader = FrameReader()
+        self.round_trips = 0
+        self.retried = 0
+
+    def close(self) -> None:
+        self.port.close()
+
+    def __enter__(self) -> Client:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _next_seq(self) -> int:
+        self._seq = self._seq % 255 + 1
+        return self._seq
+
+    def _await_reply(self, seq: int, cmd: int) -> Reply | None:
+        deadline = time.monotonic() + self.timeout_s
+        while time.monotonic() < deadline:
+            try:
+                chunk = self.port.read(max(1, self.port.in_waiting))
+            except serial.SerialException as exc:
+                raise LinkError(f"serial port failed: {exc}") from None
+            for wire in self._reader.feed(chunk):
+                if wire is None:
+                    continue
+                try:
+                    reply = Reply.parse(decode_frame(wire))
+                except (FrameError, ValueError):
+                    continue  # damaged: the retry will bring it again
+                if reply.seq == seq and reply.cmd == cmd:
+                    return reply
+        return None
+
+    def transact(self, cmd: int, args: bytes = b"", check: bool = True) -> Reply:
+        """Send one command and return its reply; retries with the same sequence number."""
+        seq = self._next_seq()
+        wire = encode_frame(request(seq, cmd, args))
+        for attempt in range(self.retries + 1):
+            if attempt:
+                self.retried += 1
+            self.port.reset_input_buffer()
+            self.port.write(wire)
+            self.round_trips += 1
+            reply = self._await_reply(seq, cmd)
+            if reply is not None:
+                if check and reply.status != 0:
+                    raise DeviceError(reply)
+                return reply
+        raise LinkError(f"no reply from the tool after {self.retries + 1} attempts")
+
+    # ---- commands ----
+
+    def info(self) -> Info:
+        return Info.parse(self.transact(Cmd.INFO).data)
+
+    def get_time(self) -> tuple[int, bool]:
+        data = self.transact(Cmd.GET_TIME).data
+        return int.from_bytes(data[:4], "little"), bool(data[4])
+
+    def set_time(self, unix_s: int | None = None) -> int:
+        t = int(time.time()) if unix_s is None else int(unix_s)
+        self.transact(Cmd.SET_TIME, t.to_bytes(4, "little"))
+        return t
+
+    def get_config(self) -> Config:
+        return Config.decode(self.transact(Cmd.GET_CONFIG).data)
+
+    def set_config(self, cfg: Config) -> None:
+        self.transact(Cmd.SET_CONFIG, cfg.encode())
+
+    def arm(self) -> int:
+        """Arm the schedule; returns the first measurement time."""
+        return int.from_bytes(self.transact(Cmd.ARM).data[:4], "little")
+
+    def disarm(self) -> None:
+        self.transact(Cmd.DISARM)
+
+    def status(self) -> Status:
+        return Status.parse(self.transact(Cmd.STATUS).data)
+
+    def measure_now(self) -> None:
+        self.transact(Cmd.MEASURE_NOW)
+
+    def read(self, index: int, count: int = READ_MAX) -> list[bytes]:
+        """Raw 64-byte records from ``index``."""
+        data = self.transact(Cmd.READ, index.to_bytes(4, "little") + bytes([count])).data
+        n = data[4]
+        return [data[5 + RECORD_SIZE * k : 5 + RECORD_SIZE * (k + 1)] for k in range(n)]
+
+    def log_crc(self) -> tuple[int, int]:
+        data = self.transact(Cmd.LOG_CRC).data
+        return int.from_bytes(data[:4], "little"), int.from_bytes(data[4:8], "little")
+
+    def erase(self) -> int:
+        """Erase the log (the token is derived from the current epoch); returns the new one."""
+        token = self.info().epoch ^ ERASE_KEY
+        return int.from_bytes(self.transact(Cmd.ERASE, token.to_bytes(4, "little")).data, "little")
+
+    # ---- download ----
+
+    def download(
+        self, raw_path: Path, progress: Callable[[int, int], None] | None = None
+    ) -> list[Record]:
+        """Download every record into ``raw_path`` (64 bytes each, appended as they come).
+
+        Resumes from what the file already holds: a partly written record at its end is
+        cut off, the rest is kept. Every record's CRC, epoch and index are checked as it
+        arrives, and the whole file against the tool's LOG_CRC at the end.
+        """
+        info = self.info()
+        raw_path.parent.mkdir(parents=True, exist_ok=True)
+        have = _valid_prefix(raw_path, info.epoch)
+        with open(raw_path, "r+b" if raw_path.exists() else "wb") as handle:
+            handle.truncate(have * RECORD_SIZE)
+            handle.seek(have * RECORD_SIZE)
+            index = have
+            while index < info.records:
+                for raw in self.read(index, min(READ_MAX, info.records - index)):
+                    rec = Record.parse(raw)
+                    if rec.epoch != info.epoch or rec.seq != index:
+                        raise LinkError(f"record {index} came back as {rec.epoch}/{rec.seq}")
+                    handle.write(raw)
+                    index += 1
+                handle.flush()
+                os.fsync(handle.fileno())
+                if progress:
+                    progress(index, info.records)
+        data = raw_path.read_bytes()
+        count, crc = self.log_crc()
+        if count != len(data) // RECORD_SIZE or crc != crc32(data):
+            raise LinkError("the downloaded log does not match the tool's whole-log CRC")
+        return [Record.parse(data[k : k + RECORD_SIZE]) for k in range(0, len(data), RECORD_SIZE)]
+
+
+def _valid_prefix(path: Path, epoch: int) -> int:
+    """How many leading records of an earlier, interrupted download can be kept."""
+    if not path.exists():
+        return 0
+    data = path.read_bytes()
+    n = 0
+    for k in range(len(data) // RECORD_SIZE):
+        try:
+            rec = Record.parse(data[k * RECORD_SIZE : (k + 1) * RECORD_SIZE])
+        except ValueError:
+            break
+        if rec.epoch != epoch or rec.seq != k:
+            break
+        n += 1
+    return n

@@ -1,0 +1,342 @@
+"""Messages of the PC ↔ controller protocol (docs/protocol.md): codes, requests, replies.
+
+Pure encoding and decoding; the serial client sends them. Mirrors the firmware's
+reason codes so that the PC can refuse what the tool would refuse, with the same words.
+"""
+
+from __future__ import annotations
+
+import binascii
+import itertools
+import struct
+from dataclasses import dataclass
+from datetime import UTC, datetime
+
+PROTOCOL_VERSION = 1
+RECORD_SIZE = 64
+READ_MAX = 15
+ERASE_KEY = 0x45524153
+
+
+class Cmd:
+    INFO = 0x01
+    GET_TIME = 0x02
+    SET_TIME = 0x03
+    GET_CONFIG = 0x04
+    SET_CONFIG = 0x05
+    ARM = 0x06
+    DISARM = 0x07
+    STATUS = 0x08
+    MEASURE_NOW = 0x09
+    READ = 0x0A
+    ERASE = 0x0B
+    LOG_CRC = 0x0C
+    FAULTS = 0x0D
+
+
+STATUS_TEXT = {
+    0: "ok",
+    1: "malformed frame",
+    2: "unsupported protocol version",
+    3: "unknown command",
+    4: "arguments of the wrong length",
+    5: "configuration refused",
+    6: "not possible now",
+    7: "wrong erase token",
+    8: "record index beyond the log",
+    9: "the tool's record memory failed",
+    10: "a measurement is running",
+}
+
+STATE_REASON = {
+    1: "the tool's clock is not set",
+    2: "no schedule is configured",
+    3: "the record log is full",
+    4: "the tool is armed: disarm it first",
+    5: "the tool is not armed",
+}
+
+CONFIG_REASON = {
+    1: "unknown measurement mode",
+    2: "warm-up and averaging times must be 1 to 3600 s",
+    3: "the interval is shorter than warm-up + averaging + 5 s",
+    4: "the first measurement is not far enough in the future (at least one warm-up)",
+    5: "the number of measurements must be at least 1",
+    6: "timed mode needs at least one time of day",
+    7: "at most 24 times of day",
+    8: "a time of day is at or after 24:00",
+    9: "times of day must be increasing without duplicates",
+    10: "two times of day are closer than warm-up + averaging + 5 s",
+    11: "latitude, longitude or altitude out of range",
+    12: "the PT100 gain must be within 0.9 to 1.1",
+}
+
+STATES = {0: "idle", 1: "armed", 2: "measuring", 3: "done", 4: "full"}
+
+FAULTS = {
+    0x0001: "module timeout",
+    0x0002: "bad module reply",
+    0x0004: "PT100 fault",
+    0x0008: "record memory error",
+    0x0010: "log full",
+    0x0020: "clock lost",
+    0x0040: "brown-out",
+    0x0080: "watchdog reset",
+    0x0100: "low battery",
+    0x0200: "settings memory error",
+}
+
+MIN_GAP_MARGIN_S = 5
+
+
+def fault_names(bits: int) -> list[str]:
+    """The names of the fault flags set in ``bits``."""
+    return [name for bit, name in FAULTS.items() if bits & bit]
+
+
+def request(seq: int, cmd: int, args: bytes = b"") -> bytes:
+    """A request payload."""
+    return bytes([PROTOCOL_VERSION, seq, cmd]) + args
+
+
+@dataclass(frozen=True)
+class Reply:
+    seq: int
+    cmd: int
+    status: int
+    data: bytes
+
+    @classmethod
+    def parse(cls, payload: bytes) -> Reply:
+        if len(payload) < 4 or payload[0] != PROTOCOL_VERSION:
+            raise ValueError("not a reply of protocol version 1")
+        return cls(payload[1], payload[2] & 0x7F, payload[3], payload[4:])
+
+    def explain(self) -> str:
+        """The status in words, with the reason the tool gave."""
+        text = STATUS_TEXT.get(self.status, f"status {self.status}")
+        if self.status == 5 and self.data:
+            text += ": " + CONFIG_REASON.get(self.data[0], f"reason {self.data[0]}")
+        elif self.status == 6 and self.data:
+            text += ": " + STATE_REASON.get(self.data[0], f"reason {self.data[0]}")
+        return text
+
+
+@dataclass(frozen=True)
+class Info:
+    firmware: str
+    protocol: int
+    serial: int
+    capacity: int
+    records: int
+    epoch: int
+    clock_set: bool
+    armed: bool
+    record_size: int
+    max_payload: int
+
+    @classmethod
+    def parse(cls, data: bytes) -> Info:
+        f = struct.unpack_from("<BBBBIIIIBBHH", data)
+        return cls(
+            f"{f[0]}.{f[1]}.{f[2]}",
+            f[3],
+            f[4],
+            f[5],
+            f[6],
+            f[7],
+            bool(f[8]),
+            bool(f[9]),
+            f[10],
+            f[11],
+        )
+
+
+@dataclass(frozen=True)
+class Status:
+    state: str
+    battery_mv: int
+    module_on_s: int
+    awake_s: int
+    energy_j: int
+    faults: list[str]
+    board_temp_c: float
+    borehole_temp_c: float | None
+    next_due: int
+    taken: int
+    fault_log_entries: int
+    reset_cause: int
+
+    @classmethod
+    def parse(cls, data: bytes) -> Status:
+        f = struct.unpack_from("<BHIIIIhhIIHB", data)
+        return cls(
+            STATES.get(f[0], str(f[0])),
+            f[1],
+            f[2],
+            f[3],
+            f[4],
+            fault_names(f[5]),
+            f[6] / 100.0,
+            None if f[7] == -32768 else f[7] / 100.0,
+            f[8],
+            f[9],
+            f[10],
+            f[11],
+        )
+
+
+@dataclass(frozen=True)
+class Record:
+    """One stored measurement, decoded from its 64 bytes (CRC checked)."""
+
+    epoch: int
+    seq: int
+    time: int
+    inc_deg: float
+    azi_deg: float
+    tf_deg: float
+    module_temp_c: float | None
+    borehole_temp_c: float | None
+    raw: tuple[float, float, float, float, float, float]
+    status: int
+    faults: int
+    duration_s: int
+    attempts: int
+
+    @classmethod
+    def parse(cls, raw: bytes) -> Record:
+        if len(raw) != RECORD_SIZE:
+            raise ValueError(f"a record is {RECORD_SIZE} bytes, got {len(raw)}")
+        crc = struct.unpack_from("<I", raw, 60)[0]
+        if binascii.crc32(raw[:60]) != crc:
+            raise ValueError("record CRC mismatch")
+        f = struct.unpack_from("<IIIiiihh6fHHHH", raw)
+        temps = [None if t == -32768 else t / 100.0 for t in (f[6], f[7])]
+        return cls(
+            f[0],
+            f[1],
+            f[2],
+            f[3] / 1e4,
+            f[4] / 1e4,
+            f[5] / 1e4,
+            temps[0],
+            temps[1],
+            tuple(f[8:14]),
+            f[14],
+            f[15],
+            f[16],
+            f[17],
+        )
+
+    @property
+    def has_angles(self) -> bool:
+        return bool(self.status & 0x01)
+
+    @property
+    def timestamp(self) -> datetime:
+        return datetime.fromtimestamp(self.time, UTC)
+
+
+@dataclass(frozen=True)
+class Config:
+    """The tool's configuration: schedule, site, module timing, PT100 correction."""
+
+    mode: str = "none"  # "none", "continuous" or "timed"
+    first_time: int = 0
+    interval_s: int = 0
+    count: int = 0
+    times_min: tuple[int, ...] = ()
+    latitude_deg: float = 0.0
+    longitude_deg: float = 0.0
+    altitude_m: float = 0.0
+    warmup_s: int = 60
+    averaging_s: int = 60
+    rtd_offset_c: float = 0.0
+    rtd_gain: float = 1.0
+
+    def encode(self) -> bytes:
+        cfg = bytearray(96)
+        mode = {"none": 0, "continuous": 1, "timed": 2}[self.mode]
+        struct.pack_into(
+            "<BBHII",
+            cfg,
+            0,
+            mode,
+            len(self.times_min),
+            self.count,
+            self.first_time,
+            self.interval_s,
+        )
+        for k, t in enumerate(self.times_min[:24]):
+            struct.pack_into("<H", cfg, 12 + 2 * k, t)
+        struct.pack_into(
+            "<iiiHHii",
+            cfg,
+            60,
+            round(self.latitude_deg * 1e6),
+            round(self.longitude_deg * 1e6),
+            round(self.altitude_m * 100),
+            self.warmup_s,
+            self.averaging_s,
+            round(self.rtd_offset_c * 1000),
+            round(self.rtd_gain * 1e6),
+        )
+        return bytes(cfg)
+
+    @classmethod
+    def decode(cls, data: bytes) -> Config:
+        mode, n, count, first, interval = struct.unpack_from("<BBHII", data, 0)
+        times = struct.unpack_from("<24H", data, 12)[:n]
+        lat, lon, alt, warm, avg, off, gain = struct.unpack_from("<iiiHHii", data, 60)
+        return cls(
+            {0: "none", 1: "continuous", 2: "timed"}.get(mode, "none"),
+            first,
+            interval,
+            count,
+            tuple(times),
+            lat / 1e6,
+            lon / 1e6,
+            alt / 100.0,
+            warm,
+            avg,
+            off / 1000.0,
+            gain / 1e6,
+        )
+
+    def problem(self, now: int) -> int:
+        """The firmware's reason code for refusing this configuration at ``now`` (0: none)."""
+        busy = self.warmup_s + self.averaging_s + MIN_GAP_MARGIN_S
+        if not (1 <= self.warmup_s <= 3600 and 1 <= self.averaging_s <= 3600):
+            return 2
+        if not (
+            -90 <= self.latitude_deg <= 90
+            and -180 <= self.longitude_deg <= 180
+            and -12000 <= self.altitude_m <= 12000
+        ):
+            return 11
+        if not 0.9 <= self.rtd_gain <= 1.1:
+            return 12
+        if self.mode == "continuous":
+            if self.count < 1:
+                return 5
+            if self.count > 1 and self.interval_s < busy:
+                return 3
+            if self.first_time <= now or self.first_time - now < self.warmup_s:
+                return 4
+        elif self.mode == "timed":
+            t = self.times_min
+            if not t:
+                return 6
+            if len(t) > 24:
+                return 7
+            if any(m >= 1440 for m in t):
+                return 8
+            if any(b <= a for a, b in itertools.pairwise(t)):
+                return 9
+            gaps = [b - a for a, b in zip(t, (*t[1:], t[0] + 1440), strict=True)]
+            if len(t) > 1 and min(gaps) * 60 < busy:
+                return 10
+        elif self.mode != "none":
+            return 1
+        return 0
