@@ -7,6 +7,10 @@ set(CMAKE_C_EXTENSIONS OFF)
 
 option(BT_TESTS "Build the host unit tests (needs cmocka)" ON)
 option(BT_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+set(BT_RECORD_MEMORY_BYTES 65536 CACHE STRING "Size of the external record memory, bytes")
+set(BT_RECORD_PAGE_BYTES 128 CACHE STRING "Page size of the external record memory, bytes")
+add_compile_definitions(BT_RECORD_MEMORY_BYTES=${BT_RECORD_MEMORY_BYTES}u
+                        BT_RECORD_PAGE_BYTES=${BT_RECORD_PAGE_BYTES}u)
 
 add_compile_options(-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion)
 if(BT_FUZZ)

@@ -348,6 +348,168 @@ static void shared_exchange_vectors(void **state)
     }
 }
 
+/* ---- power cut at every memory write of a whole session ---------------------------- */
+
+typedef struct {
+    uint8_t records[2][16][BT_RECORD_SIZE]; /* per epoch (1, 2): the records, in order */
+    uint32_t counts[2];
+    bt_settings saved[16]; /* every settings state that was stored */
+    int n_saved;
+} session;
+
+static bool powered(void)
+{
+    return !brd.records.dead && !brd.settings.dead;
+}
+
+/* Run until `cond` or the power dies; false if the power died. */
+static bool run_while_powered(bool (*cond)(void), int max_steps)
+{
+    for (int i = 0; i < max_steps && powered(); i++) {
+        if (cond()) {
+            return true;
+        }
+        bt_device_step(&dev);
+    }
+    return powered() && cond();
+}
+
+static uint32_t want_records;
+static bool have_records(void)
+{
+    return dev.log.count >= want_records && dev.phase == BT_PHASE_IDLE;
+}
+
+static void note_settings(session *ses)
+{
+    if (ses != NULL && ses->n_saved < 16) {
+        ses->saved[ses->n_saved++] = dev.settings;
+    }
+}
+
+/* Send a command unless the power is off; returns false if it died meanwhile. */
+static bool try_call(uint8_t cmd, const uint8_t *arg, size_t n)
+{
+    if (!powered()) {
+        return false;
+    }
+    seq_no = (uint8_t)(seq_no % 255u + 1u);
+    uint8_t req[128] = {1, seq_no, cmd};
+    memcpy(req + 3, arg, n);
+    uint8_t wire[BT_FRAME_MAX_WIRE];
+    board_queue_put(&brd.pc_in, wire, bt_frame_encode(req, n + 3, wire, sizeof wire));
+    bt_device_step(&dev);
+    uint8_t sink[BT_FRAME_MAX_WIRE];
+    while (board_queue_get(&brd.pc_out, sink, sizeof sink) > 0) {
+    }
+    return powered();
+}
+
+/* set time, configure, arm, 3 records, disarm, erase, configure, arm, 4 records */
+static void session_script(session *ses)
+{
+    uint8_t arg[BT_CONFIG_SIZE];
+    bt_put_u32(arg, T0);
+    if (!try_call(0x03, arg, 4)) {
+        return;
+    }
+    bt_config c = continuous(T0 + 600u, 130u, 3u);
+    bt_config_encode(&c, arg);
+    if (!try_call(0x05, arg, BT_CONFIG_SIZE) || !try_call(0x06, NULL, 0)) {
+        return;
+    }
+    note_settings(ses);
+    want_records = 3;
+    if (!run_while_powered(have_records, 20000) || !try_call(0x07, NULL, 0)) {
+        return;
+    }
+    note_settings(ses);
+    bt_put_u32(arg, dev.log.epoch ^ 0x45524153u);
+    if (!try_call(0x0B, arg, 4)) {
+        return;
+    }
+    c = continuous((uint32_t)(brd.now_ms / 1000u) + 600u, 140u, 4u);
+    bt_config_encode(&c, arg);
+    if (!try_call(0x05, arg, BT_CONFIG_SIZE) || !try_call(0x06, NULL, 0)) {
+        return;
+    }
+    note_settings(ses);
+    want_records = 4;
+    (void)run_while_powered(have_records, 20000);
+}
+
+static void capture(session *ses)
+{
+    ses->counts[dev.log.epoch - 1u] = dev.log.count;
+    for (uint32_t k = 0; k < dev.log.count; k++) {
+        assert_int_equal(bt_log_read_raw(&dev.log, k, ses->records[dev.log.epoch - 1u][k]),
+                         BT_LOG_OK);
+    }
+}
+
+static void power_cut_at_every_write_of_a_session(void **state)
+{
+    (void)state;
+    /* reference run without cuts: the records of epoch 2, and how many writes it made */
+    static session ref;
+    memset(&ref, 0, sizeof ref);
+    board_init(&brd, (uint64_t)T0 * 1000u, 7u);
+    bt_device_init(&dev, &brd.hal);
+    session_script(&ref);
+    assert_int_equal(dev.log.epoch, 2);
+    assert_int_equal(dev.log.count, 4);
+    capture(&ref);
+    const uint32_t writes[2] = {brd.records.writes, brd.settings.writes};
+    /* epoch 1's records, from a run cut at the erase's first header write */
+    board_init(&brd, (uint64_t)T0 * 1000u, 7u);
+    xmem_sim_cut_after(&brd.records, 2u + 3u * 2u + 1u); /* format, 3 appends, then erase */
+    bt_device_init(&dev, &brd.hal);
+    session_script(NULL);
+    board_reboot(&brd, true, BT_RESET_POWER_ON);
+    bt_device_init(&dev, &brd.hal);
+    assert_int_equal(dev.log.epoch, 1);
+    assert_int_equal(dev.log.count, 3);
+    capture(&ref);
+    for (int memory = 0; memory < 2; memory++) {
+        for (uint32_t cut = 1; cut <= writes[memory]; cut++) {
+            board_init(&brd, (uint64_t)T0 * 1000u, 7u);
+            xmem_sim_cut_after(memory == 0 ? &brd.records : &brd.settings, cut);
+            bt_device_init(&dev, &brd.hal);
+            session_script(NULL);
+            assert_false(powered());
+            board_reboot(&brd, true, BT_RESET_POWER_ON);
+            bt_device_init(&dev, &brd.hal);
+            assert_true(dev.log_ok);
+            /* every stored record is the reference record of its epoch and place */
+            uint32_t e = dev.log.epoch - 1u;
+            assert_true(e < 2u);
+            assert_true(dev.log.count <= ref.counts[e]);
+            for (uint32_t k = 0; k < dev.log.count; k++) {
+                uint8_t raw[BT_RECORD_SIZE];
+                assert_int_equal(bt_log_read_raw(&dev.log, k, raw), BT_LOG_OK);
+                assert_memory_equal(raw, ref.records[e][k], BT_RECORD_SIZE);
+            }
+            /* the settings are one of the states that were stored, or the defaults */
+            bool known = dev.store.seq == 0;
+            for (int i = 0; i < ref.n_saved && !known; i++) {
+                known = dev.settings.armed == ref.saved[i].armed &&
+                        memcmp(&dev.settings.cfg, &ref.saved[i].cfg, sizeof dev.settings.cfg) ==
+                            0;
+            }
+            bool between = dev.settings.cfg.mode == BT_MODE_CONTINUOUS; /* a save before ARM */
+            assert_true(known || between);
+            /* and the tool still works */
+            uint32_t before = dev.log.count;
+            uint8_t arg[4];
+            bt_put_u32(arg, (uint32_t)(brd.now_ms / 1000u));
+            assert_true(try_call(0x03, arg, 4));
+            assert_true(try_call(0x09, NULL, 0));
+            want_records = before + 1u;
+            assert_true(run_while_powered(have_records, 20000));
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -361,6 +523,7 @@ int main(void)
         cmocka_unit_test_setup(full_log_stops_and_flags, setup),
         cmocka_unit_test_setup(full_log_download_efficiency, setup),
         cmocka_unit_test_setup(shared_exchange_vectors, setup),
+        cmocka_unit_test(power_cut_at_every_write_of_a_session),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

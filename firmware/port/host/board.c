@@ -192,7 +192,7 @@ void board_init(board *b, uint64_t now_ms, uint32_t seed)
     b->reset_cause = BT_RESET_POWER_ON;
     b->jump_when_idle = true;
     b->stub_module = true;
-    xmem_sim_init(&b->records, 65536u, 128u, seed);
+    xmem_sim_init(&b->records, BT_RECORD_MEMORY_BYTES, BT_RECORD_PAGE_BYTES, seed);
     xmem_sim_init(&b->settings, 1024u, 128u, seed + 1u);
     max31865_sim_init(&b->rtd, 430.0);
     b->hal = (bt_hal){b, rtc_get, rtc_set, millis, delay_ms, sleep_until, uart_read, uart_write,

@@ -14,8 +14,8 @@
 
 #define RX_RING 1024u
 #define EEPROM_I2C_ADDR 0x50u
-#define EEPROM_SIZE 65536u
-#define EEPROM_PAGE 128u
+#define EEPROM_SIZE BT_RECORD_MEMORY_BYTES
+#define EEPROM_PAGE BT_RECORD_PAGE_BYTES
 #define LOOP_LIMIT 200000u /* bounds every wait on a peripheral flag */
 
 typedef struct {

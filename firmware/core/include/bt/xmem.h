@@ -7,6 +7,15 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Geometry of the record memory, a build parameter (cmake -DBT_RECORD_MEMORY_BYTES=...).
+ * The paper's part: 512 Kbit = 64 KiB with 128-byte pages, which holds 510 records. */
+#ifndef BT_RECORD_MEMORY_BYTES
+#define BT_RECORD_MEMORY_BYTES 65536u
+#endif
+#ifndef BT_RECORD_PAGE_BYTES
+#define BT_RECORD_PAGE_BYTES 128u
+#endif
+
 typedef struct bt_xmem {
     void *ctx;
     int (*read)(void *ctx, uint32_t addr, uint8_t *buf, size_t len);        /* 0 or -1 */
