@@ -16,6 +16,7 @@ from .commands.common import (
     fail_cleanly,
     make_site,
     out_dir_option,
+    out_file_option,
     parse_pair,
     quiet_noise_option,
     site_options,
@@ -179,14 +180,7 @@ def simulate_stations(
     show_default=True,
     help="Which calibration is written as primary (both are reported).",
 )
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output cal.json.",
-)
+@out_file_option("Output cal.json.")
 @click.option(
     "--report",
     "report_dir",
@@ -235,14 +229,7 @@ def calibrate(
     help="cal.json from `boretrace calibrate`.",
 )
 @site_options
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output survey.csv.",
-)
+@out_file_option("Output survey.csv.")
 @fail_cleanly
 def solve(
     stations: Path,

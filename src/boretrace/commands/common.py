@@ -82,6 +82,20 @@ out_dir_option = click.option(
     required=True,
     help="Output folder.",
 )
+
+
+def out_file_option(help_text: str) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """``-o/--out FILE``, required, with the command's own description of the file."""
+    return click.option(
+        "-o",
+        "--out",
+        "out_file",
+        type=click.Path(dir_okay=False, path_type=Path),
+        required=True,
+        help=help_text,
+    )
+
+
 quiet_noise_option = click.option(
     "--quiet-noise", is_flag=True, help="White noise only (no bias instability)."
 )

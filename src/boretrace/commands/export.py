@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from .common import fail_cleanly
+from .common import fail_cleanly, out_file_option
 
 EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
 
@@ -22,14 +22,7 @@ EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
     default=None,
     help="Output format (default: from the extension of -o: .txt .csv .xlsx .las .xml).",
 )
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output file (mining: FILE_collar.csv and FILE_survey.csv are written).",
-)
+@out_file_option("Output file (mining: FILE_collar.csv and FILE_survey.csv are written).")
 @click.option("--well", default=None, help="Well name (default: meta file, else file name).")
 @click.option("--wellbore", default=None, help="Wellbore name (default: the well name).")
 @click.option(
@@ -105,14 +98,7 @@ def export(
     default=None,
     help="Depth unit, used only where the file does not state one.",
 )
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output survey.csv (md_m,inc_deg,azi_deg + gtf_deg,time,temp_c,azi_ref found).",
-)
+@out_file_option("Output survey.csv (md_m,inc_deg,azi_deg + gtf_deg,time,temp_c,azi_ref found).")
 @fail_cleanly
 def import_survey(
     survey_file: Path, fmt: str | None, depth_unit: str | None, out_file: Path

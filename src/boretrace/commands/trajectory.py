@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from ..errors import InputError
 from ..tables import Column, read_table
-from .common import fail_cleanly, parse_pair
+from .common import fail_cleanly, out_file_option, parse_pair
 
 if TYPE_CHECKING:
     from ..trajectory.compute import TieOn
@@ -188,14 +188,7 @@ def _location(
 )
 @click.option("--tool", default=None, help="Tool name, recorded in the meta file.")
 @click.option("--calibration", default=None, help="Calibration used, recorded in the meta file.")
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output listing CSV; its meta goes beside it as OUT.meta.json.",
-)
+@out_file_option("Output listing CSV; its meta goes beside it as OUT.meta.json.")
 @fail_cleanly
 def trajectory(
     survey_file: Path,
@@ -345,14 +338,7 @@ def _requested_mds(
     default=None,
     help="MD of the first position, m (default: its md_m if the file has one, else 0).",
 )
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output survey CSV (md_m,inc_deg,azi_deg[,azi_ref]).",
-)
+@out_file_option("Output survey CSV (md_m,inc_deg,azi_deg[,azi_ref]).")
 @fail_cleanly
 def positions_to_survey(
     positions_file: Path, first: str | None, md0: float | None, out_file: Path

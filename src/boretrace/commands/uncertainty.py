@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .common import fail_cleanly, make_site, site_options
+from .common import fail_cleanly, make_site, out_file_option, site_options
 
 
 def _magnetic(model, dip: float | None, declination: float | None, total_field: float | None):
@@ -66,14 +66,7 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
     show_default=True,
     help="Confidence of the horizontal ellipse (2-D), strictly between 0 and 1.",
 )
-@click.option(
-    "-o",
-    "--out",
-    "out_file",
-    type=click.Path(dir_okay=False, path_type=Path),
-    required=True,
-    help="Output covariance CSV (one row per station, m²).",
-)
+@out_file_option("Output covariance CSV (one row per station, m²).")
 @click.option(
     "--terms-out",
     type=click.Path(dir_okay=False, path_type=Path),
