@@ -159,9 +159,11 @@ static void continuous_schedule_runs_and_records(void **state)
     assert_int_equal(bt_get_u32(resp + 4), T0 + 600u); /* first due */
     assert_int_equal(call(0x05, resp, 0), 4);        /* wrong length first */
     assert_int_equal(set_config(&c), 6);             /* armed: refused */
+    uint32_t kicks = brd.watchdog_kicks;
     run_until_state(BT_STATE_DONE, 5000);
     assert_int_equal(dev.log.count, 3);
     assert_false(brd.module_powered);
+    assert_true(brd.watchdog_kicks > kicks + 3u); /* kicked on every pass of the loop */
     uint8_t arg[5];
     bt_put_u32(arg, 0);
     arg[4] = 15;
