@@ -279,7 +279,8 @@ def demo(out_dir: Path, seed: int, latitude: float) -> None:
 
 
 def _register_commands() -> None:
-    """Attach the sub-commands that live in ``boretrace.commands`` modules."""
+    """Attach the sub-commands that live in ``boretrace.commands`` modules: ``COMMANDS``
+    at the top level, ``SIMULATE_COMMANDS`` under ``simulate`` (alias ``sim``)."""
     import importlib
     import pkgutil
 
@@ -289,6 +290,9 @@ def _register_commands() -> None:
         module = importlib.import_module(f"{commands.__name__}.{info.name}")
         for command in getattr(module, "COMMANDS", ()):
             main.add_command(command)
+        for command in getattr(module, "SIMULATE_COMMANDS", ()):
+            simulate.add_command(command)
 
 
 _register_commands()
+main.add_command(simulate, name="sim")  # `boretrace sim module …` reads as the issue writes it
