@@ -1,0 +1,419 @@
+"""``boretrace device …``: the PC side of the controller, like the paper's PC program:
+find the port, set the clock and the schedule, arm, check, download, erase."""
+
+from __future__ import annotations
+
+import functools
+import json
+import time
+from collections.abc import Callable
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import click
+
+from ..device.client import Client, DeviceError, LinkError
+from ..device.messages import CONFIG_REASON, Config
+from ..device.plan import describe, make_plan
+from ..errors import InputError
+from ..fileio import write_json
+from ..tables import format_time, parse_time
+from .common import fail_cleanly
+
+
+def _iso(t: int) -> str:
+    return format_time(datetime.fromtimestamp(t, UTC))
+
+
+def _link_errors(func: Callable[..., Any]) -> Callable[..., Any]:
+    """A dead link or a refusal by the tool is the user's to fix: one line, exit 2."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        ctx = click.get_current_context()
+        port = ctx.find_object(dict).get("port") if ctx.find_object(dict) else None
+        try:
+            return func(*args, **kwargs)
+        except LinkError as exc:
+            raise InputError(str(exc), port) from None
+        except DeviceError as exc:
+            raise InputError(f"the tool refused: {exc}", port) from None
+
+    return wrapper
+
+
+def _client() -> Client:
+    obj = click.get_current_context().find_object(dict)
+    if obj.get("client") is None:
+        if not obj.get("port"):
+            raise InputError("no serial port: give --port (or set BORETRACE_PORT)", "--port")
+        obj["client"] = Client(obj["port"], timeout_s=obj["timeout"], retries=obj["retries"])
+    return obj["client"]
+
+
+def _command(name: str) -> Callable[[Callable[..., Any]], Any]:
+    """A device sub-command with clean failures and link errors turned into messages."""
+
+    def decorate(func: Callable[..., Any]) -> Any:
+        return device.command(name)(fail_cleanly(_link_errors(func)))
+
+    return decorate
+
+
+@click.group()
+@click.option(
+    "--port",
+    envvar="BORETRACE_PORT",
+    default=None,
+    help="Serial port of the tool (or BORETRACE_PORT).",
+)
+@click.option(
+    "--timeout",
+    type=click.FloatRange(min=0.05),
+    default=1.0,
+    show_default=True,
+    help="Seconds to wait for each reply.",
+)
+@click.option(
+    "--retries",
+    type=click.IntRange(min=0),
+    default=4,
+    show_default=True,
+    help="Retries of a request (same sequence number: never run twice).",
+)
+@click.pass_context
+def device(ctx: click.Context, port: str | None, timeout: float, retries: int) -> None:
+    """Talk to the tool's controller over its serial port."""
+    ctx.ensure_object(dict)
+    ctx.obj.update(port=port, timeout=timeout, retries=retries, client=None)
+
+    @ctx.call_on_close
+    def close() -> None:
+        if ctx.obj.get("client") is not None:
+            ctx.obj["client"].close()
+
+
+@_command("ports")
+@click.option("--also", multiple=True, help="Extra port paths to try (e.g. a simulator's pty).")
+@click.option(
+    "--probe/--no-probe",
+    default=True,
+    show_default=True,
+    help="Ask each port for INFO to find the tool.",
+)
+def ports(also: tuple[str, ...], probe: bool) -> None:
+    """List candidate serial ports and say which one answers as a boretrace tool."""
+    from serial.tools import list_ports
+
+    names = [p.device for p in list_ports.comports()] + list(also)
+    if not names:
+        click.echo("no serial ports found")
+        return
+    for name in names:
+        line = name
+        if probe:
+            try:
+                with Client(name, timeout_s=0.3, retries=1) as c:
+                    info = c.info()
+                line += f"  boretrace tool, serial {info.serial}, firmware {info.firmware}"
+            except (LinkError, OSError):
+                line += "  (no boretrace tool)"
+        click.echo(line)
+
+
+@_command("info")
+def info() -> None:
+    """Firmware, serial number, capacity, records, clock and arming state."""
+    i = _client().info()
+    click.echo(f"firmware {i.firmware} (protocol {i.protocol}), serial {i.serial}")
+    click.echo(f"records {i.records} of {i.capacity} (epoch {i.epoch})")
+    click.echo(
+        f"clock {'set' if i.clock_set else 'NOT SET'}; {'armed' if i.armed else 'not armed'}"
+    )
+
+
+def _clock_check(client: Client, job: Path | None) -> tuple[int, bool, float]:
+    """Read the tool clock against the PC's; record the check in the job if given."""
+    pc = time.time()
+    tool, valid = client.get_time()
+    if job is not None:
+        path = job / "job.json"
+        try:
+            doc = json.loads(path.read_text())
+        except (OSError, json.JSONDecodeError):
+            raise InputError("cannot read the job file", path) from None
+        doc.setdefault("clock_checks", []).append(
+            {
+                "pc_time": format_time(datetime.fromtimestamp(pc, UTC)),
+                "tool_time": _iso(tool),
+                "tool_clock_set": valid,
+            }
+        )
+        write_json(path, doc)
+    return tool, valid, tool - pc
+
+
+@_command("time")
+@click.option("--sync", is_flag=True, help="Set the tool's clock to the PC's.")
+@click.option(
+    "--job",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Record the clock check in this job's job.json.",
+)
+def time_cmd(sync: bool, job: Path | None) -> None:
+    """Show the tool's clock against the PC's (and set it with --sync)."""
+    client = _client()
+    tool, valid, offset = _clock_check(client, job)
+    state = f"offset {offset:+.1f} s" if valid else "NOT SET (lost after a power loss)"
+    click.echo(f"tool {_iso(tool)}  PC {_iso(int(time.time()))}  {state}")
+    if sync:
+        t = client.set_time()
+        click.echo(f"set the tool clock to {_iso(t)}")
+
+
+def _parse_times(text: str) -> tuple[int, ...]:
+    out = []
+    for item in text.split(","):
+        try:
+            hh, mm = item.strip().split(":")
+            h, m = int(hh), int(mm)
+        except ValueError:
+            raise InputError(f"expected HH:MM, got {item!r}", "--times") from None
+        if not (0 <= h < 24 and 0 <= m < 60):
+            raise InputError(f"{item!r} is not a time of day", "--times")
+        out.append(60 * h + m)
+    return tuple(out)
+
+
+@_command("configure")
+@click.option(
+    "--mode",
+    type=click.Choice(["continuous", "timed"]),
+    required=True,
+    help="continuous: first time, interval, count; timed: up to 24 times of day.",
+)
+@click.option("--first", default=None, help="Continuous: first measurement, ISO 8601 (UTC).")
+@click.option("--interval", type=int, default=None, help="Continuous: interval, s.")
+@click.option("--count", type=int, default=None, help="Continuous: number of measurements.")
+@click.option("--times", default=None, help="Timed: HH:MM,HH:MM,… (UTC), up to 24.")
+@click.option("--latitude", type=float, required=True, help="Site latitude, degrees.")
+@click.option("--longitude", type=float, required=True, help="Site longitude, degrees.")
+@click.option("--altitude", type=float, required=True, help="Site altitude, m.")
+@click.option("--warmup", type=int, default=60, show_default=True, help="Module warm-up, s.")
+@click.option(
+    "--averaging", type=int, default=60, show_default=True, help="Module averaging time, s."
+)
+@click.option(
+    "--rtd-offset",
+    type=float,
+    default=0.0,
+    show_default=True,
+    help="PT100 correction offset, degC.",
+)
+@click.option(
+    "--rtd-gain", type=float, default=1.0, show_default=True, help="PT100 correction gain."
+)
+@click.option(
+    "--battery-wh",
+    type=float,
+    default=20.0,
+    show_default=True,
+    help="Battery energy for the plan, Wh.",
+)
+@click.option(
+    "--days",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="Timed mode: days to plan.",
+)
+@click.option(
+    "--job",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Record the settings and a clock check in this job.",
+)
+def configure(
+    mode: str,
+    first: str | None,
+    interval: int | None,
+    count: int | None,
+    times: str | None,
+    latitude: float,
+    longitude: float,
+    altitude: float,
+    warmup: int,
+    averaging: int,
+    rtd_offset: float,
+    rtd_gain: float,
+    battery_wh: float,
+    days: int,
+    job: Path | None,
+) -> None:
+    """Send the schedule and site (and the PC's current time), after checking them with the
+    firmware's own rules; print the plan."""
+    if mode == "continuous":
+        for value, name in ((first, "--first"), (interval, "--interval"), (count, "--count")):
+            if value is None:
+                raise InputError("needed in continuous mode", name)
+        try:
+            first_t = int(parse_time(first).timestamp())
+        except ValueError:
+            raise InputError(f"not an ISO 8601 time: {first!r}", "--first") from None
+        cfg = Config(
+            "continuous",
+            first_t,
+            interval,
+            count,
+            (),
+            latitude,
+            longitude,
+            altitude,
+            warmup,
+            averaging,
+            rtd_offset,
+            rtd_gain,
+        )
+    else:
+        if times is None:
+            raise InputError("needed in timed mode", "--times")
+        cfg = Config(
+            "timed",
+            0,
+            0,
+            0,
+            _parse_times(times),
+            latitude,
+            longitude,
+            altitude,
+            warmup,
+            averaging,
+            rtd_offset,
+            rtd_gain,
+        )
+    now = int(time.time())
+    reason = cfg.problem(now)
+    if reason:
+        raise InputError(f"the tool would refuse this schedule: {CONFIG_REASON[reason]}", "--mode")
+    client = _client()
+    client.set_time(now)
+    client.set_config(cfg)
+    info = client.info()
+    if job is not None:
+        _clock_check(client, job)
+    click.echo(f"configured ({mode}); the tool clock was set to {_iso(now)}")
+    plan = make_plan(cfg, now, info.capacity, info.records, battery_wh, days)
+    for line in describe(plan, _iso):
+        click.echo(line)
+
+
+@_command("arm")
+@click.option(
+    "--battery-wh",
+    type=float,
+    default=20.0,
+    show_default=True,
+    help="Battery energy for the plan, Wh.",
+)
+@click.option("--force", is_flag=True, help="Arm even if the plan has warnings.")
+def arm(battery_wh: float, force: bool) -> None:
+    """Print the plan of the configured schedule, then arm it."""
+    client = _client()
+    cfg, info = client.get_config(), client.info()
+    now, _ = client.get_time()
+    plan = make_plan(cfg, now, info.capacity, info.records, battery_wh)
+    for line in describe(plan, _iso):
+        click.echo(line)
+    if not plan.ok and not force:
+        raise InputError("not armed: fix the plan's warnings or give --force", "--force")
+    first = client.arm()
+    click.echo(f"armed; first measurement {_iso(first)}")
+
+
+@_command("disarm")
+def disarm() -> None:
+    """Stop the schedule (records are kept)."""
+    _client().disarm()
+    click.echo("disarmed")
+
+
+@_command("status")
+def status() -> None:
+    """State, battery, energy used, faults, temperatures, next measurement."""
+    s = _client().status()
+    click.echo(
+        f"state {s.state}; {s.taken} measurements taken; "
+        f"next {_iso(s.next_due) if s.next_due else '-'}"
+    )
+    click.echo(
+        f"battery {s.battery_mv} mV; module on {s.module_on_s} s, controller awake "
+        f"{s.awake_s} s, energy {s.energy_j} J"
+    )
+    hole = "-" if s.borehole_temp_c is None else f"{s.borehole_temp_c:.2f} degC"
+    click.echo(f"board {s.board_temp_c:.2f} degC; last borehole {hole}")
+    click.echo("faults: " + (", ".join(s.faults) if s.faults else "none"))
+
+
+@_command("measure")
+def measure() -> None:
+    """Start a surface check now (warm-up, one measurement, a record flagged 'surface')."""
+    _client().measure_now()
+    click.echo("surface check started; its record appears in the log after warm-up and averaging")
+
+
+@_command("download")
+@click.option(
+    "--job",
+    type=click.Path(file_okay=False, path_type=Path),
+    required=True,
+    help="Job folder: the raw download goes to JOB/raw/ before anything else.",
+)
+def download(job: Path) -> None:
+    """Download every record (resumable, verified frame by frame and by the whole-log CRC)."""
+    client = _client()
+    info = client.info()
+    raw = job / "raw" / "records.bin"
+    start = time.monotonic()
+    with click.progressbar(
+        length=max(info.records, 1), label="downloading", show_pos=True, show_eta=True, width=30
+    ) as bar:
+        done = [0]
+
+        def progress(n: int, total: int) -> None:
+            rate = n / max(time.monotonic() - start, 1e-6)
+            bar.label = f"downloading ({rate:.0f} records/s)"
+            bar.update(n - done[0])
+            done[0] = n
+
+        records = client.download(raw, progress)
+    count, crc = client.log_crc()
+    write_json(
+        job / "raw" / "download.json",
+        {
+            "serial": info.serial,
+            "epoch": info.epoch,
+            "records": count,
+            "log_crc": f"{crc:08x}",
+            "downloaded": format_time(datetime.now(UTC)),
+            "round_trips": client.round_trips,
+            "retries": client.retried,
+        },
+    )
+    if (job / "job.json").exists():
+        _clock_check(client, job)
+    click.echo(f"{len(records)} records verified (CRC-32 {crc:08x}); wrote {raw}")
+
+
+@_command("erase")
+@click.option("--yes", is_flag=True, help="Confirm: the records will be gone.")
+def erase(yes: bool) -> None:
+    """Erase the tool's records (one small write of a new epoch)."""
+    if not yes:
+        raise InputError("erasing needs --yes (download first!)", "--yes")
+    epoch = _client().erase()
+    click.echo(f"erased; the log is empty (epoch {epoch})")
+
+
+COMMANDS = [device]

@@ -1,0 +1,123 @@
+"""`boretrace device …` against boretrace-fw-sim, as a survey crew would use it."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from boretrace.cli import main
+from boretrace.device.client import Client
+from boretrace.tables import format_time
+
+ROOT = Path(__file__).resolve().parents[1]
+SIM = ROOT / "build" / "firmware" / "boretrace-fw-sim"
+
+pytestmark = pytest.mark.skipif(not SIM.exists(), reason="run `make firmware` first")
+
+
+@pytest.fixture
+def port(tmp_path):
+    proc = subprocess.Popen(
+        [str(SIM), "--state", str(tmp_path / "tool"), "--jump"], stdout=subprocess.PIPE, text=True
+    )
+    names = dict(proc.stdout.readline().strip().split(" ", 1) for _ in range(3))
+    assert proc.stdout.readline().strip() == "ready"
+    yield names["pc"]
+    proc.terminate()
+    proc.wait(timeout=5)
+
+
+def run(port: str, *args: str, code: int = 0) -> str:
+    result = CliRunner().invoke(main, ["device", "--port", port, *args])
+    assert result.exit_code == code, result.output
+    assert "Traceback" not in result.output
+    return result.output
+
+
+def test_a_crew_configures_arms_and_downloads(port, tmp_path):
+    assert "clock NOT SET" in run(port, "info")
+    out = run(port, "time", "--sync")
+    assert "set the tool clock" in out
+    first = format_time_in(300)
+    common = ["--latitude", "34.1", "--longitude", "103.1", "--altitude", "1500"]
+    out = run(
+        port,
+        "configure",
+        "--mode",
+        "continuous",
+        "--first",
+        first,
+        "--interval",
+        "130",
+        "--count",
+        "5",
+        *common,
+    )
+    assert "5 measurements" in out and "energy" in out and "storage 5 of 510" in out
+    refused = run(
+        port,
+        "configure",
+        "--mode",
+        "continuous",
+        "--first",
+        first,
+        "--interval",
+        "60",
+        "--count",
+        "5",
+        *common,
+        code=2,
+    )
+    assert "interval is shorter than warm-up + averaging" in refused
+    out = run(port, "configure", "--mode", "timed", "--times", "06:00,18:00", *common)
+    assert "2 measurements" in out
+    run(port, "configure", "--mode", "timed", "--times", "06:00,06:01", *common, code=2)
+    run(
+        port,
+        "configure",
+        "--mode",
+        "continuous",
+        "--first",
+        first,
+        "--interval",
+        "130",
+        "--count",
+        "5",
+        *common,
+    )
+    out = run(port, "arm")
+    assert "armed; first measurement" in out
+    with Client(port) as c:
+        deadline = time.monotonic() + 30
+        while c.status().state != "done" and time.monotonic() < deadline:
+            time.sleep(0.02)
+    assert "state done; 5 measurements taken" in run(port, "status")
+    job = tmp_path / "job"
+    out = run(port, "download", "--job", str(job))
+    assert re.search(r"5 records verified \(CRC-32 [0-9a-f]{8}\)", out)
+    assert (job / "raw" / "records.bin").stat().st_size == 5 * 64
+    assert '"records": 5' in (job / "raw" / "download.json").read_text()
+    assert "--yes" in run(port, "erase", code=2)
+    assert "erased" in run(port, "erase", "--yes")
+    assert "records 0 of 510" in run(port, "info")
+
+
+def format_time_in(seconds: float) -> str:
+    from datetime import UTC, datetime
+
+    return format_time(datetime.fromtimestamp(time.time() + seconds, UTC))
+
+
+def test_arming_without_a_schedule_and_a_wrong_port(port, tmp_path):
+    run(port, "time", "--sync")
+    out = run(port, "arm", code=2)
+    assert "the schedule has no measurement" in out
+    out = run(str(tmp_path / "no-such-port"), "info", code=2)
+    assert "cannot open" in out
+    result = CliRunner().invoke(main, ["device", "info"], env={"BORETRACE_PORT": ""})
+    assert result.exit_code == 2 and "--port" in result.output
