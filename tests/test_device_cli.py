@@ -103,6 +103,8 @@ def test_a_crew_configures_arms_and_downloads(port, tmp_path):
     assert (job / "raw" / "records.bin").stat().st_size == 5 * 64
     assert '"records": 5' in (job / "raw" / "download.json").read_text()
     assert "--yes" in run(port, "erase", code=2)
+    assert "disarm it first" in run(port, "erase", "--yes", code=2)
+    assert "disarmed" in run(port, "disarm")
     assert "erased" in run(port, "erase", "--yes")
     assert "records 0 of 510" in run(port, "info")
 

@@ -113,6 +113,9 @@ def test_download_is_verified_and_resumes(tool, tmp_path):
 
 def test_erase_uses_the_epoch_token(tool):
     run_schedule(tool, 2)
+    with pytest.raises(DeviceError, match="armed: disarm it first"):
+        tool.erase()
+    tool.disarm()
     epoch = tool.info().epoch
     assert tool.erase() == epoch + 1
     assert tool.info().records == 0

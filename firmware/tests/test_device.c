@@ -280,6 +280,11 @@ static void full_log_stops_and_flags(void **state)
     assert_int_equal(dev.log.count, 510);
     assert_false(brd.module_powered);
     assert_int_equal(call(0x09, NULL, 0), 6); /* MEASURE NOW refused: full */
+    uint8_t token[4];
+    bt_put_u32(token, dev.log.epoch ^ 0x45524153u);
+    assert_int_equal(call(0x0B, token, 4), 6); /* ERASE refused while armed */
+    assert_int_equal(resp[4], 4);
+    assert_int_equal(dev.log.count, 510);
 }
 
 /* Download the full 510-record log with READ (15 records a frame) and count every wire

@@ -319,7 +319,10 @@ void bt_device_step(bt_device *dev)
     run_schedule(dev);
     account_time(dev);
     if (dev->phase == BT_PHASE_WAIT_REPLY) {
-        dev->hal->sleep_until(dev->hal->ctx, now_s(dev) + 1u); /* poll the reply deadline */
+        /* until the reply deadline (a reply on the UART wakes us earlier) */
+        int32_t left_ms = (int32_t)(dev->deadline_ms - dev->hal->millis(dev->hal->ctx));
+        uint32_t left_s = left_ms > 0 ? ((uint32_t)left_ms + 999u) / 1000u : 0u;
+        dev->hal->sleep_until(dev->hal->ctx, now_s(dev) + (left_s > 0 ? left_s : 1u));
     } else {
         dev->hal->sleep_until(dev->hal->ctx, bt_device_next_wake(dev)); /* 0: a byte */
     }

@@ -133,6 +133,9 @@ static uint8_t cmd_erase(bt_device *dev, const uint8_t *arg, reply *r)
     if (bt_get_u32(arg) != (dev->log.epoch ^ ERASE_KEY)) {
         return E_TOKEN;
     }
+    if (dev->settings.armed) {
+        return status_error(r, E_STATE, WHY_ARMED); /* a running schedule keeps its records */
+    }
     if (dev->phase != BT_PHASE_IDLE) {
         return E_BUSY;
     }
@@ -141,10 +144,6 @@ static uint8_t cmd_erase(bt_device *dev, const uint8_t *arg, reply *r)
         return E_IO;
     }
     dev->faults &= ~(uint32_t)BT_FAULT_LOG_FULL;
-    if (dev->settings.armed) {
-        dev->settings.base_count = 0;
-        (void)save_settings(dev, r);
-    }
     put32(r, dev->log.epoch);
     return ST_OK;
 }

@@ -314,10 +314,11 @@ int main(int argc, char **argv)
     size_t line_len = 0;
     uint64_t last = real_ms();
     double carry = 0.0;
+    bool busy = false;
     for (;;) {
         struct pollfd fds[3] = {{pc.master, POLLIN, 0}, {module.master, POLLIN, 0},
                                 {control.master, POLLIN, 0}};
-        (void)poll(fds, 3, 5);
+        (void)poll(fds, 3, busy ? 0 : 5); /* after a clock jump there may be more to do */
         uint64_t now = real_ms();
         carry += (double)(now - last) * speed;
         last = now;
@@ -330,7 +331,9 @@ int main(int argc, char **argv)
         if (!brd.stub_module) {
             pump_in(&module, &brd.module_in);
         }
+        uint64_t before = brd.now_ms;
         bt_device_step(&dev);
+        busy = brd.now_ms - before > 1000u; /* the step jumped the virtual clock */
         pump_out(&pc, &brd.pc_out);
         if (!brd.stub_module) {
             pump_out(&module, &brd.module_out);

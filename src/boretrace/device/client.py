@@ -9,6 +9,7 @@ executing the command again (docs/protocol.md).
 from __future__ import annotations
 
 import os
+import termios
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -83,7 +84,7 @@ class Client:
         while time.monotonic() < deadline:
             try:
                 chunk = self.port.read(max(1, self.port.in_waiting))
-            except serial.SerialException as exc:
+            except (serial.SerialException, OSError, termios.error) as exc:
                 raise LinkError(f"serial port failed: {exc}") from None
             for wire in self._reader.feed(chunk):
                 if wire is None:
@@ -103,8 +104,11 @@ class Client:
         for attempt in range(self.retries + 1):
             if attempt:
                 self.retried += 1
-            self.port.reset_input_buffer()
-            self.port.write(wire)
+            try:
+                self.port.reset_input_buffer()
+                self.port.write(wire)
+            except (serial.SerialException, OSError, termios.error) as exc:
+                raise LinkError(f"serial port failed: {exc}") from None
             self.round_trips += 1
             reply = self._await_reply(seq, cmd)
             if reply is not None:
@@ -169,8 +173,10 @@ class Client:
         """Download every record into ``raw_path`` (64 bytes each, appended as they come).
 
         Resumes from what the file already holds: a partly written record at its end is
-        cut off, the rest is kept. Every record's CRC, epoch and index are checked as it
-        arrives, and the whole file against the tool's LOG_CRC at the end.
+        cut off, the rest is kept. On a line so noisy that a full READ reply never gets
+        through, the batch of records per frame is halved until one does. Every record's
+        CRC, epoch and index are checked as it arrives, and the whole file against the
+        tool's LOG_CRC at the end.
         """
         info = self.info()
         raw_path.parent.mkdir(parents=True, exist_ok=True)
@@ -179,8 +185,16 @@ class Client:
             handle.truncate(have * RECORD_SIZE)
             handle.seek(have * RECORD_SIZE)
             index = have
+            batch = READ_MAX
             while index < info.records:
-                for raw in self.read(index, min(READ_MAX, info.records - index)):
+                try:
+                    chunk = self.read(index, min(batch, info.records - index))
+                except LinkError:
+                    if batch == 1:
+                        raise
+                    batch = max(1, batch // 2)  # a noisy line: shorter frames get through
+                    continue
+                for raw in chunk:
                     rec = Record.parse(raw)
                     if rec.epoch != info.epoch or rec.seq != index:
                         raise LinkError(f"record {index} came back as {rec.epoch}/{rec.seq}")
