@@ -1,0 +1,184 @@
+"""``boretrace sim job`` and ``boretrace sim module``: a whole simulated survey job, and the
+virtual measurement module that serves the firmware simulator's module link."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import click
+
+from ..errors import InputError
+from .common import fail_cleanly, out_dir_option
+
+_file = click.Path(dir_okay=False, path_type=Path)
+
+
+@click.command("job")
+@click.option(
+    "--seed", type=int, default=1, show_default=True, help="Random seed: one seed, one job."
+)
+@click.option(
+    "--warmup",
+    type=click.IntRange(1, 3600),
+    default=60,
+    show_default=True,
+    help="Module warm-up the tool will be configured with, s.",
+)
+@click.option(
+    "--averaging",
+    type=click.IntRange(1, 3600),
+    default=60,
+    show_default=True,
+    help="Averaging time at each station, s.",
+)
+@click.option(
+    "--margin",
+    type=click.FloatRange(min=0.0),
+    default=15.0,
+    show_default=True,
+    help="Extra standstill before the warm-up and after the averaging, s.",
+)
+@click.option(
+    "--td",
+    type=click.FloatRange(min=500.0, max=12000.0),
+    default=3000.0,
+    show_default=True,
+    help="Total depth of the well, m MD.",
+)
+@click.option(
+    "--spacing",
+    type=click.FloatRange(min=10.0),
+    default=100.0,
+    show_default=True,
+    help="In-run station spacing, m.",
+)
+@click.option(
+    "--out-spacing",
+    type=click.FloatRange(min=10.0),
+    default=200.0,
+    show_default=True,
+    help="Out-run station spacing, m (a multiple of --spacing).",
+)
+@click.option(
+    "--speed",
+    type=click.FloatRange(min=0.01, max=5.0),
+    default=1.0,
+    show_default=True,
+    help="Winch speed between stations, m/s.",
+)
+@click.option(
+    "--latitude", type=float, default=34.0, show_default=True, help="Wellhead latitude, deg."
+)
+@click.option(
+    "--start-time",
+    default="2026-06-01T08:00:00Z",
+    show_default=True,
+    help="Start of the run, ISO 8601 UTC.",
+)
+@out_dir_option
+@fail_cleanly
+def job(
+    seed: int,
+    warmup: int,
+    averaging: int,
+    margin: float,
+    td: float,
+    spacing: float,
+    out_spacing: float,
+    speed: float,
+    latitude: float,
+    start_time: str,
+    out_dir: Path,
+) -> None:
+    """Write a whole job's inputs (well, run plan, winch depth log, probe calibration
+    tables and truth) and calibrate the probe, so that OUT/cal.json exists."""
+    from ..earth import check_latitude
+    from ..sim.job import calibrate_job, make_job_inputs
+    from ..tables import parse_time
+
+    try:
+        check_latitude(latitude)
+    except ValueError as exc:
+        raise InputError(str(exc), "--latitude") from None
+    try:
+        parse_time(start_time)
+    except ValueError:
+        raise InputError(f"not an ISO 8601 time: {start_time!r}", "--start-time") from None
+    ratio = out_spacing / spacing
+    if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
+        raise InputError("must be a multiple of --spacing", "--out-spacing")
+    inputs = make_job_inputs(
+        out_dir,
+        seed,
+        warmup_s=warmup,
+        averaging_s=averaging,
+        margin_s=margin,
+        td_m=td,
+        station_spacing_m=spacing,
+        out_spacing_m=out_spacing,
+        speed_m_s=speed,
+        latitude_deg=latitude,
+        start_time=start_time,
+    )
+    calibrate_job(inputs)
+    sched = inputs.run
+    click.echo(
+        f"wrote {out_dir}: well.csv, well.json, run.json, depth_log.csv, six_position.csv, "
+        "rotation.csv, truth.json, truth_stations.csv, job_truth.json, cal.json"
+    )
+    click.echo(
+        f"schedule: continuous, first at run + {sched.first_s} s, every {sched.interval_s} s, "
+        f"{sched.count} measurements; run ends at + {sched.end_s:.0f} s"
+    )
+
+
+@click.command("module")
+@click.option("--tty", required=True, help="The simulator's module pseudo-terminal.")
+@click.option("--control", required=True, help="The simulator's control pseudo-terminal.")
+@click.option("--well", "well_csv", type=_file, required=True, help="True survey, well.csv.")
+@click.option("--well-meta", "well_json", type=_file, required=True, help="well.json.")
+@click.option("--run", "run_json", type=_file, required=True, help="Run plan, run.json.")
+@click.option("--truth", "truth_json", type=_file, required=True, help="Probe truth, truth.json.")
+@click.option(
+    "--cal", "cal_json", type=_file, required=True, help="The module's calibration, cal.json."
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise.")
+@fail_cleanly
+def module(
+    tty: str,
+    control: str,
+    well_csv: Path,
+    well_json: Path,
+    run_json: Path,
+    truth_json: Path,
+    cal_json: Path,
+    seed: int,
+) -> None:
+    """Serve the module link of `boretrace-fw-sim --external-module` as the physical
+    measurement module would, until Ctrl-C or until the simulator ends."""
+    import serial
+
+    from ..sim.module import load_scenario, serve
+
+    scenario = load_scenario(well_csv, well_json, run_json, truth_json, cal_json, seed)
+    ports = []
+    for option, path in (("--tty", tty), ("--control", control)):
+        try:
+            ports.append(serial.Serial(path, 115200, timeout=0.002 if option == "--tty" else 2.0))
+        except serial.SerialException as exc:
+            for p in ports:
+                p.close()
+            raise InputError(f"cannot open the port: {exc}", option) from None
+    click.echo(f"virtual module serving {tty} (control {control}); Ctrl-C to stop")
+    stop = threading.Event()
+    try:
+        serve(ports[0], ports[1], scenario, stop)
+    except KeyboardInterrupt:
+        stop.set()
+    finally:
+        for p in ports:
+            p.close()
+
+
+SIMULATE_COMMANDS = [job, module]
