@@ -1,0 +1,179 @@
+"""``boretrace job init|add-depth|records`` and ``boretrace process``: the job folder.
+
+A job folder holds one survey run's inputs (set-up, calibration, raw download, depth
+log) and every processing run's outputs (docs/job.md). Every command checks its input
+before writing, writes atomically, and appends what it did to the job's audit log.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from .common import fail_cleanly, out_file_option
+
+JOB_ARGUMENT = click.argument("job_dir", metavar="JOB", type=click.Path(path_type=Path))
+
+
+@click.group("job")
+def job() -> None:
+    """Create a job folder and add its inputs (see `boretrace process` to process it)."""
+
+
+@job.command("init")
+@JOB_ARGUMENT
+@click.option(
+    "--cal",
+    "cal_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    required=True,
+    help="cal.json to use (copied into JOB/cal/).",
+)
+@click.option("--well", required=True, help="Well name.")
+@click.option("--wellbore", default=None, help="Wellbore name (default: the well name).")
+@click.option("--latitude", type=float, required=True, help="Site latitude, degrees north.")
+@click.option("--longitude", type=float, required=True, help="Site longitude, degrees east.")
+@click.option("--height", type=float, required=True, help="Site height above the ellipsoid, m.")
+@click.option("--crs", default=None, help="Projected CRS of the site, e.g. EPSG:32649.")
+@click.option("--tool-serial", type=int, default=None, help="Serial number of the tool.")
+@click.option(
+    "--datum-elevation",
+    type=float,
+    default=None,
+    help="Elevation of the depth reference above sea level, m (TVDSS = TVD - this; default 0).",
+)
+@fail_cleanly
+def job_init(
+    job_dir: Path,
+    cal_file: Path,
+    well: str,
+    wellbore: str | None,
+    latitude: float,
+    longitude: float,
+    height: float,
+    crs: str | None,
+    tool_serial: int | None,
+    datum_elevation: float | None,
+) -> None:
+    """Create the job folder JOB: job.json and a copy of the calibration."""
+    from ..job import init_job
+
+    init_job(
+        job_dir,
+        cal_file,
+        well,
+        latitude,
+        longitude,
+        height,
+        crs,
+        tool_serial,
+        wellbore,
+        datum_elevation,
+    )
+    click.echo(f"created job {job_dir} for well {well}; wrote job.json and cal/cal.json")
+
+
+@job.command("add-depth")
+@JOB_ARGUMENT
+@click.argument("depth_file", metavar="FILE", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--manual",
+    is_flag=True,
+    help="FILE is the manual depth table (record,md_m) instead of the winch log "
+    "(time,depth_m[,tension_kn,speed_m_s]).",
+)
+@click.option("--replace", is_flag=True, help="Replace the job's existing file.")
+@fail_cleanly
+def job_add_depth(job_dir: Path, depth_file: Path, manual: bool, replace: bool) -> None:
+    """Check a depth log (or manual depth table) and copy it into JOB/depth/."""
+    from ..job import add_depth
+
+    target = add_depth(job_dir, depth_file, manual, replace)
+    click.echo(f"wrote {target}")
+
+
+@job.command("records")
+@JOB_ARGUMENT
+@click.option(
+    "-f",
+    "--format",
+    "fmt",
+    type=click.Choice(["txt", "csv"]),
+    default="txt",
+    show_default=True,
+    help="txt: the paper's text export (time, angles, toolface, temperatures); csv: every "
+    "field of every record.",
+)
+@out_file_option("Output file.")
+@fail_cleanly
+def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
+    """Export the job's downloaded records (checked) as TXT or CSV, tool-clock times."""
+    from ..job.records import export_records
+
+    count = export_records(job_dir, out_file, fmt)
+    click.echo(f"{count} records; wrote {out_file}")
+
+
+@click.command("process")
+@JOB_ARGUMENT
+@click.option(
+    "--cal",
+    "cal_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Another cal.json (default: the job's cal/cal.json).",
+)
+@click.option(
+    "--model",
+    default="boretrace-fog",
+    show_default=True,
+    help="Error model for the position uncertainty: a built-in name or a model file.",
+)
+@click.option(
+    "--vs-azimuth",
+    type=float,
+    default=None,
+    help="Vertical-section azimuth, deg from true north (default: closure azimuth at TD).",
+)
+@click.option(
+    "--depth",
+    type=click.Choice(["auto", "log", "manual"]),
+    default="auto",
+    show_default=True,
+    help="Depth source: the winch log, the manual table, or auto (the log if there is one).",
+)
+@click.option(
+    "--leg",
+    type=click.Choice(["in", "out"]),
+    default="in",
+    show_default=True,
+    help="Which leg becomes the survey; the other is compared with it.",
+)
+@fail_cleanly
+def process(
+    job_dir: Path,
+    cal_file: Path | None,
+    model: str,
+    vs_azimuth: float | None,
+    depth: str,
+    leg: str,
+) -> None:
+    """Process JOB into JOB/runs/<run-id>/: survey from the raw records, trajectory,
+    uncertainty, in/out comparison, report (HTML + PNG) and exports."""
+    from ..job import process_job
+
+    result = process_job(job_dir, cal_file, model, vs_azimuth, depth, leg)
+    for note in result.notes:
+        click.echo(f"note: {note}")
+    summary = result.comparison
+    sigma = result.covariance_td_m2.diagonal() ** 0.5
+    click.echo(
+        f"{len(result.survey)} stations used of {len(result.stations['seq'])} records; "
+        f"in/out comparison: {summary['status']} ({summary['passed']}/{summary['pairs']} "
+        f"pairs); 1σ at TD N {sigma[0]:.2f} m, E {sigma[1]:.2f} m, V {sigma[2]:.2f} m"
+    )
+    click.echo(f"wrote {result.run_dir}")
+
+
+COMMANDS = [job, process]

@@ -1,0 +1,261 @@
+"""The files of one processing run, written into its (still hidden) run folder.
+
+Tables (``stations.csv``, ``records.csv``, ``survey.csv``, ``listing.csv``,
+``covariance.csv``, ``inout.csv``) depend on the inputs only, so a re-run with the same
+inputs writes them byte for byte again; the exports and the report also state when
+they were made. See docs/job.md for every column.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..export import export_listing
+from ..export.listing import read_listing
+from ..export.metadata import identity
+from ..export.mining import collar_of
+from ..plot.covariance import read_covariance
+from ..survey.files import FORMATS as SURVEY_FORMATS
+from ..tables import Table, format_time, write_table
+from ..trajectory import compute, north
+from ..trajectory.listing import column_units, columns, write_listing
+from ..trajectory.survey import Survey
+from ..uncertainty.model import ToolModel
+from ..uncertainty.propagate import Covariance, full_matrix
+from ..uncertainty.table import write_covariance
+from .audit import relative
+from .clock import ClockModel
+from .folder import Job, copy_in
+from .inout import Comparison
+from .merge import Merged
+from .records import RAW_COLUMNS, Download
+from .report import write_report
+
+CONFIDENCE = 0.95
+EXPORTS = (("txt", ".txt"), ("csv", ".csv"), ("xlsx", ".xlsx"), ("las", ".las"), ("witsml", ".xml"))
+
+RECORD_TABLE = (
+    "seq", "tool_time", "time", "duration_s", "md_m", "depth_span_m", "speed_m_s", "leg",
+    "used", "flags", "qc", "inc_deg", "azi_deg", "gtf_deg", "gyro_tf_deg", "sigma_inc_deg",
+    "sigma_azi_deg", "g_total_ms2", "earth_rate_h_deg_h", "earth_rate_v_deg_h",
+    "module_inc_deg", "module_azi_deg", "module_tf_deg", "d_inc_deg", "d_azi_deg",
+    "d_gtf_deg", "module_temp_c", "borehole_temp_c", "attempts", "faults",
+)  # fmt: skip
+"""Columns of ``records.csv``: one row per record, empty where there is no value."""
+
+
+@dataclass(frozen=True)
+class WrittenRun:
+    """Paths written (relative to the run folder), which of them are deterministic, and
+    the listing's columns."""
+
+    paths: dict[str, Path]
+    deterministic: list[tuple[str, Path]]
+    listing: dict[str, Any]
+
+
+def _blank_nan(values: NDArray) -> list[object]:
+    """Cells for CSV: NaN and None become empty, booleans 1/0, the rest as they are."""
+    out: list[object] = []
+    for v in values:
+        if v is None or (isinstance(v, float | np.floating) and math.isnan(v)):
+            out.append("")
+        elif isinstance(v, bool | np.bool_):
+            out.append(1 if v else 0)
+        else:
+            out.append(v)
+    return out
+
+
+def _station_file(path: Path, table: Table) -> None:
+    """The station table; ``temp_c`` only when every record has a module temperature."""
+    names = ["station", "time", "duration_s", "temp_c", *RAW_COLUMNS]
+    if not np.all(np.isfinite(table["temp_c"])):
+        names.remove("temp_c")
+    write_table(path, {n: list(table[n]) for n in names})
+
+
+def _survey_file(path: Path, survey: Survey) -> None:
+    """The survey table of the used stations (``boretrace trajectory`` reads it)."""
+    cols: dict[str, Any] = {
+        "md_m": survey.md_m,
+        "inc_deg": survey.inc_deg,
+        "azi_deg": survey.azi_deg,
+        **survey.extras,
+        "record": [int(s) for s in survey.lines],
+        "azi_ref": ["true_north"] * len(survey),
+    }
+    write_table(path, cols, SURVEY_FORMATS)
+
+
+def _listing(
+    path: Path,
+    job: Job,
+    location: north.Location,
+    survey: Survey,
+    vs_azimuth_deg: float | None,
+    tool: str,
+    calibration: str,
+) -> dict[str, Any]:
+    """The trajectory listing (minimum curvature, true north, metres) and its meta file."""
+    tie = compute.default_tie_on(survey)
+    frame = compute.frame("true", "true", None)
+    rows = compute.station_rows(survey, tie, frame)
+    if vs_azimuth_deg is None:
+        td = rows.pos_ned_m[-1]
+        vs = float(np.mod(np.degrees(np.arctan2(td[1], td[0])), 360.0))
+        vs_source = "closure azimuth at TD"
+    else:
+        vs, vs_source = float(np.mod(vs_azimuth_deg, 360.0)), "--vs-azimuth"
+    datum = job.datum_elevation_m or 0.0
+    table = columns(rows, "true", "m", vs, datum)
+    meta = {
+        "units": column_units(list(table)),
+        "north_reference": "true",
+        "convergence_deg": None,
+        "crs": location.crs,
+        "surface_location": location.as_dict(),
+        "datum_elevation_m": datum,
+        "vs_azimuth_deg": vs,
+        "vs_azimuth_source": vs_source,
+        "method": "minimum-curvature",
+        "tie_on": tie.as_dict(),
+        "source": "survey.csv",
+        "tool": tool,
+        "calibration": calibration,
+        "survey_north_reference": "true",
+        "rows": "stations",
+        "well": job.well,
+        "wellbore": job.wellbore,
+    }
+    write_listing(path, table, meta)
+    return table
+
+
+def _pair_file(path: Path, comparison: Comparison) -> None:
+    write_table(path, {k: _blank_nan(np.asarray(v)) for k, v in comparison.pairs.items()})
+
+
+def _facts(
+    job: Job,
+    run_id: str,
+    created: datetime,
+    calibration: str,
+    model: ToolModel,
+    download: Download,
+    clock: ClockModel,
+    merged: Merged,
+    stations: Mapping[str, NDArray],
+    leg: str,
+    cov: Covariance,
+    notes: list[str],
+) -> list[tuple[str, str]]:
+    """The report's run facts, in print order."""
+    sigma = np.sqrt(np.diag(full_matrix(cov.nev[-1])))
+    used = int(np.sum(stations["used"]))
+    return [
+        ("Well / wellbore", f"{job.well} / {job.wellbore}"),
+        ("Run", run_id),
+        ("Processed", format_time(created)),
+        ("Tool serial", str(download.serial)),
+        ("Records", f"{len(stations['seq'])} (log epoch {download.epoch}), {used} used"),
+        ("Calibration", calibration),
+        ("Error model", f"{model.name} ({len(model)} terms)"),
+        ("Depth", relative(merged.depth_source, job.path)),
+        ("Clock", clock.describe()),
+        ("Survey leg", f"{leg}-run"),
+        (
+            "1σ at TD (north, east, vertical)",
+            f"{sigma[0]:.2f} m, {sigma[1]:.2f} m, {sigma[2]:.2f} m",
+        ),
+        *(("Note", n) for n in notes),
+    ]
+
+
+def write_run(
+    out: Path,
+    *,
+    job: Job,
+    location: north.Location,
+    run_id: str,
+    created: datetime,
+    cal_path: Path,
+    cal_sha: str,
+    model: ToolModel,
+    download: Download,
+    clock: ClockModel,
+    merged: Merged,
+    table: Table,
+    stations: dict[str, NDArray],
+    survey: Survey,
+    cov: Covariance,
+    comparison: Comparison,
+    vs_azimuth_deg: float | None,
+    leg: str,
+    notes: list[str],
+    well_file: str,
+) -> WrittenRun:
+    """Write every file of a run into ``out``; return what was written."""
+    tool = f"boretrace FOG probe, serial {download.serial}"
+    calibration = f"{cal_path.name} sha256:{cal_sha[:16]}"
+    paths = {
+        "calibration": Path("cal.json"),
+        "stations": Path("stations.csv"),
+        "records": Path("records.csv"),
+        "survey": Path("survey.csv"),
+        "listing": Path("listing.csv"),
+        "listing_meta": Path("listing.csv.meta.json"),
+        "covariance": Path("covariance.csv"),
+        "inout": Path("inout.csv"),
+    }
+    copy_in(cal_path, out / paths["calibration"])
+    _station_file(out / paths["stations"], table)
+    write_table(out / paths["records"], {c: _blank_nan(stations[c]) for c in RECORD_TABLE})
+    _survey_file(out / paths["survey"], survey)
+    listing_cols = _listing(
+        out / paths["listing"], job, location, survey, vs_azimuth_deg, tool, calibration
+    )
+    write_covariance(out / paths["covariance"], cov, CONFIDENCE)
+    _pair_file(out / paths["inout"], comparison)
+    deterministic = [(n, p) for n, p in paths.items() if n != "calibration"]
+
+    # the exports name the listing where it will be, not in the hidden folder it is in now
+    listing = replace(read_listing(out / paths["listing"]), source=f"runs/{run_id}/listing.csv")
+    ident = identity(listing, job.well, job.wellbore, created)
+    for fmt, ext in EXPORTS:
+        for p in export_listing(out / "exports" / f"{well_file}{ext}", fmt, listing, ident):
+            paths[f"export_{p.name}"] = p.relative_to(out)
+    for p in export_listing(
+        out / "exports" / well_file, "mining", listing, ident, collar_of(listing)
+    ):
+        paths[f"export_{p.name}"] = p.relative_to(out)
+
+    ellipses = read_covariance(out / paths["covariance"], listing)
+    facts = _facts(
+        job,
+        run_id,
+        created,
+        calibration,
+        model,
+        download,
+        clock,
+        merged,
+        stations,
+        leg,
+        cov,
+        notes,
+    )
+    title = f"{job.well} / {job.wellbore}: survey run {run_id}"
+    for p in write_report(
+        out / "report", title, facts, listing, ident, ellipses, stations, comparison
+    ):
+        paths[f"report_{p.name}"] = p.relative_to(out)
+    return WrittenRun(paths, deterministic, listing_cols)

@@ -1,0 +1,249 @@
+"""The run report: an HTML page with the trajectory figures, the station/QC table, the
+in/out comparison and the temperature log, and the PNGs it shows.
+
+The trajectory figures and summary are :mod:`boretrace.plot`'s own; this adds what only
+a job has: every record with its flags, both legs, and the temperatures against depth.
+Like the plot page it is self-contained (inline CSS, no scripts) apart from the PNGs.
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..export.listing import Listing
+from ..export.metadata import Identity, header_items
+from ..fileio import write_text
+from ..plot import draw_all, save_png
+from ..plot.covariance import Ellipses
+from ..plot.page import STYLE, summary_rows
+from .inout import Comparison
+
+STATION_COLUMNS = (
+    ("seq", "Record", "{:d}"),
+    ("time", "Time (UTC, corrected)", "{}"),
+    ("md_m", "MD (m)", "{:.2f}"),
+    ("leg", "Leg", "{}"),
+    ("inc_deg", "Inc (deg)", "{:.3f}"),
+    ("azi_deg", "Azi (deg)", "{:.3f}"),
+    ("gtf_deg", "GTF (deg)", "{:.2f}"),
+    ("d_inc_deg", "ΔInc vs module (deg)", "{:+.4f}"),
+    ("d_azi_deg", "ΔAzi vs module (deg)", "{:+.4f}"),
+    ("module_temp_c", "T module (degC)", "{:.2f}"),
+    ("borehole_temp_c", "T borehole (degC)", "{:.2f}"),
+    ("qc", "QC", "{}"),
+    ("flags", "Flags", "{}"),
+    ("used", "Used", "{}"),
+)
+PAIR_COLUMNS = (
+    ("record_in", "Record in", "{:d}"),
+    ("record_out", "Record out", "{:d}"),
+    ("md_in_m", "MD in (m)", "{:.2f}"),
+    ("md_out_m", "MD out (m)", "{:.2f}"),
+    ("d_inc_deg", "ΔInc (deg)", "{:+.3f}"),
+    ("inc_tol_deg", "tol (deg)", "{:.2f}"),
+    ("d_azi_deg", "ΔAzi (deg)", "{:+.3f}"),
+    ("azi_tol_deg", "tol (deg)", "{:.2f}"),
+    ("azi_compared", "Azi compared", "{}"),
+    ("result", "Result", "{}"),
+)
+
+
+def _cell(value: Any, fmt: str) -> str:
+    if value is None or value == "" or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    if isinstance(value, bool | np.bool_):
+        return "yes" if value else "no"
+    if isinstance(value, np.integer):
+        value = int(value)
+    return fmt.format(value)
+
+
+def html_table(columns: Mapping[str, Sequence[Any]], spec: Sequence[tuple[str, str, str]]) -> str:
+    """A table of the ``spec`` columns (key, title, format) present in ``columns``."""
+    present = [s for s in spec if s[0] in columns]
+    head = "".join(f"<th>{html.escape(title)}</th>" for _, title, _ in present)
+    n = len(columns[present[0][0]]) if present else 0
+    body = "\n".join(
+        "<tr>"
+        + "".join(
+            f'<td class="num">{html.escape(_cell(columns[key][k], fmt))}</td>'
+            for key, _, fmt in present
+        )
+        + "</tr>"
+        for k in range(n)
+    )
+    return f"<table>\n<tr>{head}</tr>\n{body}\n</table>"
+
+
+def _pairs_table(rows: Sequence[tuple[str, str]]) -> str:
+    body = "\n".join(
+        f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows
+    )
+    return f"<table>\n{body}\n</table>"
+
+
+def temperature_figure(stations: Mapping[str, Any]) -> Figure:
+    """Borehole (PT100) and module temperature against MD, both legs."""
+    md = np.asarray(stations["md_m"], dtype=float)
+    legs = np.asarray(stations["leg"], dtype=object)
+    fig, ax = plt.subplots(figsize=(6.5, 7.5))
+    for key, label, color in (
+        ("borehole_temp_c", "borehole (PT100)", "tab:red"),
+        ("module_temp_c", "module", "tab:blue"),
+    ):
+        temp = np.asarray(stations[key], dtype=float)
+        for leg, marker in (("in", "v-"), ("out", "^--")):
+            k = (legs == leg) & np.isfinite(md) & np.isfinite(temp)
+            if k.any():
+                order = np.argsort(md[k])
+                ax.plot(
+                    temp[k][order],
+                    md[k][order],
+                    marker,
+                    color=color,
+                    ms=4,
+                    lw=1,
+                    label=f"{label}, {leg}-run",
+                )
+    ax.invert_yaxis()
+    ax.set_xlabel("Temperature (degC)")
+    ax.set_ylabel("MD (m)")
+    ax.set_title("Temperature log")
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def inout_figure(comparison: Comparison) -> Figure:
+    """Out-run minus in-run inclination and azimuth against MD, with the tolerances."""
+    p = comparison.pairs
+    md = 0.5 * (p["md_in_m"] + p["md_out_m"])
+    fig, axes = plt.subplots(2, 1, figsize=(8.5, 6), sharex=True)
+    axes[0].plot(md, p["d_inc_deg"], "o", color="tab:blue", ms=4)
+    axes[0].plot(md, p["inc_tol_deg"], "_", color="tab:red", ms=12)
+    axes[0].plot(md, -p["inc_tol_deg"], "_", color="tab:red", ms=12)
+    axes[0].set_ylabel("ΔInc out − in (deg)")
+    shown = p["azi_compared"]
+    axes[1].plot(md[shown], p["d_azi_deg"][shown], "o", color="tab:blue", ms=4)
+    axes[1].plot(md[shown], p["azi_tol_deg"][shown], "_", color="tab:red", ms=12)
+    axes[1].plot(md[shown], -p["azi_tol_deg"][shown], "_", color="tab:red", ms=12)
+    axes[1].set_ylabel("ΔAzi out − in (deg)")
+    axes[1].set_xlabel("MD (m)")
+    for ax in axes:
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"In-run / out-run comparison: {comparison.status} (red: tolerance)")
+    fig.tight_layout()
+    return fig
+
+
+def draw_report(
+    listing: Listing,
+    ellipses: Ellipses | None,
+    stations: Mapping[str, Any],
+    comparison: Comparison,
+) -> list[tuple[str, str, Figure]]:
+    """(file name, caption, figure) of every figure of the report, in page order."""
+    drawn = draw_all(listing, ellipses, None, 1.0)
+    drawn.append(
+        (
+            "temperature.png",
+            "Borehole (PT100) and module temperature against MD",
+            temperature_figure(stations),
+        )
+    )
+    if len(comparison.pairs["result"]):
+        drawn.append(
+            (
+                "inout.png",
+                "Out-run minus in-run at matching depths, with the tolerances",
+                inout_figure(comparison),
+            )
+        )
+    return drawn
+
+
+def render_report(
+    title: str,
+    facts: Sequence[tuple[str, str]],
+    listing: Listing,
+    ident: Identity,
+    ellipses: Ellipses | None,
+    stations: Mapping[str, Any],
+    comparison: Comparison,
+    figures: Sequence[tuple[str, str]],
+) -> str:
+    """The report page's HTML; ``figures`` are (file name, caption) of PNGs beside it."""
+    summary = comparison.summary()
+    verdict = [
+        ("Result", summary["status"]),
+        ("Pairs", f"{summary['pairs']} ({summary['passed']} pass, {summary['failed']} fail)"),
+    ]
+    figs = "\n".join(
+        f'<figure><img src="{html.escape(name)}" alt="{html.escape(caption)}">'
+        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        for name, caption in figures
+    )
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{html.escape(title)}</title>
+<style>{STYLE}</style>
+</head>
+<body>
+<h1>{html.escape(title)}</h1>
+<h2>Run</h2>
+{_pairs_table(facts)}
+<h2>Trajectory summary</h2>
+{_pairs_table(summary_rows(listing, ellipses))}
+<h2>In-run / out-run comparison</h2>
+{_pairs_table(verdict)}
+{html_table(comparison.pairs, PAIR_COLUMNS)}
+<h2>Stations and quality checks</h2>
+{html_table(stations, STATION_COLUMNS)}
+<h2>Figures</h2>
+{figs}
+<h2>Listing metadata</h2>
+{_pairs_table(header_items(listing, ident))}
+</body>
+</html>
+"""
+
+
+def write_report(
+    out_dir: Path,
+    title: str,
+    facts: Sequence[tuple[str, str]],
+    listing: Listing,
+    ident: Identity,
+    ellipses: Ellipses | None,
+    stations: Mapping[str, Any],
+    comparison: Comparison,
+) -> list[Path]:
+    """Draw every figure, then write the PNGs and ``index.html``; return the paths."""
+    drawn = draw_report(listing, ellipses, stations, comparison)
+    written = []
+    for name, _, fig in drawn:
+        save_png(fig, out_dir / name)
+        written.append(out_dir / name)
+    page = out_dir / "index.html"
+    captions = [(n, c) for n, c, _ in drawn]
+    write_text(
+        page,
+        render_report(title, facts, listing, ident, ellipses, stations, comparison, captions),
+    )
+    return [*written, page]
