@@ -98,15 +98,71 @@ def test_a_crew_configures_arms_and_downloads(port, tmp_path):
             time.sleep(0.02)
     assert "state done; 5 measurements taken" in run(port, "status")
     job = tmp_path / "job"
-    out = run(port, "download", "--job", str(job))
+    assert "no such job folder" in run(port, "download", "--job", str(job), code=2)
+    cal = make_cal(tmp_path)
+    init = CliRunner().invoke(
+        main,
+        [
+            "job",
+            "init",
+            str(job),
+            "--cal",
+            str(cal),
+            "--well",
+            "W1",
+            "--latitude",
+            "34.1",
+            "--longitude",
+            "103.1",
+            "--height",
+            "1500",
+        ],
+    )
+    assert init.exit_code == 0, init.output
+    out = run(
+        port,
+        "download",
+        "--job",
+        str(job),
+        "--txt",
+        str(tmp_path / "r.txt"),
+        "--csv",
+        str(tmp_path / "r.csv"),
+    )
     assert re.search(r"5 records verified \(CRC-32 [0-9a-f]{8}\)", out)
     assert (job / "raw" / "records.bin").stat().st_size == 5 * 64
     assert '"records": 5' in (job / "raw" / "download.json").read_text()
+    assert "device download" in (job / "audit.log").read_text()
+    assert (tmp_path / "r.csv").read_text().count("\n") >= 6
     assert "--yes" in run(port, "erase", code=2)
     assert "disarm it first" in run(port, "erase", "--yes", code=2)
     assert "disarmed" in run(port, "disarm")
     assert "erased" in run(port, "erase", "--yes")
     assert "records 0 of 510" in run(port, "info")
+
+
+def make_cal(tmp_path: Path) -> Path:
+    d = tmp_path / "cal"
+    assert (
+        CliRunner()
+        .invoke(main, ["simulate", "calibration", "--latitude", "34", "-o", str(d)])
+        .exit_code
+        == 0
+    )
+    r = CliRunner().invoke(
+        main,
+        [
+            "calibrate",
+            str(d / "six_position.csv"),
+            str(d / "rotation.csv"),
+            "--latitude",
+            "34",
+            "-o",
+            str(d / "cal.json"),
+        ],
+    )
+    assert r.exit_code == 0, r.output
+    return d / "cal.json"
 
 
 def format_time_in(seconds: float) -> str:

@@ -3,8 +3,8 @@ find the port, set the clock and the schedule, arm, check, download, erase."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
-import json
 import time
 from collections.abc import Callable
 from datetime import UTC, datetime
@@ -17,7 +17,9 @@ from ..device.client import Client, DeviceError, LinkError
 from ..device.messages import CONFIG_REASON, Config
 from ..device.plan import describe, make_plan
 from ..errors import InputError
-from ..fileio import write_json
+from ..job.download import clock_check, download_to_job
+from ..job.folder import update_job
+from ..job.records import write_records
 from ..tables import format_time, parse_time
 from .common import fail_cleanly
 
@@ -133,27 +135,6 @@ def info() -> None:
     )
 
 
-def _clock_check(client: Client, job: Path | None) -> tuple[int, bool, float]:
-    """Read the tool clock against the PC's; record the check in the job if given."""
-    pc = time.time()
-    tool, valid = client.get_time()
-    if job is not None:
-        path = job / "job.json"
-        try:
-            doc = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
-            raise InputError("cannot read the job file", path) from None
-        doc.setdefault("clock_checks", []).append(
-            {
-                "pc_time": format_time(datetime.fromtimestamp(pc, UTC)),
-                "tool_time": _iso(tool),
-                "tool_clock_set": valid,
-            }
-        )
-        write_json(path, doc)
-    return tool, valid, tool - pc
-
-
 @_command("time")
 @click.option("--sync", is_flag=True, help="Set the tool's clock to the PC's.")
 @click.option(
@@ -165,7 +146,10 @@ def _clock_check(client: Client, job: Path | None) -> tuple[int, bool, float]:
 def time_cmd(sync: bool, job: Path | None) -> None:
     """Show the tool's clock against the PC's (and set it with --sync)."""
     client = _client()
-    tool, valid, offset = _clock_check(client, job)
+    if job is not None:
+        clock_check(client, job, time.time)
+    tool, valid = client.get_time()
+    offset = tool - time.time()
     state = f"offset {offset:+.1f} s" if valid else "NOT SET (lost after a power loss)"
     click.echo(f"tool {_iso(tool)}  PC {_iso(int(time.time()))}  {state}")
     if sync:
@@ -302,7 +286,8 @@ def configure(
     client.set_config(cfg)
     info = client.info()
     if job is not None:
-        _clock_check(client, job)
+        clock_check(client, job, time.time)
+        update_job(job, settings=dataclasses.asdict(cfg))
     click.echo(f"configured ({mode}); the tool clock was set to {_iso(now)}")
     plan = make_plan(cfg, now, info.capacity, info.records, battery_wh, days)
     for line in describe(plan, _iso):
@@ -368,42 +353,44 @@ def measure() -> None:
     "--job",
     type=click.Path(file_okay=False, path_type=Path),
     required=True,
-    help="Job folder: the raw download goes to JOB/raw/ before anything else.",
+    help="Job folder (`boretrace job init`): the raw download goes to JOB/raw/ first.",
 )
-def download(job: Path) -> None:
+@click.option(
+    "--txt",
+    "txt_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also export the records in the paper's TXT layout.",
+)
+@click.option(
+    "--csv",
+    "csv_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Also export the records as CSV.",
+)
+def download(job: Path, txt_file: Path | None, csv_file: Path | None) -> None:
     """Download every record (resumable, verified frame by frame and by the whole-log CRC)."""
     client = _client()
-    info = client.info()
-    raw = job / "raw" / "records.bin"
+    total = client.info().records
     start = time.monotonic()
     with click.progressbar(
-        length=max(info.records, 1), label="downloading", show_pos=True, show_eta=True, width=30
+        length=max(total, 1), label="downloading", show_pos=True, show_eta=True, width=30
     ) as bar:
         done = [0]
 
-        def progress(n: int, total: int) -> None:
-            rate = n / max(time.monotonic() - start, 1e-6)
-            bar.label = f"downloading ({rate:.0f} records/s)"
+        def progress(n: int, _total: int) -> None:
+            bar.label = f"downloading ({n / max(time.monotonic() - start, 1e-6):.0f} records/s)"
             bar.update(n - done[0])
             done[0] = n
 
-        records = client.download(raw, progress)
-    count, crc = client.log_crc()
-    write_json(
-        job / "raw" / "download.json",
-        {
-            "serial": info.serial,
-            "epoch": info.epoch,
-            "records": count,
-            "log_crc": f"{crc:08x}",
-            "downloaded": format_time(datetime.now(UTC)),
-            "round_trips": client.round_trips,
-            "retries": client.retried,
-        },
-    )
-    if (job / "job.json").exists():
-        _clock_check(client, job)
-    click.echo(f"{len(records)} records verified (CRC-32 {crc:08x}); wrote {raw}")
+        records = download_to_job(client, job, progress)
+    _, crc = client.log_crc()
+    for path, fmt in ((txt_file, "txt"), (csv_file, "csv")):
+        if path is not None and records:
+            write_records(records, path, fmt)
+            click.echo(f"wrote {path}")
+    click.echo(f"{len(records)} records verified (CRC-32 {crc:08x}); wrote {job / 'raw'}")
 
 
 @_command("erase")
