@@ -27,7 +27,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-demo: setup
+demo: setup firmware
 	$(BIN)/boretrace demo --out out/demo
 
 lint: setup

@@ -222,7 +222,22 @@ def test_bad_station_table_and_missing_files(job, tmp_path):
     assert not (tmp_path / "s.csv").exists()
 
 
-def test_demo_runs_and_reports_accuracy(tmp_path):
+def test_demo_runs_the_whole_job(tmp_path):
     result = run(["demo", "--out", tmp_path / "demo"])
-    assert "paper accuracy met at 95 %: yes" in result.output
-    assert "RMS / limit" in result.output
+    out = result.output
+    for step in ("== 1.", "== 2.", "== 3.", "== 4.", "== 5."):
+        assert step in out
+    assert "58 records" in out and "verified" in out
+    assert "in/out comparison pass" in out
+    assert "inside the predicted 95 % ellipse" in out
+    inc = float(re.search(r"inclination RMS ([0-9.]+) deg, azimuth", out).group(1))
+    azi = float(re.search(r"azimuth \(inc >= 3 deg\) RMS ([0-9.]+) deg", out).group(1))
+    assert inc < 0.15 and azi < 1.5  # the paper's figures, with a wide margin
+    runs = list((tmp_path / "demo" / "job" / "runs").iterdir())
+    assert len(runs) == 1 and (runs[0] / "run.json").exists()
+    # a second run clears its own folder, and refuses someone else's
+    other = tmp_path / "mine"
+    other.mkdir()
+    (other / "precious.txt").write_text("keep")
+    refused = run(["demo", "--out", other], code=2)
+    assert "not empty and not a demo folder" in refused.output

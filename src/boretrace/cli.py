@@ -266,16 +266,24 @@ def solve(
     type=click.Path(file_okay=False, path_type=Path),
     default=Path("out/demo"),
     show_default=True,
-    help="Working folder.",
+    help="Working folder (cleared first if an earlier demo made it).",
 )
 @click.option("--seed", type=int, default=7, show_default=True, help="Random seed.")
-@click.option("--latitude", type=float, default=34.0, show_default=True, help="Site latitude.")
+@click.option(
+    "--speed",
+    type=click.FloatRange(min=1.0),
+    default=500.0,
+    show_default=True,
+    help="Virtual seconds per real second during the run.",
+)
 @fail_cleanly
-def demo(out_dir: Path, seed: int, latitude: float) -> None:
-    """The main job on the virtual instrument: simulate, calibrate, solve, check accuracy."""
+def demo(out_dir: Path, seed: int, speed: float) -> None:
+    """The main job on the virtual instrument: a four-hour survey of a 3000 m geothermal
+    well through the real firmware in its simulator, downloaded, merged, processed and
+    compared with the truth."""
     from .demo import run_demo
 
-    run_demo(out_dir, seed, latitude, echo=click.echo)
+    run_demo(out_dir, seed, echo=click.echo, speed=speed)
 
 
 def _register_commands() -> None:

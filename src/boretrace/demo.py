@@ -1,105 +1,318 @@
-"""``boretrace demo``: the main job on the built-in virtual instrument.
+"""``boretrace demo``: the main job, a whole field survey on the built-in virtual instrument.
 
-Runs the same commands a user would (simulate a calibration, calibrate, simulate a
-survey with the same probe, solve) and prints the survey's accuracy against the
-virtual probe's truth next to the paper's figures and the noise limit.
+A seeded 3000 m deviated geothermal well (about 250 °C at TD), a probe calibrated on the
+virtual turntable, the real controller firmware in ``boretrace-fw-sim`` with the virtual
+measurement module on its module link; then, as a survey crew would: set the tool's
+clock (deliberately a few seconds off, as a PC clock is), configure the schedule, print
+the plan, arm, let the four-hour run go by in virtual time, download, merge the winch
+depth log, process, report — and compare with the virtual well's truth: inclination,
+azimuth, and the position at TD against the predicted uncertainty.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+import threading
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
+import serial
+from numpy.typing import NDArray
 
-from .earth import Site
-from .sim.compare import accuracy_lines, angle_errors, summarize
-from .sim.scenario import read_truth
-from .tables import Column, read_table, write_table
+from .attitude import wrap180
+from .calfile import read_json
+from .device.client import Client
+from .device.messages import Config
+from .device.plan import describe, make_plan
+from .errors import InputError
+from .job.depth import add_depth
+from .job.download import clock_check, download_to_job
+from .job.folder import init_job, update_job
+from .job.process import JobResult, process_job
+from .sim.job import JobInputs, calibrate_job, make_job_inputs, tool_config
+from .sim.module import Control, load_scenario, serve
+from .sim.well import read_well, temperature_at
+from .tables import Column, format_time, parse_time, read_table
+from .trajectory.interpolate import arcs, at_md
 
-PAPER_INC_DEG = 0.15
-PAPER_AZI_DEG = 1.5
-STATIONS = 60
-DURATION_S = 60.0
+MARKER = ".boretrace-demo"
+CLOCK_ERROR_S = 3.0  # the crew's PC clock is this far ahead of true time
+SPEED = 500.0  # virtual seconds per real second while the probe is in the hole
+CHI2_2D_95 = 5.991
 
 
-def run_demo(out_dir: Path, seed: int, latitude: float, echo: Callable[[str], None]) -> None:
-    from .cli import main
+def fw_sim_path() -> Path:
+    """The simulator binary: $BORETRACE_FW_SIM, else this checkout's build folder."""
+    env = os.environ.get("BORETRACE_FW_SIM")
+    path = Path(env) if env else Path(__file__).resolve().parents[2] / "build" / "firmware"
+    path = path / "boretrace-fw-sim" if path.is_dir() else path
+    if not path.exists():
+        raise InputError("the firmware simulator is not built: run `make firmware`", path)
+    return path
 
-    height = 100.0
-    site = [f"--latitude={latitude}", f"--height={height}"]
-    cal_dir, survey_dir = out_dir / "calibration", out_dir / "survey"
-    attitudes = survey_dir / "attitudes.csv"
-    rng = np.random.default_rng(seed)
-    inc = np.concatenate([rng.uniform(0.2, 2.8, 6), rng.uniform(3.0, 90.0, STATIONS - 6)])
-    write_table(
-        attitudes,
-        {
-            "inc_deg": inc,
-            "azi_deg": rng.uniform(0, 360, STATIONS),
-            "gtf_deg": rng.uniform(0, 360, STATIONS),
-        },
+
+@dataclass
+class Simulator:
+    """A running ``boretrace-fw-sim`` and its pseudo-terminals."""
+
+    proc: subprocess.Popen[str]
+    pc: str
+    module: str
+    control: str
+
+    @classmethod
+    def start(cls, state: Path, start_unix_s: int, speed: float) -> Simulator:
+        proc = subprocess.Popen(
+            [
+                str(fw_sim_path()),
+                "--state",
+                str(state),
+                "--external-module",
+                "--jump",
+                "--speed",
+                str(speed),
+                "--start-time",
+                str(start_unix_s),
+                "--serial",
+                "7001",
+            ],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        names = {}
+        for _ in range(4):
+            key, _, value = (proc.stdout.readline() if proc.stdout else "").strip().partition(" ")
+            names[key] = value
+        if "ready" not in names:
+            proc.kill()
+            raise RuntimeError("boretrace-fw-sim did not start")
+        return cls(proc, names["pc"], names["module"], names["control"])
+
+    def control_command(self, line: str) -> str:
+        """One command on the control channel (only while the virtual module is not on it)."""
+        with serial.Serial(self.control, 115200, timeout=2.0) as port:
+            return Control(port).command(line)
+
+    def virtual_time(self) -> int:
+        """The simulator's clock (true time in the simulation)."""
+        return int(self.control_command("time").split()[1])
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            self.proc.wait(timeout=5)
+
+
+def _iso(t: float) -> str:
+    return format_time(datetime.fromtimestamp(t, UTC))
+
+
+def _fresh(out_dir: Path) -> None:
+    """Start from an empty demo folder; refuse to clear a folder the demo did not make."""
+    if out_dir.exists() and any(out_dir.iterdir()):
+        if not (out_dir / MARKER).exists():
+            raise InputError("not empty and not a demo folder: choose another --out", out_dir)
+        shutil.rmtree(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / MARKER).write_text("made by boretrace demo; cleared on the next run\n")
+
+
+def run_demo(
+    out_dir: Path, seed: int, echo: Callable[[str], None], speed: float = SPEED
+) -> dict[str, float]:
+    """Run the whole job; print as it goes; return the accuracy figures."""
+    wall = time.monotonic()
+    out_dir = Path(out_dir)
+    _fresh(out_dir)
+    echo(f"== 1. the virtual instrument (seed {seed})")
+    inputs = make_job_inputs(out_dir / "inputs", seed)
+    well, run = inputs.well, inputs.run
+    bottom_c = float(temperature_at(well, well.td_m))
+    echo(
+        f"well {well.name}: TD {well.td_m:.0f} m MD, max inclination "
+        f"{well.inc_deg.max():.1f} deg, site {well.latitude_deg:.3f} N "
+        f"{well.longitude_deg:.3f} E, bottom-hole {bottom_c:.0f} degC"
     )
-    steps = [
-        ["simulate", "calibration", *site, f"--seed={seed}", "-o", str(cal_dir)],
-        [
-            "calibrate",
-            str(cal_dir / "six_position.csv"),
-            str(cal_dir / "rotation.csv"),
-            *site,
-            "-o",
-            str(cal_dir / "cal.json"),
-        ],
-        [
-            "simulate",
-            "stations",
-            *site,
-            f"--seed={seed + 1}",
-            f"--attitudes={attitudes}",
-            f"--duration={DURATION_S:g}",
-            "--sample-rate=10",
-            f"--probe={cal_dir / 'truth.json'}",
-            "-o",
-            str(survey_dir),
-        ],
-        [
-            "solve",
-            str(survey_dir / "stations.csv"),
-            f"--cal={cal_dir / 'cal.json'}",
-            *site,
-            "-o",
-            str(survey_dir / "survey.csv"),
-        ],
-    ]
-    for args in steps:
-        echo("$ boretrace " + " ".join(args))
-        main.main(args, standalone_mode=False)
+    cal = calibrate_job(inputs)
+    echo(f"calibration on the virtual turntable: {read_json(cal)['status']} ({cal})")
 
-    solved = read_table(
-        survey_dir / "survey.csv",
-        [Column(c) for c in ("inc_deg", "azi_deg", "gtf_deg", "gyro_tf_deg")],
+    echo("== 2. at the surface: set the clock, configure, plan, arm")
+    sim = Simulator.start(out_dir / "tool", run.start_unix_s - 900, 1.0)  # real time at first
+    stop = threading.Event()
+    module = None
+    client = Client(sim.pc, timeout_s=2.0)
+    try:
+        true_now = sim.virtual_time()
+        client.set_time(int(true_now + CLOCK_ERROR_S))
+        cfg = tool_config(well, run)
+        client.set_config(cfg)
+        job = out_dir / "job"
+        init_job(
+            job,
+            cal,
+            well.name,
+            well.latitude_deg,
+            well.longitude_deg,
+            well.height_m,
+            tool_serial=client.info().serial,
+        )
+        update_job(
+            job,
+            settings={
+                "mode": cfg.mode,
+                "first_time": _iso(cfg.first_time),
+                "interval_s": cfg.interval_s,
+                "count": cfg.count,
+                "warmup_s": cfg.warmup_s,
+                "averaging_s": cfg.averaging_s,
+            },
+        )
+        clock_check(client, job, lambda: float(true_now))
+        info = client.info()
+        tool_now, _ = client.get_time()
+        plan = make_plan(cfg, tool_now, info.capacity, info.records, battery_wh=40.0)
+        for line in describe(plan, _iso):
+            echo("  " + line)
+        client.arm()
+        echo(f"armed; the probe goes in at {_iso(run.start_unix_s)}")
+        sim.control_command(f"speed {speed:g}")
+
+        echo(
+            f"== 3. the run: {cfg.count} measurements over "
+            f"{(cfg.first_time + cfg.count * cfg.interval_s - tool_now) / 3600:.1f} h, "
+            f"{speed:g}x faster than real time"
+        )
+        scenario = load_scenario(
+            inputs.well_csv, inputs.well_json, inputs.run_json, inputs.truth_json, cal, seed=seed
+        )
+        module = threading.Thread(
+            target=serve, args=(sim.module, sim.control, scenario, stop), daemon=True
+        )
+        module.start()
+        last = -1
+        deadline = time.monotonic() + 600
+        while True:
+            status = client.status()
+            if status.taken != last and status.taken % 10 == 0:
+                echo(
+                    f"  {status.taken}/{cfg.count} measurements, module on "
+                    f"{status.module_on_s / 3600:.2f} h, last borehole "
+                    f"{status.borehole_temp_c if status.borehole_temp_c is not None else '-'} degC"
+                )
+                last = status.taken
+            if status.state in ("done", "full") or time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
+        stop.set()
+        module.join(timeout=5)
+        sim.control_command("speed 1")
+        echo(
+            f"run complete: {status.taken} records, energy used {status.energy_j / 3600:.1f} Wh,"
+            f" faults: {', '.join(status.faults) or 'none'}"
+        )
+
+        echo("== 4. back at the surface: download, depth, process")
+        records = download_to_job(client, job, pc_now=lambda: float(sim.virtual_time()))
+        echo(f"downloaded {len(records)} records, verified by CRC-32 and the whole-log CRC")
+        add_depth(job, inputs.depth_log_csv)
+        result = process_job(job)
+    finally:
+        stop.set()
+        if module is not None:
+            module.join(timeout=5)
+        client.close()
+        sim.stop()
+    used = int(np.sum(result.stations["used"]))
+    echo(
+        f"processed run {result.run_id}: {used} stations used of {len(records)} records; "
+        f"tool clock offset {result.clock.offset_s:+.1f} s; in/out comparison "
+        f"{result.comparison['status']} ({result.comparison['passed']}/"
+        f"{result.comparison['pairs']} pairs)"
     )
+    report = next((p for k, p in result.outputs.items() if k.startswith("report")), None)
+    echo(f"report and exports: {result.run_dir}" + (f" ({report})" if report else ""))
+    figures = accuracy(result, inputs, cfg, echo)
+    echo(f"wall time {time.monotonic() - wall:.0f} s")
+    return figures
+
+
+def instrument_errors(result: JobResult, inputs: JobInputs, cfg: Config) -> tuple[NDArray, NDArray]:
+    """Inclination and azimuth errors of the used stations against the probe's true attitude
+    during each one's measurement: sensors and calibration only, no depth error."""
     truth = read_table(
-        survey_dir / "truth.csv",
-        [Column(c) for c in ("inc_deg", "azi_deg", "gtf_deg", "gyro_tf_deg")],
+        inputs.truth_stations_csv, [Column("time", "time"), Column("inc_deg"), Column("azi_deg")]
     )
-    errors = angle_errors(solved.columns, truth.columns)
-    _, noise = read_truth(cal_dir / "truth.json")
-    rate_noise = noise.gyro_density_deg_h_rts / np.sqrt(DURATION_S)
-    limit_deg = float(np.degrees(rate_noise / Site(latitude, height).horizontal_rate_deg_h))
-    echo("")
+    start = np.array([parse_time(t).timestamp() for t in truth["time"]])
+    # measurement k of the schedule starts averaging at first + k·interval (tool clock)
+    slot = np.rint((start - (cfg.first_time - CLOCK_ERROR_S)) / cfg.interval_s).astype(int)
+    by_slot = dict(zip(slot.tolist(), range(len(slot)), strict=True))
+    keys = [by_slot.get(int(seq)) for seq in result.survey.lines]
+    ok = np.array([k is not None for k in keys])
+    idx = np.array([k for k in keys if k is not None], dtype=int)
+    d_inc = result.survey.inc_deg[ok] - truth["inc_deg"][idx]
+    steep = truth["inc_deg"][idx] >= 3.0
+    d_azi = wrap180(result.survey.azi_deg[ok] - truth["azi_deg"][idx])[steep]
+    return d_inc, d_azi
+
+
+def accuracy(
+    result: JobResult, inputs: JobInputs, cfg: Config, echo: Callable[[str], None]
+) -> dict[str, float]:
+    """Survey and position at TD against the virtual well's truth and the predicted σ."""
+    well = read_well(inputs.well_csv, inputs.well_json)
+    truth = arcs(well.md_m, well.inc_deg, well.azi_deg)
+    md = result.survey.md_m
+    pos, inc, azi = at_md(truth, md)
+    d_inc = result.survey.inc_deg - inc
+    steep = inc >= 3.0
+    d_azi = wrap180(result.survey.azi_deg - azi)[steep]
+    listing = result.listing
+    got = np.array([listing["north_m"][-1], listing["east_m"][-1], listing["tvd_m"][-1]])
+    # the listing starts at its first station, placed at TVD = its MD, N = E = 0
+    error = got - (pos[-1] - pos[0] + np.array([0.0, 0.0, md[0]]))
+    cov = result.covariance_td_m2
+    eig = np.linalg.eigvalsh(cov[:2, :2])
+    semi_major_95 = float(np.sqrt(CHI2_2D_95 * eig[-1]))
+    horizontal = float(np.hypot(error[0], error[1]))
+    mahalanobis = float(np.sqrt(error[:2] @ np.linalg.solve(cov[:2, :2], error[:2])))
+    figures = {
+        "inc_rms_deg": float(np.sqrt(np.mean(d_inc**2))),
+        "azi_rms_deg": float(np.sqrt(np.mean(d_azi**2))) if d_azi.size else float("nan"),
+        "td_horizontal_error_m": horizontal,
+        "td_vertical_error_m": float(abs(error[2])),
+        "td_semi_major_95_m": semi_major_95,
+        "td_sigma_vertical_m": float(np.sqrt(cov[2, 2])),
+        "td_mahalanobis": mahalanobis,
+    }
+    i_inc, i_azi = instrument_errors(result, inputs, cfg)
+    figures["instrument_inc_rms_deg"] = float(np.sqrt(np.mean(i_inc**2)))
+    figures["instrument_azi_rms_deg"] = float(np.sqrt(np.mean(i_azi**2)))
+    echo("== 5. accuracy against the virtual well's truth")
     echo(
-        f"Accuracy against truth at latitude {latitude} deg ({STATIONS} stations, "
-        f"{DURATION_S:g} s each):"
+        f"  instrument (angles against the probe's true attitude at each station): inclination"
+        f" RMS {figures['instrument_inc_rms_deg']:.4f} deg, azimuth (inc >= 3 deg) RMS "
+        f"{figures['instrument_azi_rms_deg']:.3f} deg"
     )
-    notes = {"inc_deg": f"paper: ±{PAPER_INC_DEG}", "azi_deg": f"paper: ±{PAPER_AZI_DEG}"}
-    for line in accuracy_lines(errors, notes):
-        echo(line)
-    azi = summarize(errors["azi_deg"])
     echo(
-        f"azimuth noise limit (gyro noise over {DURATION_S:g} s / (we cos L)): "
-        f"{limit_deg:.4f} deg; RMS / limit = {azi['rms'] / limit_deg:.2f} "
-        "(one probe: bench/accuracy.py runs many)"
+        f"  survey against the well at the merged depths (so including the winch's depth "
+        f"errors): inclination RMS {figures['inc_rms_deg']:.4f} deg over {md.size} stations "
+        f"(paper: +-0.15 deg), azimuth RMS {figures['azi_rms_deg']:.3f} deg over "
+        f"{d_azi.size} (paper: +-1.5 deg)"
     )
-    ok = summarize(errors["inc_deg"])["p95"] < PAPER_INC_DEG and azi["p95"] < PAPER_AZI_DEG
-    echo(f"paper accuracy met at 95 %: {'yes' if ok else 'NO'}; files in {out_dir}")
+    echo(
+        f"  position at TD ({md[-1]:.0f} m MD): horizontal error {horizontal:.2f} m against a "
+        f"95 % ellipse semi-major axis of {semi_major_95:.2f} m "
+        f"({mahalanobis:.2f} sigma); vertical error {figures['td_vertical_error_m']:.2f} m "
+        f"against sigma {figures['td_sigma_vertical_m']:.2f} m"
+    )
+    inside = mahalanobis**2 <= CHI2_2D_95
+    echo(
+        f"  the true TD position is {'inside' if inside else 'OUTSIDE'} the predicted 95 % ellipse"
+    )
+    return figures

@@ -157,6 +157,9 @@ static void control_command(int fd, char *cmd)
         xmem_sim_cut_after(&brd.records, (uint32_t)value);
         xmem_sim_cut_after(&brd.settings, (uint32_t)value);
         snprintf(out, sizeof out, "ok");
+    } else if (strcmp(word, "speed") == 0 && have == 2 && value > 0.0) {
+        speed = value;
+        snprintf(out, sizeof out, "ok");
     } else if (strcmp(word, "battery") == 0 && have == 2) {
         brd.battery_mv = (uint16_t)value;
         snprintf(out, sizeof out, "ok");
