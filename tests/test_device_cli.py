@@ -179,3 +179,40 @@ def test_arming_without_a_schedule_and_a_wrong_port(port, tmp_path):
     assert "cannot open" in out
     result = CliRunner().invoke(main, ["device", "info"], env={"BORETRACE_PORT": ""})
     assert result.exit_code == 2 and "--port" in result.output
+
+
+def test_timed_mode_runs_at_its_times_of_day(port, tmp_path):
+    """Timed mode end to end: two times of day, armed, run, downloaded at those times."""
+    now = int(time.time())
+    run(port, "time", "--sync")
+    times = {(now // 60 + 5) % 1440, (now // 60 + 10) % 1440}  # minutes of the UTC day
+    text = ",".join(f"{m // 60:02d}:{m % 60:02d}" for m in sorted(times))
+    common = ["--latitude", "34", "--longitude", "108", "--altitude", "400"]
+    assert "measurements" in run(port, "configure", "--mode", "timed", "--times", text, *common)
+    assert "armed" in run(port, "arm", "--force")
+    with Client(port) as c:
+        deadline = time.monotonic() + 30
+        while c.info().records < 2 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        records = c.download(tmp_path / "raw.bin")  # the tool keeps measuring meanwhile
+    assert len(records) >= 2
+    # each record is stored when its average ends, 60 s after its time of day
+    assert {(r.time - 60) // 60 % 1440 for r in records[:2]} == times
+
+
+def test_a_port_with_no_tool_behind_it(tmp_path):
+    import os
+    import tty
+
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    try:
+        result = CliRunner().invoke(
+            main,
+            ["device", "--port", os.ttyname(slave), "--timeout", "0.1", "--retries", "1", "info"],
+        )
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert result.exit_code == 2
+    assert "no reply from the tool after 2 attempts" in result.output

@@ -13,6 +13,7 @@ import termios
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import BinaryIO
 
 import serial
 
@@ -29,6 +30,8 @@ from .messages import (
     Status,
     request,
 )
+
+CATCH_UP_ROUNDS = 5
 
 
 class LinkError(RuntimeError):
@@ -176,7 +179,7 @@ class Client:
         cut off, the rest is kept. On a line so noisy that a full READ reply never gets
         through, the batch of records per frame is halved until one does. Every record's
         CRC, epoch and index are checked as it arrives, and the whole file against the
-        tool's LOG_CRC at the end.
+        tool's LOG_CRC at the end; records a still-armed tool adds meanwhile are fetched too.
         """
         info = self.info()
         raw_path.parent.mkdir(parents=True, exist_ok=True)
@@ -184,31 +187,49 @@ class Client:
         with open(raw_path, "r+b" if raw_path.exists() else "wb") as handle:
             handle.truncate(have * RECORD_SIZE)
             handle.seek(have * RECORD_SIZE)
-            index = have
-            batch = READ_MAX
-            while index < info.records:
-                try:
-                    chunk = self.read(index, min(batch, info.records - index))
-                except LinkError:
-                    if batch == 1:
-                        raise
-                    batch = max(1, batch // 2)  # a noisy line: shorter frames get through
-                    continue
-                for raw in chunk:
-                    rec = Record.parse(raw)
-                    if rec.epoch != info.epoch or rec.seq != index:
-                        raise LinkError(f"record {index} came back as {rec.epoch}/{rec.seq}")
-                    handle.write(raw)
-                    index += 1
-                handle.flush()
-                os.fsync(handle.fileno())
-                if progress:
-                    progress(index, info.records)
+            index, target = have, info.records
+            # a tool still armed may add records meanwhile: catch up, a bounded few times
+            for _ in range(CATCH_UP_ROUNDS):
+                index = self._fetch(handle, info.epoch, index, target, progress)
+                count, crc = self.log_crc()
+                if count <= index:
+                    break
+                target = count
         data = raw_path.read_bytes()
-        count, crc = self.log_crc()
         if count != len(data) // RECORD_SIZE or crc != crc32(data):
             raise LinkError("the downloaded log does not match the tool's whole-log CRC")
         return [Record.parse(data[k : k + RECORD_SIZE]) for k in range(0, len(data), RECORD_SIZE)]
+
+    def _fetch(
+        self,
+        handle: BinaryIO,
+        epoch: int,
+        index: int,
+        target: int,
+        progress: Callable[[int, int], None] | None,
+    ) -> int:
+        """Append records ``index`` … ``target − 1`` to ``handle``, each checked; returns the
+        next index."""
+        batch = READ_MAX
+        while index < target:
+            try:
+                chunk = self.read(index, min(batch, target - index))
+            except LinkError:
+                if batch == 1:
+                    raise
+                batch = max(1, batch // 2)  # a noisy line: shorter frames get through
+                continue
+            for raw in chunk:
+                rec = Record.parse(raw)
+                if rec.epoch != epoch or rec.seq != index:
+                    raise LinkError(f"record {index} came back as {rec.epoch}/{rec.seq}")
+                handle.write(raw)
+                index += 1
+            handle.flush()
+            os.fsync(handle.fileno())
+            if progress:
+                progress(index, target)
+        return index
 
 
 def _valid_prefix(path: Path, epoch: int) -> int:
