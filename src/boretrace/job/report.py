@@ -26,7 +26,7 @@ from ..export.metadata import Identity, header_items
 from ..fileio import write_text
 from ..plot import draw_all, save_png
 from ..plot.covariance import Ellipses
-from ..plot.page import STYLE, summary_rows
+from ..plot.page import figures_html, page_head, summary_rows
 from .inout import Comparison
 
 STATION_COLUMNS = (
@@ -192,20 +192,8 @@ def render_report(
         ("Result", summary["status"]),
         ("Pairs", f"{summary['pairs']} ({summary['passed']} pass, {summary['failed']} fail)"),
     ]
-    figs = "\n".join(
-        f'<figure><img src="{html.escape(name)}" alt="{html.escape(caption)}">'
-        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-        for name, caption in figures
-    )
-    return f"""<!DOCTYPE html>
-<html lang="en">
-<head>
-<meta charset="utf-8">
-<title>{html.escape(title)}</title>
-<style>{STYLE}</style>
-</head>
-<body>
-<h1>{html.escape(title)}</h1>
+    figs = figures_html(figures)
+    return f"""{page_head(title)}
 <h2>Run</h2>
 {_pairs_table(facts)}
 <h2>Trajectory summary</h2>

@@ -63,19 +63,8 @@ def _table(rows: list[tuple[str, str]], numeric: bool = False) -> str:
     return f"<table>\n{body}\n</table>"
 
 
-def render_page(
-    listing: Listing,
-    ident: Identity,
-    figures: list[tuple[str, str]],
-    ellipses: Ellipses | None,
-) -> str:
-    """index.html text; ``figures`` holds (file name, caption) of PNGs in the same folder."""
-    title = f"{ident.well} / {ident.wellbore}: trajectory"
-    figs = "\n".join(
-        f'<figure><img src="{html.escape(name)}" alt="{html.escape(caption)}">'
-        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
-        for name, caption in figures
-    )
+def page_head(title: str) -> str:
+    """The start of a self-contained page: doctype, head with the inline style, the title."""
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>
@@ -84,7 +73,28 @@ def render_page(
 <style>{STYLE}</style>
 </head>
 <body>
-<h1>{html.escape(title)}</h1>
+<h1>{html.escape(title)}</h1>"""
+
+
+def figures_html(figures: list[tuple[str, str]]) -> str:
+    """One <figure> per (PNG file name, caption), files beside the page."""
+    return "\n".join(
+        f'<figure><img src="{html.escape(name)}" alt="{html.escape(caption)}">'
+        f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+        for name, caption in figures
+    )
+
+
+def render_page(
+    listing: Listing,
+    ident: Identity,
+    figures: list[tuple[str, str]],
+    ellipses: Ellipses | None,
+) -> str:
+    """index.html text; ``figures`` holds (file name, caption) of PNGs in the same folder."""
+    title = f"{ident.well} / {ident.wellbore}: trajectory"
+    figs = figures_html(figures)
+    return f"""{page_head(title)}
 <h2>Summary</h2>
 {_table(summary_rows(listing, ellipses), numeric=True)}
 <h2>Metadata</h2>
