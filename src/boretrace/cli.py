@@ -286,9 +286,15 @@ def demo(out_dir: Path, seed: int, speed: float) -> None:
     run_demo(out_dir, seed, echo=click.echo, speed=speed)
 
 
+@main.group()
+def plan() -> None:
+    """Plan before the work: chamber steps for a calibration, a run's heat and energy."""
+
+
 def _register_commands() -> None:
     """Attach the sub-commands that live in ``boretrace.commands`` modules: ``COMMANDS``
-    at the top level, ``SIMULATE_COMMANDS`` under ``simulate`` (alias ``sim``)."""
+    at the top level, ``SIMULATE_COMMANDS`` under ``simulate`` (alias ``sim``),
+    ``PLAN_COMMANDS`` under ``plan``."""
     import importlib
     import pkgutil
 
@@ -300,6 +306,8 @@ def _register_commands() -> None:
             main.add_command(command)
         for command in getattr(module, "SIMULATE_COMMANDS", ()):
             simulate.add_command(command)
+        for command in getattr(module, "PLAN_COMMANDS", ()):
+            plan.add_command(command)
 
 
 _register_commands()
