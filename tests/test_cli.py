@@ -222,6 +222,10 @@ def test_bad_station_table_and_missing_files(job, tmp_path):
     assert not (tmp_path / "s.csv").exists()
 
 
+@pytest.mark.skipif(
+    not (Path(__file__).resolve().parents[1] / "build/firmware/boretrace-fw-sim").exists(),
+    reason="run `make firmware` first",
+)
 def test_demo_runs_the_whole_job(tmp_path):
     result = run(["demo", "--out", tmp_path / "demo"])
     out = result.output
