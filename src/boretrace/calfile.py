@@ -11,9 +11,11 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .errors import InputError
 from .sensors import SensorModel
+from .thermal import COEFFICIENTS, MAX_ORDER, ThermalModel
 
 FORMAT = "boretrace-calibration"
 VERSION = 1
@@ -107,3 +109,91 @@ def read_calibration(path: str | Path) -> tuple[SensorModel, dict[str, Any]]:
             field="version",
         )
     return model_from_dict(data, str(path)), data
+
+
+def _nested(array: NDArray, order: NDArray) -> list:
+    """Per element the first ``order + 1`` polynomial terms, as nested lists."""
+    if array.ndim == 1:
+        return array[: int(order) + 1].tolist()
+    return [_nested(a, o) for a, o in zip(array, order, strict=True)]
+
+
+def thermal_to_dict(model: ThermalModel) -> dict[str, Any]:
+    """The ``thermal`` block of cal.json (model part): per coefficient the polynomial in
+    T − reference (ascending powers, each element to its own order), its 1σ and order."""
+    return {
+        "reference_temp_c": model.reference_c,
+        "variable": "T - reference_temp_c, degC; polynomial coefficients in ascending powers",
+        "calibrated_range_c": list(model.range_c),
+        "coefficients": {
+            key: {
+                "order": model.order[key].tolist(),
+                "poly": _nested(model.poly[key], model.order[key]),
+                "sigma": _nested(model.sigma[key], model.order[key]),
+            }
+            for key in COEFFICIENTS
+        },
+        "rate": {
+            "gyro_bias_deg_h_per_c_min": model.rate_deg_h_per_c_min.tolist(),
+            "sigma": model.rate_sigma.tolist(),
+        },
+    }
+
+
+def _padded(raw: Any, shape: tuple[int, ...], source: str, where: str) -> NDArray:
+    """Nested per-element polynomial lists → array (*shape, MAX_ORDER + 1), zero-padded."""
+    out = np.zeros((*shape, MAX_ORDER + 1))
+    for idx in np.ndindex(*shape):
+        leaf = raw
+        try:
+            for i in idx:
+                leaf = leaf[i]
+            terms = np.asarray(leaf, dtype=float)
+        except (IndexError, KeyError, TypeError, ValueError):
+            raise InputError("bad polynomial list", source, field=where) from None
+        if terms.ndim != 1 or not 1 <= terms.size <= MAX_ORDER + 1:
+            raise InputError(
+                f"each polynomial needs 1 … {MAX_ORDER + 1} terms", source, field=where
+            )
+        if not np.all(np.isfinite(terms)):
+            raise InputError("contains a non-finite number", source, field=where)
+        out[(*idx, slice(0, terms.size))] = terms
+    return out
+
+
+def thermal_from_dict(block: dict[str, Any], source: str = "") -> ThermalModel:
+    """Read the ``thermal`` block; raise InputError naming the missing or bad key."""
+    try:
+        reference = float(block["reference_temp_c"])
+        lo, hi = (float(x) for x in block["calibrated_range_c"])
+        coefficients = block["coefficients"]
+        rate = np.asarray(block["rate"]["gyro_bias_deg_h_per_c_min"], dtype=float)
+        rate_sigma = np.asarray(block["rate"]["sigma"], dtype=float)
+    except (KeyError, TypeError, ValueError):
+        raise InputError(
+            "missing or bad key in the thermal block", source, field="thermal"
+        ) from None
+    if rate.shape != (3,) or rate_sigma.shape != (3,):
+        raise InputError("needs three values", source, field="thermal.rate")
+    poly, sigma, order = {}, {}, {}
+    for key, shape in COEFFICIENTS.items():
+        where = f"thermal.coefficients.{key}"
+        entry = coefficients.get(key) if isinstance(coefficients, dict) else None
+        if not isinstance(entry, dict):
+            raise InputError("missing key", source, field=where)
+        poly[key] = _padded(entry.get("poly"), shape, source, f"{where}.poly")
+        sigma[key] = _padded(entry.get("sigma"), shape, source, f"{where}.sigma")
+        terms = np.max(np.where(poly[key] != 0, np.arange(MAX_ORDER + 1), 0), axis=-1)
+        try:
+            order[key] = np.asarray(entry.get("order"), dtype=int).reshape(shape)
+        except (TypeError, ValueError):
+            raise InputError("bad order", source, field=f"{where}.order") from None
+        if np.any(terms > order[key]):
+            raise InputError("more terms than the order", source, field=f"{where}.order")
+    return ThermalModel(reference, (lo, hi), poly, sigma, order, rate, rate_sigma)
+
+
+def read_thermal(doc: dict[str, Any], source: str = "") -> ThermalModel | None:
+    """The temperature model of a cal.json document, or None for a single-temperature one."""
+    block = doc.get("thermal")
+    return None if block is None else thermal_from_dict(block, source)

@@ -180,6 +180,21 @@ def simulate_stations(
     show_default=True,
     help="Which calibration is written as primary (both are reported).",
 )
+@click.option(
+    "--ramp",
+    "ramps",
+    type=click.Path(dir_okay=False, path_type=Path),
+    multiple=True,
+    help="Ramp run (station-format table, probe still while the chamber ramps) for the gyro "
+    "bias term in the rate of temperature change; repeatable. Needs a multi-temperature table.",
+)
+@click.option(
+    "--order",
+    type=click.IntRange(0, 3),
+    default=None,
+    help="Polynomial order in temperature for every coefficient (default: chosen per "
+    "coefficient from the data by BIC).",
+)
 @out_file_option("Output cal.json.")
 @click.option(
     "--report",
@@ -195,28 +210,58 @@ def calibrate(
     latitude: float,
     height: float,
     gravity: float | None,
+    ramps: tuple[Path, ...],
+    order: int | None,
     method: str,
     out_file: Path,
     report_dir: Path | None,
 ) -> None:
-    """Calibrate from the six-position 24-point table and the ±360° rotation table."""
+    """Calibrate from the six-position 24-point table and the ±360° rotation table.
+
+    A six-position table with several chamber temperatures (``temp_c`` per row) gives a
+    temperature model (the ``thermal`` block of cal.json); see docs/thermal.md."""
     from . import calibration
     from .calibration.data import rotation_data, six_position_data
     from .calibration.report import write_report
+    from .calibration.thermal import (
+        ROTATION_OVER_TEMPERATURE,
+        calibrate_thermal,
+        is_multi_temperature,
+        thermal_document,
+    )
     from .fileio import write_json
-    from .tables import ROTATION, SIX_POSITION, read_table
+    from .tables import ROTATION, SIX_POSITION, STATIONS, read_table
 
     site = make_site(latitude, height, gravity)
-    six = six_position_data(read_table(six_position, SIX_POSITION))
-    rot = rotation_data(read_table(rotation, ROTATION))
-    cal = calibration.calibrate(six, rot, site, method)
+    six_table = read_table(six_position, SIX_POSITION)
     inputs = {"six_position": str(six_position), "rotation": str(rotation)}
+    if is_multi_temperature(six_table) or ramps or order is not None:
+        rot_table = read_table(rotation, ROTATION_OVER_TEMPERATURE)
+        ramp_tables = tuple(read_table(r, STATIONS) for r in ramps)
+        thermal = calibrate_thermal(six_table, rot_table, site, method, order, ramp_tables)
+        cal = thermal.reference
+        doc = calibration.document(cal, inputs | {"ramps": [str(r) for r in ramps]})
+        doc["thermal"] = thermal_document(thermal)
+        doc["status"] = thermal.status
+        status = thermal.status
+    else:
+        six = six_position_data(six_table)
+        rot = rotation_data(read_table(rotation, ROTATION))
+        cal = calibration.calibrate(six, rot, site, method)
+        doc, thermal, status = calibration.document(cal, inputs), None, cal.status
     page = write_report(cal, report_dir or out_file.parent / "calibration_report", inputs)
-    write_json(out_file, calibration.document(cal, inputs))
+    write_json(out_file, doc)
     for c in cal.diagnostics.checks:
         if c.status != "pass":
             click.echo(f"{c.status}: {c.limit.name} {c.value:.4g} {c.limit.unit} at {c.where}")
-    click.echo(f"calibration {cal.status}; wrote {out_file} and {page}")
+    if thermal is not None:
+        lo, hi = thermal.model.range_c
+        orders = {k: int(v.max()) for k, v in thermal.model.order.items()}
+        click.echo(
+            f"temperature model from {len(thermal.temps_c)} steps, {lo:.1f} to {hi:.1f} degC "
+            f"({thermal.selection}); highest order per coefficient: {orders}"
+        )
+    click.echo(f"calibration {status}; wrote {out_file} and {page}")
 
 
 @main.command()
@@ -240,22 +285,30 @@ def solve(
     out_file: Path,
 ) -> None:
     """Solve a station table: inclination, true azimuth, toolface, σ and QC per station."""
-    from .calfile import read_calibration
-    from .survey import SURVEY_COLUMNS, solve_table
+    from .calfile import read_calibration, read_thermal
+    from .survey import solve_table
     from .survey.files import noise_from_calibration, write_survey
     from .tables import STATIONS, read_table
 
     site = make_site(latitude, height, gravity)
     model, doc = read_calibration(cal_file)
     noise = noise_from_calibration(doc, str(cal_file))
+    thermal = read_thermal(doc, str(cal_file))
     table = read_table(stations, STATIONS)
-    result = solve_table(table, model, noise, site)
+    result = solve_table(table, model, noise, site, thermal=thermal)
     write_survey(out_file, result)
     qc = np.asarray(result["qc"], dtype=str)
     counts = {s: int(np.sum(np.char.startswith(qc, s))) for s in ("pass", "warn", "fail")}
+    if thermal is not None:
+        outside = int(np.sum(thermal.outside(result["temp_c"])))
+        lo, hi = thermal.range_c
+        click.echo(
+            f"temperature model applied ({lo:.1f} to {hi:.1f} degC); "
+            f"{outside} station(s) outside it (warn: temp_range)"
+        )
     click.echo(
         f"{len(qc)} stations: {counts['pass']} pass, {counts['warn']} warn, "
-        f"{counts['fail']} fail; wrote {out_file} ({len(SURVEY_COLUMNS)} columns)"
+        f"{counts['fail']} fail; wrote {out_file} ({len(result)} columns)"
     )
 
 

@@ -11,6 +11,7 @@ from ..attitude import body_from_angles
 from ..earth import Site
 from ..sensors import SensorModel
 from ..tables import SPREAD_COLUMNS, format_time
+from ..thermal import ThermalModel
 from .probe import NoiseSource, NoiseSpec, append_outputs, new_rows, noisy_outputs
 
 
@@ -36,8 +37,13 @@ def station_table(
     move_s: float = 120.0,
     temp_c: ArrayLike = 25.0,
     sample_rate_hz: float | None = None,
+    thermal: ThermalModel | None = None,
+    temp_rate_c_min: ArrayLike = 0.0,
 ) -> dict[str, list]:
     """Rows of a station table for the probe held at each (inc, azi, toolface).
+
+    With ``thermal`` the probe's coefficients follow each station's ``temp_c`` and
+    ``temp_rate_c_min`` (°C/min) instead of being ``probe``'s.
 
     With ``sample_rate_hz`` the table also gets each channel's sample standard
     deviation within the average (``g1_sd`` … ``a3_sd``), drawn as the spread of
@@ -45,13 +51,15 @@ def station_table(
     """
     rots = body_from_angles(inc_deg, azi_deg, tf_deg).reshape(-1, 3, 3)
     temps = np.broadcast_to(np.asarray(temp_c, dtype=float), (len(rots),))
+    rates = np.broadcast_to(np.asarray(temp_rate_c_min, dtype=float), (len(rots),))
     start = start or datetime.fromisoformat("2026-01-01T00:00:00+00:00")
     source = NoiseSource(noise, rng)
     rows = new_rows("station", "time", "duration_s", "temp_c")
     t = 0.0
     for k, rot in enumerate(rots):
         rate, force = rot @ site.earth_rate_ned(), rot @ site.specific_force_ned()
-        gyro, accel = noisy_outputs(probe, source, rate, force, t + duration_s / 2, duration_s)
+        model = probe if thermal is None else thermal.model_at(temps[k], rates[k])
+        gyro, accel = noisy_outputs(model, source, rate, force, t + duration_s / 2, duration_s)
         rows["station"].append(f"S{k + 1:04d}")
         rows["time"].append(format_time(start + timedelta(seconds=t)))
         rows["duration_s"].append(float(duration_s))
