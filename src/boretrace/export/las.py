@@ -102,3 +102,38 @@ def render_las(listing: Listing, ident: Identity) -> str:
 def write_las(path: str | Path, listing: Listing, ident: Identity) -> None:
     """Write the LAS file atomically."""
     write_text(path, render_las(listing, ident))
+
+
+RECORD_TIME_DESCRIPTION = "Record time in seconds since 1970-01-01T00.00.00Z (UTC)"
+LogCurve = tuple[str, str, NDArray, str]
+"""A curve of a time log: mnemonic, unit, values (NaN where none), description."""
+
+
+def render_time_las(
+    time_s: NDArray,
+    curves: list[LogCurve],
+    well: str,
+    params: list[tuple[str, str, object, str]],
+    other: str = "",
+) -> str:
+    """A time-indexed LAS 2.0 log as text: index TIME (s since 1970 UTC), ``curves`` with
+    NaN written as NULL, ``params`` (mnemonic, unit, value, description) in ~Parameter.
+    STRT/STOP are the first and last times, STEP 0 (records are not evenly spaced)."""
+    las = lasio.LASFile()
+    las.well["NULL"].value = NULL
+    las.well["WELL"].value = well
+    las.well["SRVC"].value = ""
+    las.well["DATE"].value = iso_times(time_s[:1])[0] if len(time_s) else ""
+    las.well["DATE"].descr = "Time of the first record (UTC)"
+    las.well["STRT"].descr, las.well["STOP"].descr = "START TIME", "STOP TIME"
+    las.append_curve(
+        "TIME", np.asarray(time_s, dtype=float), unit="s", descr=RECORD_TIME_DESCRIPTION
+    )
+    for mnemonic, unit, values, descr in curves:
+        data = np.asarray(values, dtype=float)
+        las.append_curve(mnemonic, np.where(np.isfinite(data), data, NULL), unit=unit, descr=descr)
+    las.params.extend(lasio.HeaderItem(m, u, v, d) for m, u, v, d in params)
+    las.other = other
+    text = io.StringIO()
+    las.write(text, version=2.0, wrap=False, STEP=0, fmt="%.8g", column_fmt={0: "%.3f"})
+    return text.getvalue()

@@ -9,7 +9,7 @@ they were made. See docs/job.md for every column.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from datetime import datetime
 from pathlib import Path
@@ -19,9 +19,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..export import export_listing
+from ..export.las import epoch_seconds, render_time_las
 from ..export.listing import read_listing
 from ..export.metadata import identity
 from ..export.mining import collar_of
+from ..fileio import write_text
+from ..planning import GradientFit, fit_gradients
 from ..plot.covariance import read_covariance
 from ..survey.files import FORMATS as SURVEY_FORMATS
 from ..tables import Table, format_time, write_table
@@ -50,6 +53,14 @@ RECORD_TABLE = (
     "d_gtf_deg", "module_temp_c", "borehole_temp_c", "attempts", "faults",
 )  # fmt: skip
 """Columns of ``records.csv``: one row per record, empty where there is no value."""
+GRADIENT_FORMATS = {
+    "top_tvd_m": ".2f",
+    "bottom_tvd_m": ".2f",
+    "top_temp_c": ".3f",
+    "bottom_temp_c": ".3f",
+    "gradient_c_per_km": ".3f",
+    "sigma_c_per_km": ".3f",
+}
 
 
 @dataclass(frozen=True)
@@ -140,6 +151,54 @@ def _listing(
     return table
 
 
+def _gradients(
+    stations: Mapping[str, NDArray],
+    listing: Mapping[str, Any],
+    breaks_m: Sequence[float] | None,
+    notes: list[str],
+) -> tuple[NDArray, GradientFit | None]:
+    """Every record's TVD (from the listing, by MD) and the gradient fit of the used
+    stations' borehole temperatures; ``None`` (with a note) without two readings."""
+    md_l, tvd_l = np.asarray(listing["md_m"], float), np.asarray(listing["tvd_m"], float)
+    md = np.asarray(stations["md_m"], dtype=float)
+    inside = np.isfinite(md) & (md >= md_l[0]) & (md <= md_l[-1])
+    tvd = np.where(inside, np.interp(np.where(inside, md, 0.0), md_l, tvd_l), np.nan)
+    temp = np.asarray(stations["borehole_temp_c"], dtype=float)
+    k = np.asarray(stations["used"], dtype=bool) & np.isfinite(tvd) & np.isfinite(temp)
+    if np.unique(tvd[k]).size < 2:
+        notes.append("fewer than two used stations with a PT100 reading: no gradient fit")
+        return tvd, None
+    return tvd, fit_gradients(tvd[k], temp[k], breaks_m)
+
+
+def _time_log(path: Path, job: Job, download: Download, stations: Mapping[str, NDArray]) -> None:
+    """``raw_log.las``: every record with a corrected time, index TIME (s since 1970 UTC),
+    with depth, both temperatures, duration and the six raw sensor means."""
+    k = np.flatnonzero(np.asarray(stations["time"], dtype=object) != "")
+    records = [download.records[i] for i in k]
+    raw = np.array(
+        [r.raw if r.status & 0x02 else (np.nan,) * len(RAW_COLUMNS) for r in records], float
+    ).reshape(len(k), len(RAW_COLUMNS))
+    curves = [
+        ("SEQ", "", stations["seq"][k], "Record sequence number"),
+        ("MD", "m", stations["md_m"][k], "Measured depth from the depth merge"),
+        ("BTMP", "degC", stations["borehole_temp_c"][k], "Borehole temperature (PT100)"),
+        ("MTMP", "degC", stations["module_temp_c"][k], "Measurement module temperature"),
+        ("DUR", "s", stations["duration_s"][k], "Averaging window"),
+        *(
+            (name.upper(), "pulses/s", raw[:, c], f"Raw mean of {name}")
+            for c, name in enumerate(RAW_COLUMNS)
+        ),
+    ]
+    params = [
+        ("WBOR", "", job.wellbore, "Wellbore"),
+        ("SERL", "", str(download.serial), "Tool serial"),
+        ("EPOC", "", str(download.epoch), "Log epoch"),
+    ]
+    text = render_time_las(epoch_seconds(stations["time"][k]), curves, job.well, params)
+    write_text(path, text)
+
+
 def _pair_file(path: Path, comparison: Comparison) -> None:
     write_table(path, {k: _blank_nan(np.asarray(v)) for k, v in comparison.pairs.items()})
 
@@ -202,6 +261,7 @@ def write_run(
     leg: str,
     notes: list[str],
     well_file: str,
+    temperature_breaks_m: Sequence[float] | None = None,
 ) -> WrittenRun:
     """Write every file of a run into ``out``; return what was written."""
     tool = f"boretrace FOG probe, serial {download.serial}"
@@ -215,6 +275,8 @@ def write_run(
         "listing_meta": Path("listing.csv.meta.json"),
         "covariance": Path("covariance.csv"),
         "inout": Path("inout.csv"),
+        "gradients": Path("gradients.csv"),
+        "raw_log": Path("raw_log.las"),
     }
     copy_in(cal_path, out / paths["calibration"])
     _station_file(out / paths["stations"], table)
@@ -225,6 +287,12 @@ def write_run(
     )
     write_covariance(out / paths["covariance"], cov, CONFIDENCE)
     _pair_file(out / paths["inout"], comparison)
+    tvd, gradients = _gradients(stations, listing_cols, temperature_breaks_m, notes)
+    if gradients is None:
+        del paths["gradients"]
+    else:
+        write_table(out / paths["gradients"], gradients.table(), GRADIENT_FORMATS)
+    _time_log(out / paths["raw_log"], job, download, stations)
     deterministic = [(n, p) for n, p in paths.items() if n != "calibration"]
 
     # the exports name the listing where it will be, not in the hidden folder it is in now
@@ -255,7 +323,15 @@ def write_run(
     )
     title = f"{job.well} / {job.wellbore}: survey run {run_id}"
     for p in write_report(
-        out / "report", title, facts, listing, ident, ellipses, stations, comparison
+        out / "report",
+        title,
+        facts,
+        listing,
+        ident,
+        ellipses,
+        stations,
+        comparison,
+        (tvd, gradients),
     ):
         paths[f"report_{p.name}"] = p.relative_to(out)
     return WrittenRun(paths, deterministic, listing_cols)

@@ -20,6 +20,7 @@ import re
 import shutil
 import tempfile
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
@@ -188,12 +189,15 @@ def process_job(
     merge_limits: MergeLimits = DEFAULT_MERGE,
     tolerances: InOutTolerances = DEFAULT_TOLERANCES,
     now: datetime | None = None,
+    temperature_intervals_m: Sequence[float] | None = None,
 ) -> JobResult:
     """Process a job folder into ``JOB/runs/<run-id>/`` and append the run to the audit log.
 
     ``cal`` replaces the job's ``cal/cal.json``; ``model`` is an error-model name or file;
     ``depth`` picks the depth log or the manual table (``auto``: the log when there is
-    one); ``leg`` which leg becomes the survey (the other one is the check). Bad input is
+    one); ``leg`` which leg becomes the survey (the other one is the check);
+    ``temperature_intervals_m`` the TVDs between the geothermal-gradient intervals (None:
+    chosen automatically). Bad input is
     an InputError naming the file and field, and nothing is written.
     """
     job = read_job(job_dir)
@@ -266,6 +270,9 @@ def process_job(
         "leg": leg,
         "merge_limits": asdict(merge_limits),
         "tolerances": asdict(tolerances),
+        "temperature_intervals_m": (
+            None if temperature_intervals_m is None else [float(x) for x in temperature_intervals_m]
+        ),
     }
     inputs_digest = digest({"inputs": input_hashes, "options": options, "software": __version__})
     runs = job.file(RUNS_DIR)
@@ -294,6 +301,7 @@ def process_job(
             leg=leg,
             notes=notes,
             well_file=_safe_name(job.well),
+            temperature_breaks_m=temperature_intervals_m,
         )
         results_digest = digest({name: sha256_file(tmp / p) for name, p in written.deterministic})
         manifest = _manifest(

@@ -24,10 +24,23 @@ from matplotlib.figure import Figure
 from ..export.listing import Listing
 from ..export.metadata import Identity, header_items
 from ..fileio import write_text
+from ..planning import GradientFit
 from ..plot import draw_all, save_png
 from ..plot.covariance import Ellipses
 from ..plot.page import figures_html, page_head, summary_rows
 from .inout import Comparison
+
+TemperatureLog = tuple[np.ndarray, GradientFit | None]
+"""Every record's TVD (NaN where none) and the gradient fit of the used stations."""
+GRADIENT_COLUMNS = (
+    ("top_tvd_m", "Top TVD (m)", "{:.1f}"),
+    ("bottom_tvd_m", "Bottom TVD (m)", "{:.1f}"),
+    ("top_temp_c", "T top (degC)", "{:.2f}"),
+    ("bottom_temp_c", "T bottom (degC)", "{:.2f}"),
+    ("gradient_c_per_km", "Gradient (degC/km)", "{:.2f}"),
+    ("sigma_c_per_km", "σ (degC/km)", "{:.2f}"),
+    ("points", "Stations", "{:d}"),
+)
 
 STATION_COLUMNS = (
     ("seq", "Record", "{:d}"),
@@ -127,6 +140,44 @@ def temperature_figure(stations: Mapping[str, Any]) -> Figure:
     return fig
 
 
+def gradient_figure(stations: Mapping[str, Any], log: TemperatureLog) -> Figure:
+    """Borehole and module temperature against TVD, with the piecewise-linear fit and
+    each interval's geothermal gradient."""
+    tvd, fit = log
+    used = np.asarray(stations["used"], dtype=bool)
+    fig, ax = plt.subplots(figsize=(6.5, 7.5))
+    for key, label, color in (
+        ("borehole_temp_c", "borehole (PT100)", "tab:red"),
+        ("module_temp_c", "module", "tab:blue"),
+    ):
+        temp = np.asarray(stations[key], dtype=float)
+        for chosen, marker, note in ((used, "o", "used"), (~used, "x", "other")):
+            k = chosen & np.isfinite(tvd) & np.isfinite(temp)
+            if k.any():
+                ax.plot(temp[k], tvd[k], marker, color=color, ms=4, label=f"{label}, {note}")
+    if fit is not None:
+        ax.plot(fit.knot_temp_c, fit.knots_m, "-", color="k", lw=1.2, label="gradient fit")
+        for k in range(len(fit.gradient_c_km)):
+            mid_t = 0.5 * (fit.knot_temp_c[k] + fit.knot_temp_c[k + 1])
+            mid_z = 0.5 * (fit.knots_m[k] + fit.knots_m[k + 1])
+            ax.annotate(
+                f"{fit.gradient_c_km[k]:.1f} ± {fit.sigma_c_km[k]:.1f} degC/km",
+                (mid_t, mid_z),
+                xytext=(8, 0),
+                textcoords="offset points",
+                fontsize=8,
+            )
+    ax.invert_yaxis()
+    ax.set_xlabel("Temperature (degC)")
+    ax.set_ylabel("TVD (m)")
+    ax.set_title("Temperature against TVD and geothermal gradient")
+    ax.grid(alpha=0.3)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 def inout_figure(comparison: Comparison) -> Figure:
     """Out-run minus in-run inclination and azimuth against MD, with the tolerances."""
     p = comparison.pairs
@@ -155,6 +206,7 @@ def draw_report(
     ellipses: Ellipses | None,
     stations: Mapping[str, Any],
     comparison: Comparison,
+    temperature: TemperatureLog | None = None,
 ) -> list[tuple[str, str, Figure]]:
     """(file name, caption, figure) of every figure of the report, in page order."""
     drawn = draw_all(listing, ellipses, None, 1.0)
@@ -165,6 +217,14 @@ def draw_report(
             temperature_figure(stations),
         )
     )
+    if temperature is not None:
+        drawn.append(
+            (
+                "gradient.png",
+                "Temperature against TVD with the geothermal gradient per interval",
+                gradient_figure(stations, temperature),
+            )
+        )
     if len(comparison.pairs["result"]):
         drawn.append(
             (
@@ -185,6 +245,7 @@ def render_report(
     stations: Mapping[str, Any],
     comparison: Comparison,
     figures: Sequence[tuple[str, str]],
+    temperature: TemperatureLog | None = None,
 ) -> str:
     """The report page's HTML; ``figures`` are (file name, caption) of PNGs beside it."""
     summary = comparison.summary()
@@ -193,6 +254,15 @@ def render_report(
         ("Pairs", f"{summary['pairs']} ({summary['passed']} pass, {summary['failed']} fail)"),
     ]
     figs = figures_html(figures)
+    fit = None if temperature is None else temperature[1]
+    if fit is None:
+        gradients = "<p>No gradient fit (fewer than two used stations with a PT100 reading).</p>"
+    else:
+        how = "automatic" if fit.automatic else "given by --intervals"
+        gradients = (
+            f"<p>Piecewise linear in TVD, intervals {how}, residual {fit.rms_c:.3f} degC rms."
+            f"</p>\n{html_table(fit.table(), GRADIENT_COLUMNS)}"
+        )
     return f"""{page_head(title)}
 <h2>Run</h2>
 {_pairs_table(facts)}
@@ -201,6 +271,8 @@ def render_report(
 <h2>In-run / out-run comparison</h2>
 {_pairs_table(verdict)}
 {html_table(comparison.pairs, PAIR_COLUMNS)}
+<h2>Temperature log: geothermal gradient</h2>
+{gradients}
 <h2>Stations and quality checks</h2>
 {html_table(stations, STATION_COLUMNS)}
 <h2>Figures</h2>
@@ -221,9 +293,10 @@ def write_report(
     ellipses: Ellipses | None,
     stations: Mapping[str, Any],
     comparison: Comparison,
+    temperature: TemperatureLog | None = None,
 ) -> list[Path]:
     """Draw every figure, then write the PNGs and ``index.html``; return the paths."""
-    drawn = draw_report(listing, ellipses, stations, comparison)
+    drawn = draw_report(listing, ellipses, stations, comparison, temperature)
     written = []
     for name, _, fig in drawn:
         save_png(fig, out_dir / name)
@@ -232,6 +305,8 @@ def write_report(
     captions = [(n, c) for n, c, _ in drawn]
     write_text(
         page,
-        render_report(title, facts, listing, ident, ellipses, stations, comparison, captions),
+        render_report(
+            title, facts, listing, ident, ellipses, stations, comparison, captions, temperature
+        ),
     )
     return [*written, page]
