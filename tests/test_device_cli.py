@@ -175,6 +175,27 @@ def test_arming_without_a_schedule_and_a_wrong_port(port, tmp_path):
     run(port, "time", "--sync")
     out = run(port, "arm", code=2)
     assert "the schedule has no measurement" in out
+    common = ["--latitude", "34", "--longitude", "108", "--altitude", "400"]
+    run(
+        port,
+        "configure",
+        "--mode",
+        "continuous",
+        "--first",
+        format_time_in(300),
+        "--interval",
+        "130",
+        "--count",
+        "3",
+        *common,
+    )
+    hot = tmp_path / "heat.json"
+    hot.write_text(
+        '{"format": "boretrace-run-heat", "ok": false, "limit_c": 85, '
+        '"peak_module_c": 91.7, "warnings": ["the module passes 85 degC"]}'
+    )
+    out = run(port, "arm", "--heat", str(hot), code=2)
+    assert "WARNING: the module passes 85 degC" in out and "not armed" in out
     out = run(str(tmp_path / "no-such-port"), "info", code=2)
     assert "cannot open" in out
     result = CliRunner().invoke(main, ["device", "info"], env={"BORETRACE_PORT": ""})
@@ -194,7 +215,8 @@ def test_timed_mode_runs_at_its_times_of_day(port, tmp_path):
         deadline = time.monotonic() + 30
         while c.info().records < 2 and time.monotonic() < deadline:
             time.sleep(0.02)
-        records = c.download(tmp_path / "raw.bin")  # the tool keeps measuring meanwhile
+        c.disarm()  # a day goes by in a blink with --jump: stop before downloading
+        records = c.download(tmp_path / "raw.bin")
     assert len(records) >= 2
     # each record is stored when its average ends, 60 s after its time of day
     assert {(r.time - 60) // 60 % 1440 for r in records[:2]} == times

@@ -13,6 +13,7 @@ from typing import Any
 
 import click
 
+from ..calfile import read_json
 from ..device.client import Client, DeviceError, LinkError
 from ..device.messages import CONFIG_REASON, Config
 from ..device.plan import describe, make_plan
@@ -302,16 +303,34 @@ def configure(
     show_default=True,
     help="Battery energy for the plan, Wh.",
 )
+@click.option(
+    "--heat",
+    "heat_file",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="heat.json of `boretrace plan run -o`: refuse a run that would overheat.",
+)
 @click.option("--force", is_flag=True, help="Arm even if the plan has warnings.")
-def arm(battery_wh: float, force: bool) -> None:
-    """Print the plan of the configured schedule, then arm it."""
+def arm(battery_wh: float, heat_file: Path | None, force: bool) -> None:
+    """Print the plan of the configured schedule (and the run's heat plan), then arm it."""
     client = _client()
     cfg, info = client.get_config(), client.info()
     now, _ = client.get_time()
     plan = make_plan(cfg, now, info.capacity, info.records, battery_wh)
-    for line in describe(plan, _iso):
+    lines = describe(plan, _iso)
+    if heat_file is not None:
+        heat = read_json(heat_file)
+        if heat.get("format") != "boretrace-run-heat":
+            raise InputError("not a heat plan of `boretrace plan run`", heat_file, field="format")
+        lines.append(
+            f"heat plan: module peak {heat['peak_module_c']:.1f} degC against a limit "
+            f"of {heat['limit_c']:g} degC"
+        )
+        lines += [f"WARNING: {w}" for w in heat.get("warnings", [])]
+    for line in lines:
         click.echo(line)
-    if not plan.ok and not force:
+    heat_ok = heat_file is None or bool(heat.get("ok"))
+    if (not plan.ok or not heat_ok) and not force:
         raise InputError("not armed: fix the plan's warnings or give --force", "--force")
     first = client.arm()
     click.echo(f"armed; first measurement {_iso(first)}")

@@ -12,6 +12,7 @@ from pathlib import Path
 import click
 
 from .common import fail_cleanly, out_file_option
+from .temperature import intervals_option, parse_intervals
 
 JOB_ARGUMENT = click.argument("job_dir", metavar="JOB", type=click.Path(path_type=Path))
 
@@ -150,6 +151,7 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     show_default=True,
     help="Which leg becomes the survey; the other is compared with it.",
 )
+@intervals_option
 @fail_cleanly
 def process(
     job_dir: Path,
@@ -158,12 +160,21 @@ def process(
     vs_azimuth: float | None,
     depth: str,
     leg: str,
+    intervals: str,
 ) -> None:
     """Process JOB into JOB/runs/<run-id>/: survey from the raw records, trajectory,
     uncertainty, in/out comparison, report (HTML + PNG) and exports."""
     from ..job import process_job
 
-    result = process_job(job_dir, cal_file, model, vs_azimuth, depth, leg)
+    result = process_job(
+        job_dir,
+        cal_file,
+        model,
+        vs_azimuth,
+        depth,
+        leg,
+        temperature_intervals_m=parse_intervals(intervals),
+    )
     for note in result.notes:
         click.echo(f"note: {note}")
     summary = result.comparison

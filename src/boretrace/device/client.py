@@ -196,6 +196,8 @@ class Client:
                     break
                 target = count
         data = raw_path.read_bytes()
+        if count > len(data) // RECORD_SIZE:
+            raise LinkError("the tool keeps adding records (still armed?): disarm, then download")
         if count != len(data) // RECORD_SIZE or crc != crc32(data):
             raise LinkError("the downloaded log does not match the tool's whole-log CRC")
         return [Record.parse(data[k : k + RECORD_SIZE]) for k in range(0, len(data), RECORD_SIZE)]

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import __version__
-from ..calfile import read_calibration
+from ..calfile import read_calibration, read_thermal
 from ..device.messages import Record, fault_names
 from ..errors import InputError
 from ..fileio import write_json
@@ -223,7 +223,8 @@ def process_job(
     table = station_table(records, list(merged.time), source)
     if not len(table):
         raise InputError("no record carries raw sensor means: nothing to solve", source)
-    solved = solve_records(records, table, sensor, noise, job.site)
+    thermal = read_thermal(cal_doc, str(cal_path))
+    solved = solve_records(records, table, sensor, noise, job.site, thermal)
     flags = _flags(merged, solved)
     has_depth = np.isfinite(merged.md_m) & np.array(["surface_check" not in f for f in flags])
     good = ~_excluded(flags)

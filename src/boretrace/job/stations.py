@@ -20,6 +20,7 @@ from ..earth import Site
 from ..sensors import SensorModel
 from ..survey import NoiseDensity, solve_table
 from ..tables import Table, table_from_columns
+from ..thermal import ThermalModel
 from .records import RAW_COLUMNS
 
 SOLVED = (
@@ -67,15 +68,17 @@ def solve_records(
     model: SensorModel,
     noise: NoiseDensity,
     site: Site,
+    thermal: ThermalModel | None = None,
 ) -> dict[str, NDArray]:
     """Per record (NaN / '' without raw means): the solution, its QC, the module's angles
-    and the differences solved − module (azimuth and toolface the short way round)."""
+    and the differences solved − module (azimuth and toolface the short way round). With
+    a temperature model, each record is compensated at its module temperature."""
     n = len(records)
     have = raw_valid(records)
     out: dict[str, NDArray] = {name: np.full(n, np.nan) for name in SOLVED}
     out["qc"] = np.full(n, "", dtype=object)
     if len(table):
-        solved = solve_table(table, model, noise, site)
+        solved = solve_table(table, model, noise, site, thermal=thermal)
         for name in SOLVED:
             out[name][have] = solved[name]
         out["qc"][have] = solved["qc"]
