@@ -17,7 +17,6 @@ rate, K in rate/√s, with "rate" the unit of the input.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import optimize, stats
 
 from .errors import InputError
+from .tables import read_csv_rows
 
 BIAS_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)
 """σ(τ) of flicker rate noise of bias instability B is 0.664·B (IEEE Std 952, C.1)."""
@@ -260,21 +260,7 @@ def read_log(path: str | Path, rate_hz: float | None, columns: tuple[str, ...] =
     Rate columns are ``columns`` or every column but ``time_s``.
     """
     source = str(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as handle:
-            physical = list(csv.reader(handle))
-    except FileNotFoundError:
-        raise InputError("file not found", source) from None
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise InputError(f"cannot read the file: {exc}", source) from None
-    rows = [
-        (n, r)
-        for n, r in enumerate(physical, start=1)
-        if r and not r[0].startswith("#") and any(c.strip() for c in r)
-    ]
-    if not rows:
-        raise InputError("the file is empty: expected a header row", source)
-    header_line, header = rows[0][0], [h.strip() for h in rows[0][1]]
+    header_line, header, data_rows = read_csv_rows(path)
     index = {name: k for k, name in enumerate(header)}
     if len(index) != len(header):
         raise InputError("a column appears twice in the header", source, header_line)
@@ -288,7 +274,7 @@ def read_log(path: str | Path, rate_hz: float | None, columns: tuple[str, ...] =
         raise InputError(
             "no time column: give --rate or a time_s column", source, header_line, TIME_COLUMN
         )
-    data = rows[1:]
+    data = data_rows
     if len(data) < MIN_SAMPLES:
         raise InputError(
             f"{len(data)} samples; the Allan deviation needs at least {MIN_SAMPLES}",

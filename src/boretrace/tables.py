@@ -159,8 +159,10 @@ def _parser(col: Column) -> Callable[[str], object]:
     return str
 
 
-def read_table(path: str | Path, schema: Sequence[Column]) -> Table:
-    """Read and validate a CSV file against ``schema``; raise InputError on the first fault."""
+def read_csv_rows(path: str | Path) -> tuple[int, list[str], list[tuple[int, list[str]]]]:
+    """The header (its line and stripped names) and the data rows with their physical line
+    numbers; blank lines and ``#`` lines are skipped. InputError for a missing, unreadable
+    or empty file."""
     source = str(path)
     try:
         with open(path, newline="", encoding="utf-8-sig") as handle:
@@ -169,13 +171,20 @@ def read_table(path: str | Path, schema: Sequence[Column]) -> Table:
         raise InputError("file not found", source) from None
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise InputError(f"cannot read the file: {exc}", source) from None
-
-    rows = [(n, r) for n, r in enumerate(physical, start=1) if r and not r[0].startswith("#")]
-    rows = [(n, r) for n, r in rows if any(cell.strip() for cell in r)]
+    rows = [
+        (n, r)
+        for n, r in enumerate(physical, start=1)
+        if r and not r[0].startswith("#") and any(cell.strip() for cell in r)
+    ]
     if not rows:
         raise InputError("the file is empty: expected a header row", source)
-    header_line, header = rows[0]
-    header = [h.strip() for h in header]
+    return rows[0][0], [h.strip() for h in rows[0][1]], rows[1:]
+
+
+def read_table(path: str | Path, schema: Sequence[Column]) -> Table:
+    """Read and validate a CSV file against ``schema``; raise InputError on the first fault."""
+    source = str(path)
+    header_line, header, data = read_csv_rows(path)
     seen: set[str] = set()
     for name in header:
         if name in seen:
@@ -188,7 +197,6 @@ def read_table(path: str | Path, schema: Sequence[Column]) -> Table:
             raise InputError(
                 f"missing column; the header must have: {expected}", source, header_line, col.name
             )
-    data = rows[1:]
     if not data:
         raise InputError("no data rows after the header", source, header_line)
 
