@@ -235,7 +235,7 @@ def run_demo(
         f"{result.comparison['status']} ({result.comparison['passed']}/"
         f"{result.comparison['pairs']} pairs)"
     )
-    report = next((p for k, p in result.outputs.items() if k.startswith("report")), None)
+    report = next((p for p in result.outputs.values() if str(p).endswith("index.html")), None)
     echo(f"report and exports: {result.run_dir}" + (f" ({report})" if report else ""))
     figures = accuracy(result, inputs, cfg, echo)
     echo(f"wall time {time.monotonic() - wall:.0f} s")
