@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed
 
 FW_BUILD := build/firmware
 DEBIAN_PACKAGES := python3 python3-venv python3-pip cmake make gcc libc6-dev libcmocka-dev \
-                   gcc-arm-none-eabi libnewlib-arm-none-eabi clang libclang-rt-14-dev
+                   gcc-arm-none-eabi libnewlib-arm-none-eabi clang libclang-rt-14-dev chromium
 
 .PHONY: system-deps setup demo test lint format bench firmware firmware-test firmware-arm firmware-fuzz clean
 
@@ -15,6 +15,7 @@ system-deps:
 	@if ! $(PYTHON) -c "import venv, ensurepip" 2>/dev/null || ! command -v cmake >/dev/null \
 	    || ! command -v cc >/dev/null || [ ! -f /usr/include/cmocka.h ] \
 	    || ! command -v arm-none-eabi-gcc >/dev/null || ! command -v clang >/dev/null \
+	    || [ ! -x /usr/bin/chromium ] \
 	    || [ -z "$$(ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a 2>/dev/null)" ]; then \
 	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y \
 	    --no-install-recommends $(DEBIAN_PACKAGES); fi

@@ -1,0 +1,92 @@
+"""The parameter form of the PC software (paper figure 13) to a :class:`Config`, checked
+field by field; bad input is an InputError naming the field."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..device.messages import Config
+from ..errors import InputError
+from ..tables import parse_time
+
+MAX_TIMES = 24
+
+
+def number(
+    form: dict[str, Any], key: str, integer: bool = False, lo: float = -1e9, hi: float = 1e9
+) -> float:
+    """A finite number (an integer if asked) within ``lo`` … ``hi`` from the form."""
+    value = form.get(key)
+    try:
+        x = float(str(value).strip())
+    except (TypeError, ValueError):
+        raise InputError(f"expected a number, got {value!r}", field=key) from None
+    if not math.isfinite(x) or (integer and x != int(x)):
+        raise InputError(f"expected {'a whole' if integer else 'a finite'} number", field=key)
+    if not lo <= x <= hi:
+        raise InputError(f"must be within {lo:g} to {hi:g}", field=key)
+    return int(x) if integer else x
+
+
+def text(form: dict[str, Any], key: str) -> str:
+    """A non-empty string from the form."""
+    value = form.get(key)
+    if not isinstance(value, str) or not value.strip():
+        raise InputError("needed", field=key)
+    return value.strip()
+
+
+def first_time(value: str) -> int:
+    """ISO 8601 (or the browser's ``YYYY-MM-DDTHH:MM``), UTC unless it says otherwise."""
+    try:
+        return int(
+            parse_time(value if value[-1:] in "Zz" or "+" in value else value + "Z").timestamp()
+        )
+    except (ValueError, IndexError):
+        raise InputError(f"not an ISO 8601 time: {value!r}", field="first_time") from None
+
+
+def times_of_day(items: Any) -> tuple[int, ...]:
+    """T1…T24 as minutes after midnight; blank entries are skipped."""
+    if not isinstance(items, list):
+        raise InputError("expected a list of HH:MM", field="times")
+    out = []
+    for k, item in enumerate(items):
+        item = str(item).strip()
+        if not item:
+            continue
+        try:
+            hh, mm = item.split(":")
+            h, m = int(hh), int(mm)
+        except ValueError:
+            raise InputError(f"expected HH:MM, got {item!r}", field=f"T{k + 1}") from None
+        if not (0 <= h < 24 and 0 <= m < 60):
+            raise InputError(f"{item!r} is not a time of day", field=f"T{k + 1}")
+        out.append(60 * h + m)
+    if len(out) > MAX_TIMES:
+        raise InputError(f"at most {MAX_TIMES} times of day", field="times")
+    return tuple(out)
+
+
+def config_from_form(form: dict[str, Any]) -> Config:
+    """The configuration the form describes (not yet checked against the firmware's rules)."""
+    mode = form.get("mode")
+    if mode not in ("continuous", "timed"):
+        raise InputError("choose continuous or timed", field="mode")
+    common = {
+        "latitude_deg": number(form, "latitude"),
+        "longitude_deg": number(form, "longitude"),
+        "altitude_m": number(form, "altitude"),
+        "warmup_s": int(number(form, "warmup_s", True, 0, 65535)),
+        "averaging_s": int(number(form, "averaging_s", True, 0, 65535)),
+    }
+    if mode == "continuous":
+        return Config(
+            "continuous",
+            first_time=first_time(text(form, "first_time")),
+            interval_s=int(number(form, "interval_s", True, 0, 2**32 - 1)),
+            count=int(number(form, "count", True, 0, 65535)),
+            **common,
+        )
+    return Config("timed", times_min=times_of_day(form.get("times", [])), **common)

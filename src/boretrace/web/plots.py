@@ -1,0 +1,165 @@
+"""One processing run for the page: the station table with QC flags explained, plotly
+figures (plan view, vertical section, 3-D with uncertainty, temperature log, in/out
+comparison), the exports and the report, all read from the run's folder."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..export.listing import read_listing
+from ..plot.covariance import read_covariance
+from ..plot.figures import ellipse_points, every_nth
+
+STATION_COLUMNS = (
+    "seq", "time", "md_m", "leg", "used", "flags", "qc", "inc_deg", "azi_deg", "gtf_deg",
+    "sigma_inc_deg", "sigma_azi_deg", "module_temp_c", "borehole_temp_c",
+)  # fmt: skip
+RULES = {
+    "surface_check": "MEASURE NOW at the surface (kept out)",
+    "no_clock": "the tool's clock was not set (kept out)",
+    "no_angles": "failed measurement: no angles (kept out)",
+    "no_raw": "failed measurement: no raw sensor means (kept out)",
+    "no_depth": "the manual depth table has no row for the record (kept out)",
+    "outside_depth_log": "the window is not wholly inside the depth log (kept out)",
+    "depth_gap": "the window touches a gap of more than 30 s in the depth log (kept out)",
+    "moving": "speed or depth change over the window beyond the limits (kept out)",
+    "qc_fail": "the station QC failed (kept out)",
+    "duplicate_depth": "within 0.5 m of an earlier good station of the same leg (kept out)",
+    "retried": "the module was asked more than once",
+    "qc_warn": "a station QC warning",
+    "g_total": "measured gravity differs from the site's gravity",
+    "earth_rate_h": "horizontal earth rate differs from the site's beyond k sigma",
+    "earth_rate_v": "vertical earth rate differs from the site's beyond k sigma",
+    "near_vertical": "inclination below 3 deg: azimuth poorly defined",
+    "stationarity": "sample spread larger than the white noise explains (probe moving?)",
+}
+"""What each flag and QC rule means (docs/job.md, docs/survey.md): the cells' titles."""
+
+
+def _rows(path: Path) -> list[dict[str, str]]:
+    if not path.exists():
+        return []
+    with open(path, newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def _col(rows: list[dict[str, str]], key: str) -> list[float | None]:
+    return [float(r[key]) if r.get(key) not in (None, "") else None for r in rows]
+
+
+def explain(flags: str, qc: str) -> str:
+    """The title of a station's flag cell: every flag and failing rule in words."""
+    names = [f for f in flags.split(";") if f]
+    if ":" in qc:
+        names += [f"{qc.split(':')[0]}: {r}" for r in qc.split(":", 1)[1].split(";")]
+    words = []
+    for n in names:
+        rule = n.split(": ")[-1]
+        words.append(f"{n} - {RULES.get(rule, rule)}")
+    return "\n".join(words) or "pass"
+
+
+def _layout(title: str, x: str, y: str, **extra: Any) -> dict[str, Any]:
+    return {
+        "title": {"text": title},
+        "xaxis": {"title": {"text": x}},
+        "yaxis": {"title": {"text": y}},
+        "margin": {"l": 60, "r": 20, "t": 40, "b": 50},
+        **extra,
+    }
+
+
+def figures(folder: Path) -> dict[str, dict[str, Any]]:
+    """Plotly figures (data + layout) of a run."""
+    listing = read_listing(folder / "listing.csv")
+    ell = read_covariance(folder / "covariance.csv", listing)
+    north, east, tvd = listing["north"], listing["east"], listing["tvd"]
+    plan = [{"x": east.tolist(), "y": north.tolist(), "mode": "lines+markers", "name": "well"}]
+    cube = [
+        {
+            "type": "scatter3d",
+            "x": east.tolist(),
+            "y": north.tolist(),
+            "z": (-tvd).tolist(),
+            "mode": "lines",
+            "name": "well",
+            "line": {"width": 5},
+        }
+    ]
+    for k in every_nth(len(ell), None, 12):
+        st = int(ell.station[k])
+        ex, ny = ellipse_points(
+            east[st], north[st], ell.semi_major_m[k], ell.semi_minor_m[k], ell.major_azi_deg[k]
+        )
+        name = f"{ell.confidence:.0%} ellipse, {ell.md_m[k]:.0f} m"
+        style = {"mode": "lines", "name": name, "showlegend": False, "line": {"color": "gray"}}
+        plan.append({"x": ex.tolist(), "y": ny.tolist(), **style})
+        z = np.full(ex.shape, -tvd[st]).tolist()
+        cube.append({"type": "scatter3d", "x": ex.tolist(), "y": ny.tolist(), "z": z, **style})
+    vs = listing["vs"]
+    rec = _rows(folder / "records.csv")
+    pairs = _rows(folder / "inout.csv")
+    md_pairs = _col(pairs, "md_in_m")
+    temp_traces = [
+        {"x": _col(rec, key), "y": _col(rec, "md_m"), "mode": "markers", "name": name}
+        for key, name in (("borehole_temp_c", "borehole (PT100)"), ("module_temp_c", "module"))
+    ]
+    return {
+        "plan": {
+            "data": plan,
+            "layout": _layout(
+                "Plan view", "east (m)", "north (m)", yaxis={"scaleanchor": "x"}
+            ),
+        },
+        "section": {
+            "data": [{"x": vs.tolist(), "y": tvd.tolist(), "mode": "lines+markers"}],
+            "layout": _layout(
+                "Vertical section", "vertical section (m)", "TVD (m)",
+                yaxis={"autorange": "reversed", "title": {"text": "TVD (m)"}},
+            ),
+        },
+        "view3d": {
+            "data": cube,
+            "layout": {
+                "title": {"text": "3-D view with uncertainty"},
+                "scene": {"xaxis": {"title": {"text": "east (m)"}},
+                          "yaxis": {"title": {"text": "north (m)"}},
+                          "zaxis": {"title": {"text": "-TVD (m)"}}},
+                "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+            },
+        },
+        "temperature": {
+            "data": temp_traces,
+            "layout": _layout(
+                "Temperature log", "temperature (degC)", "MD (m)",
+                yaxis={"autorange": "reversed", "title": {"text": "MD (m)"}},
+            ),
+        },
+        "inout": {
+            "data": [
+                {"x": md_pairs, "y": _col(pairs, "d_inc_deg"), "mode": "markers",
+                 "name": "inclination out - in (deg)"},
+                {"x": md_pairs, "y": _col(pairs, "d_azi_deg"), "mode": "markers",
+                 "name": "azimuth out - in (deg)"},
+            ],
+            "layout": _layout("In-run / out-run comparison", "MD (m)", "difference (deg)"),
+        },
+    }  # fmt: skip
+
+
+def run_view(folder: Path, rel: str) -> dict[str, Any]:
+    """Everything the Job page shows of one run; paths relative to the job folder."""
+    rows = [{k: r.get(k, "") for k in STATION_COLUMNS} for r in _rows(folder / "records.csv")]
+    for r in rows:
+        r["title"] = explain(r["flags"], r["qc"])
+    exports = sorted(p.relative_to(folder).as_posix() for p in (folder / "exports").rglob("*"))
+    return {
+        "stations": rows,
+        "figures": figures(folder),
+        "exports": [f"{rel}/{p}" for p in exports if (folder / p).is_file()],
+        "report": f"{rel}/report/index.html",
+    }
