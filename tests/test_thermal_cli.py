@@ -94,6 +94,10 @@ def test_calibrate_and_solve_over_temperature(files):
     assert [len(p) - 1 for p in bias["poly"]] == bias["order"]
     assert block["gyro_scale_from"] == "rotation turns at each step"
     assert np.all(np.abs(block["rate"]["gyro_bias_deg_h_per_c_min"]) > 0)
+    report = files / "calibration_report"
+    text = (report / "calibration_report.md").read_text()
+    assert "## Over temperature" in text and "5 chamber steps" in text
+    assert (report / "thermal.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     survey = files / "survey.csv"
     out = run(["solve", files / "stations.csv", "--cal", cal, *SITE, "-o", survey]).output
     assert "2 station(s) outside it" in out

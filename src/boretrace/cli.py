@@ -249,7 +249,7 @@ def calibrate(
         rot = rotation_data(read_table(rotation, ROTATION))
         cal = calibration.calibrate(six, rot, site, method)
         doc, thermal, status = calibration.document(cal, inputs), None, cal.status
-    page = write_report(cal, report_dir or out_file.parent / "calibration_report", inputs)
+    page = write_report(cal, report_dir or out_file.parent / "calibration_report", inputs, thermal)
     write_json(out_file, doc)
     for c in cal.diagnostics.checks:
         if c.status != "pass":

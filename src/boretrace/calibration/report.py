@@ -13,6 +13,7 @@ import numpy as np
 from ..fileio import atomic_open, write_text
 from ..tables import POSITIONS
 from . import Calibration
+from .thermal import ThermalCalibration
 
 SENSORS = ("1", "2", "3")
 
@@ -77,8 +78,14 @@ def plot_closure(cal: Calibration, path: Path) -> None:
     plt.close(fig)
 
 
-def write_report(cal: Calibration, folder: Path, inputs: dict[str, str]) -> Path:
-    """Write ``calibration_report.md`` and its plots into ``folder``; return the page path."""
+def write_report(
+    cal: Calibration,
+    folder: Path,
+    inputs: dict[str, str],
+    thermal: ThermalCalibration | None = None,
+) -> Path:
+    """Write ``calibration_report.md`` and its plots into ``folder`` (with a section on the
+    temperature model when there is one); return the page path."""
     folder.mkdir(parents=True, exist_ok=True)
     plot_residuals(cal, folder / "residuals.png")
     plot_closure(cal, folder / "closure.png")
@@ -235,6 +242,96 @@ The closed form averages the headings and ignores the levelling error's leak of
 horizontal earth rate into the up axis (it lands in the g-sensitivities) and any
 difference in turn durations (it lands in the gyro scale).
 """
+    if thermal is not None:
+        text += thermal_section(thermal, folder)
     page = folder / "calibration_report.md"
     write_text(page, text)
     return page
+
+
+# (key, element index, label, unit conversion to show, unit)
+THERMAL_PANELS = (
+    ("gyro.bias_deg_h", lambda v, m: v, "gyro bias", "deg/h"),
+    ("accelerometer.bias", lambda v, m: v / m.accel_equivalent * 1e6 / 9.80665, "accel bias", "µg"),
+    ("gyro.scale", lambda v, m: np.diagonal(v, axis1=-2, axis2=-1), "gyro scale", "pulses/arcsec"),
+    (
+        "accelerometer.scale",
+        lambda v, m: np.diagonal(v, axis1=-2, axis2=-1),
+        "accel scale",
+        "pulses/s per m/s²",
+    ),
+)
+
+
+def plot_thermal(thermal: ThermalCalibration, path: Path) -> None:
+    """Each step's bias and scale (with 1σ) against temperature, and the fitted curves."""
+    temps = thermal.temps_c
+    grid = np.linspace(*thermal.model.range_c, 200)
+    curves = thermal.model.coefficients(grid)
+    ref = thermal.reference.model
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    for ax, (key, show, label, unit) in zip(axes.ravel(), THERMAL_PANELS, strict=True):
+        attr = {
+            "gyro.bias_deg_h": "gyro_bias_deg_h",
+            "accelerometer.bias": "accel_bias",
+            "gyro.scale": "gyro_scale",
+            "accelerometer.scale": "accel_scale",
+        }[key]
+        values = np.array([show(getattr(s.model, attr), ref) for s in thermal.steps])
+        sigmas = np.array([show(s.fit.sigma[key], ref) for s in thermal.steps])
+        fitted = show(curves[key], ref)
+        for j in range(3):
+            line = ax.plot(grid, fitted[:, j], lw=1.0, label=f"axis {j + 1}")[0]
+            ax.errorbar(
+                temps,
+                values[:, j],
+                yerr=sigmas[:, j],
+                fmt="o",
+                ms=4,
+                color=line.get_color(),
+                capsize=2,
+            )
+        ax.set_title(f"{label} ({unit})")
+        ax.set_xlabel("temperature (degC)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("Calibration over temperature: steps (1σ) and the fitted model")
+    fig.tight_layout()
+    with atomic_open(path, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=110)
+    plt.close(fig)
+
+
+def thermal_section(thermal: ThermalCalibration, folder: Path) -> str:
+    """Markdown section of the temperature model, with its plot written into ``folder``."""
+    plot_thermal(thermal, folder / "thermal.png")
+    lo, hi = thermal.model.range_c
+    rows = [
+        [f"{t:.1f}", s.status.upper(), f"{s.fit.heading_sense:+d}"]
+        for t, s in zip(thermal.temps_c, thermal.steps, strict=True)
+    ]
+    orders = [
+        [key, ", ".join(str(int(o)) for o in np.ravel(thermal.model.order[key]))]
+        for key in thermal.model.order
+    ]
+    rate = ", ".join(
+        f"{r:.3f} ± {s:.3f}"
+        for r, s in zip(thermal.model.rate_deg_h_per_c_min, thermal.model.rate_sigma, strict=True)
+    )
+    return f"""
+## Over temperature
+
+{len(thermal.temps_c)} chamber steps, {lo:.1f} to {hi:.1f} °C; orders chosen by
+{thermal.selection}; the main coefficients above are the step nearest
+{thermal.model.reference_c:g} °C.
+
+{_table(["step (°C)", "status", "heading sense"], rows)}
+
+Polynomial order of each element (row-major):
+
+{_table(["coefficient", "orders"], orders)}
+
+Gyro bias per rate of temperature change (deg/h per °C/min): {rate}
+
+![coefficients against temperature](thermal.png)
+"""
