@@ -46,9 +46,10 @@ static void rtc_set(void *ctx, uint32_t t)
     b->rtc_valid = true;
 }
 
+/* from the board's own monotonic time: setting the RTC does not move it */
 static uint32_t millis(void *ctx)
 {
-    return (uint32_t)(B(ctx)->now_ms - B(ctx)->boot_ms);
+    return (uint32_t)(B(ctx)->mono_ms - B(ctx)->boot_mono_ms);
 }
 
 static void stub_run(board *b)
@@ -99,6 +100,7 @@ static void stub_run(board *b)
 void board_advance(board *b, uint64_t ms)
 {
     b->now_ms += ms;
+    b->mono_ms += ms;
     if (b->stub_module) {
         stub_run(b);
     }
@@ -186,7 +188,6 @@ void board_init(board *b, uint64_t now_ms, uint32_t seed)
 {
     memset(b, 0, sizeof *b);
     b->now_ms = now_ms;
-    b->boot_ms = now_ms;
     b->battery_mv = 3900;
     b->board_temp_c100 = 2500;
     b->reset_cause = BT_RESET_POWER_ON;
@@ -195,15 +196,19 @@ void board_init(board *b, uint64_t now_ms, uint32_t seed)
     xmem_sim_init(&b->records, BT_RECORD_MEMORY_BYTES, BT_RECORD_PAGE_BYTES, seed);
     xmem_sim_init(&b->settings, 1024u, 128u, seed + 1u);
     max31865_sim_init(&b->rtd, 430.0);
-    b->hal = (bt_hal){b, rtc_get, rtc_set, millis, delay_ms, sleep_until, uart_read, uart_write,
-                      spi_transfer, module_power, battery_mv, board_temp, watchdog_kick,
-                      reset_cause, &b->records.port, &b->settings.port};
+    b->hal = (bt_hal){.ctx = b, .rtc_get = rtc_get, .rtc_set = rtc_set, .millis = millis,
+                      .delay_ms = delay_ms, .sleep_until = sleep_until, .uart_read = uart_read,
+                      .uart_write = uart_write, .spi_transfer = spi_transfer,
+                      .module_power = module_power, .battery_mv = battery_mv,
+                      .board_temp_c100 = board_temp, .watchdog_kick = watchdog_kick,
+                      .reset_cause = reset_cause, .records = &b->records.port,
+                      .settings = &b->settings.port};
 }
 
 void board_reboot(board *b, bool rtc_backup, uint8_t reset_cause)
 {
     b->rtc_valid = rtc_backup && b->rtc_valid;
-    b->boot_ms = b->now_ms;
+    b->boot_mono_ms = b->mono_ms;
     b->reset_cause = reset_cause;
     b->module_powered = false;
     b->stub_reply_at_ms = 0;

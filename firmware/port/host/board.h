@@ -23,8 +23,9 @@ typedef struct {
 
 typedef struct {
     /* time */
-    uint64_t now_ms;        /* virtual time since 1970, ms */
-    uint64_t boot_ms;
+    uint64_t now_ms;        /* virtual RTC time since 1970, ms (SET_TIME moves it) */
+    uint64_t mono_ms;       /* time elapsed since board_init, ms (nothing moves it back) */
+    uint64_t boot_mono_ms;  /* mono_ms at the last boot: millis() counts from here */
     bool rtc_valid;
     bool jump_when_idle;    /* sleep_until jumps the clock instead of waiting */
     uint32_t sleep_calls;

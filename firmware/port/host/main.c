@@ -102,7 +102,8 @@ static void attach_file(file_mem *f, xmem_sim *sim, const char *dir, const char 
 {
     f->sim = sim;
     f->fd = -1;
-    f->port = (bt_xmem){f, file_read, file_write, sim->size, sim->page_size};
+    f->port = (bt_xmem){.ctx = f, .read = file_read, .write = file_write, .size = sim->size,
+                       .page_size = sim->page_size};
     if (dir == NULL) {
         return;
     }

@@ -54,7 +54,8 @@ const bt_xmem *xmem_sim_init(xmem_sim *m, uint32_t size, uint32_t page_size, uin
     m->cut_at_write = 0;
     m->dead = false;
     m->rng = seed;
-    m->port = (bt_xmem){m, sim_read, sim_write, m->size, page_size};
+    m->port = (bt_xmem){.ctx = m, .read = sim_read, .write = sim_write, .size = m->size,
+                       .page_size = page_size};
     return &m->port;
 }
 

@@ -369,13 +369,18 @@ static uint8_t reset_cause(void *ctx)
     return cause;
 }
 
-static const bt_xmem records = {NULL, xmem_read, xmem_write, EEPROM_SIZE, EEPROM_PAGE};
-static const bt_xmem settings = {NULL, nvm_read, nvm_write, 1024u, 128u};
+static const bt_xmem records = {.read = xmem_read, .write = xmem_write, .size = EEPROM_SIZE,
+                                .page_size = EEPROM_PAGE};
+static const bt_xmem settings = {.read = nvm_read, .write = nvm_write, .size = 1024u,
+                                 .page_size = 128u};
 
-static const bt_hal hal = {NULL,        rtc_get,     rtc_set,     millis,      delay_ms,
-                           sleep_until, uart_read,   uart_write,  spi_transfer, module_power,
-                           battery_mv,  board_temp_c100, watchdog_kick, reset_cause, &records,
-                           &settings};
+static const bt_hal hal = {.rtc_get = rtc_get, .rtc_set = rtc_set, .millis = millis,
+                           .delay_ms = delay_ms, .sleep_until = sleep_until,
+                           .uart_read = uart_read, .uart_write = uart_write,
+                           .spi_transfer = spi_transfer, .module_power = module_power,
+                           .battery_mv = battery_mv, .board_temp_c100 = board_temp_c100,
+                           .watchdog_kick = watchdog_kick, .reset_cause = reset_cause,
+                           .records = &records, .settings = &settings};
 
 static void uart_init(uint32_t base)
 {

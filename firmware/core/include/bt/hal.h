@@ -16,16 +16,21 @@ enum { BT_UART_PC = 0, BT_UART_MODULE = 1 };
 #define BT_RESET_BROWN_OUT 0x02u
 #define BT_RESET_WATCHDOG 0x04u
 #define BT_RESET_SOFTWARE 0x08u
+#define BT_RESET_CRASH 0x10u /* a HardFault (or similar) ended the last run; see reset_detail */
+#define BT_RESET_PIN 0x20u   /* the external reset pin (a debugger, a supervisor) */
 
 typedef struct bt_hal {
     void *ctx;
     /* real-time clock, s since 1970 UTC; *valid is false after a power loss */
     uint32_t (*rtc_get)(void *ctx, bool *valid);
     void (*rtc_set)(void *ctx, uint32_t t);
-    /* monotonic milliseconds since boot, for timeouts */
+    /* monotonic milliseconds since boot, for timeouts and the energy account: never
+     * moved by rtc_set, and counting the time spent in sleep_until (a port whose tick
+     * stops in a deep-sleep mode adds the slept time from its RTC on wake-up) */
     uint32_t (*millis)(void *ctx);
     void (*delay_ms)(void *ctx, uint32_t ms);
-    /* low-power sleep until the RTC reaches `until` or a byte arrives on a UART */
+    /* low-power sleep until the RTC reaches `until` (0: no deadline) or a byte arrives on
+     * a UART; a port may return earlier (to kick its watchdog, say): the core re-checks */
     void (*sleep_until)(void *ctx, uint32_t until);
     /* non-blocking UART: returns bytes read (0 if none) / 0 or -1 for a write */
     size_t (*uart_read)(void *ctx, int port, uint8_t *buf, size_t cap);
@@ -38,6 +43,9 @@ typedef struct bt_hal {
     int16_t (*board_temp_c100)(void *ctx);
     void (*watchdog_kick)(void *ctx);
     uint8_t (*reset_cause)(void *ctx); /* BT_RESET_* of the last reset */
+    /* what the port kept of a crash (BT_RESET_CRASH), e.g. the low 16 bits of the faulting
+     * PC; NULL when the port keeps nothing */
+    uint16_t (*reset_detail)(void *ctx);
     const bt_xmem *records;            /* external EEPROM / flash */
     const bt_xmem *settings;           /* on-chip EEPROM */
 } bt_hal;

@@ -1,6 +1,9 @@
 /* HAL view of the external record memory (EEPROM/flash): byte reads, page writes.
  * A write never crosses a page boundary. A power cut during a write may leave the
- * whole page being written in any state; other pages are untouched. */
+ * whole page being written in any state; other pages are untouched. read and write
+ * return -1 for a bus or device error (a NACK that acknowledge polling did not clear,
+ * a timeout); a write that returns 0 may still not have taken, which the log finds by
+ * reading back. */
 #ifndef BT_XMEM_H
 #define BT_XMEM_H
 
@@ -22,6 +25,9 @@ typedef struct bt_xmem {
     int (*write)(void *ctx, uint32_t addr, const uint8_t *buf, size_t len); /* 0 or -1 */
     uint32_t size;      /* bytes */
     uint32_t page_size; /* bytes, a multiple of BT_RECORD_SIZE */
+    /* called between slots during long scans (mount), so that a port can kick its
+     * watchdog; may be NULL */
+    void (*keepalive)(void *ctx);
 } bt_xmem;
 
 #endif
