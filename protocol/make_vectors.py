@@ -49,11 +49,13 @@ T0 = 1_800_000_000
 ERASE_KEY = 0x45524153
 
 
-def config_bytes(mode: int = 0, count: int = 0, first: int = 0, interval: int = 0) -> bytes:
+def config_bytes(
+    mode: int = 0, count: int = 0, first: int = 0, interval: int = 0, rtd_offset_mc: int = 0
+) -> bytes:
     """The 96-byte configuration of docs/protocol.md (no times, site zero, 60 s + 60 s)."""
     cfg = bytearray(96)
     struct.pack_into("<BBHII", cfg, 0, mode, 0, count, first, interval)
-    struct.pack_into("<HH", cfg, 72, 60, 60)
+    struct.pack_into("<HHi", cfg, 72, 60, 60, rtd_offset_mc)
     struct.pack_into("<i", cfg, 80, 1_000_000)
     return bytes(cfg)
 
@@ -62,7 +64,7 @@ def exchanges() -> list[dict]:
     """Requests and the replies a fresh controller must give, in this order.
 
     Device state at the start: blank memories (64 KiB records, capacity 510, epoch 1),
-    serial 0, clock at 1800000000 s but not set, firmware 1.0.0, protocol 1.
+    serial 0, clock at 1800000000 s but not set, firmware 1.1.0, protocol 1.
     """
     seq = 0
     out = []
@@ -77,7 +79,7 @@ def exchanges() -> list[dict]:
         reply = bytes([1, seq, cmd | 0x80, status]) + data
         out.append({"name": name, "request": frame(request).hex(), "reply": frame(reply).hex()})
 
-    info = struct.pack("<BBBBIIIIBBHH", 1, 0, 0, 1, 0, 510, 0, 1, 0, 0, 64, MAX_PAYLOAD)
+    info = struct.pack("<BBBBIIIIBBHH", 1, 1, 0, 1, 0, 510, 0, 1, 0, 0, 64, MAX_PAYLOAD)
     cont = config_bytes(1, 3, T0 + 600, 600)
     step("INFO on a fresh tool", 0x01, b"", 0, info)
     step("SET_TIME", 0x03, struct.pack("<I", T0), 0)
@@ -85,6 +87,20 @@ def exchanges() -> list[dict]:
     step("GET_CONFIG: defaults", 0x04, b"", 0, config_bytes())
     step("SET_CONFIG continuous", 0x05, cont, 0)
     step("SET_CONFIG interval too short", 0x05, config_bytes(1, 3, T0 + 600, 60), 5, b"\x03")
+    step(
+        "SET_CONFIG PT100 offset of 400 degC",
+        0x05,
+        config_bytes(1, 3, T0 + 600, 600, rtd_offset_mc=400_000),
+        5,
+        b"\x0c",
+    )
+    step(
+        "SET_CONFIG last station beyond the clock (interval 2^31 s)",
+        0x05,
+        config_bytes(1, 3, T0 + 600, 2**31),
+        5,
+        b"\x0d",
+    )
     step("unknown command", 0x33, b"", 3)
     step("SET_TIME with 2 bytes", 0x03, b"\x01\x02", 4)
     step("READ an empty log", 0x0A, struct.pack("<IB", 0, 1), 8)
@@ -92,6 +108,24 @@ def exchanges() -> list[dict]:
     step("LOG_CRC of an empty log", 0x0C, b"", 0, struct.pack("<II", 0, 0))
     step(
         "LOG_CRC again with the same sequence: the cached reply",
+        0x0C,
+        b"",
+        0,
+        struct.pack("<II", 0, 0),
+        same=True,
+    )
+    # a garbled copy of that request is refused, and does not replace the cached reply
+    garbled = bytearray(frame(bytes([1, seq, 0x0C])))
+    garbled[1] ^= 0x20
+    out.append(
+        {
+            "name": "LOG_CRC retry garbled on the line: NAK",
+            "request": bytes(garbled).hex(),
+            "reply": frame(bytes([1, 0, 0xFF, 1])).hex(),
+        }
+    )
+    step(
+        "LOG_CRC retried once more: still the cached reply",
         0x0C,
         b"",
         0,

@@ -50,7 +50,11 @@ def test_bad_frames_are_refused_with_the_right_reason(case):
 
 
 def test_exchange_requests_are_well_formed_frames():
-    for case in VECTORS["exchanges"][:-1]:
+    for case in VECTORS["exchanges"]:
+        if case["reply"] == encode_frame(bytes([1, 0, 0xFF, 1])).hex():
+            with pytest.raises(FrameError):  # a garbled request and its NAK
+                decode_frame(bytes.fromhex(case["request"])[:-1])
+            continue
         request = decode_frame(bytes.fromhex(case["request"])[:-1])
         reply = decode_frame(bytes.fromhex(case["reply"])[:-1])
         assert request[0] == reply[0] == 1

@@ -89,23 +89,91 @@ static void schedules_give_due_times(void **state)
     (void)state;
     bt_config c = continuous();
     uint32_t due = 0;
-    assert_int_equal(bt_schedule_next(&c, 0, NOW, &due), 0);
+    assert_int_equal(bt_schedule_next(&c, NOW, &due), 0);
     assert_int_equal(due, NOW + 600u);
-    assert_int_equal(bt_schedule_next(&c, 3, NOW, &due), 0);
-    assert_int_equal(due, NOW + 600u + 900u);
-    assert_int_equal(bt_schedule_next(&c, 3, NOW + 5000u, &due), 0);
-    assert_int_equal(due, NOW + 5000u); /* late: at once */
-    assert_int_equal(bt_schedule_next(&c, 10, NOW, &due), -1);
+    assert_int_equal(bt_schedule_next(&c, NOW + 600u, &due), 0); /* strictly after */
+    assert_int_equal(due, NOW + 900u);
+    assert_int_equal(bt_schedule_next(&c, NOW + 2000u, &due), 0);
+    assert_int_equal(due, NOW + 600u + 5u * 300u); /* from the clock: never "at once" */
+    assert_int_equal(bt_schedule_next(&c, NOW + 600u + 9u * 300u, &due), -1); /* complete */
 
     const uint16_t times[] = {60, 720};
     bt_config t = timed(2, times);
     uint32_t midnight = 20000u * 86400u;
-    assert_int_equal(bt_schedule_next(&t, 0, midnight + 10u, &due), 0);
+    assert_int_equal(bt_schedule_next(&t, midnight + 10u, &due), 0);
     assert_int_equal(due, midnight + 3600u);
-    assert_int_equal(bt_schedule_next(&t, 1, midnight + 3601u, &due), 0);
+    assert_int_equal(bt_schedule_next(&t, midnight + 3600u, &due), 0);
     assert_int_equal(due, midnight + 43200u);
-    assert_int_equal(bt_schedule_next(&t, 2, midnight + 43201u, &due), 0);
+    assert_int_equal(bt_schedule_next(&t, midnight + 43200u, &due), 0);
     assert_int_equal(due, midnight + 86400u + 3600u); /* repeats the next day */
+}
+
+/* Stations passed in an interval, for missed-station entries, against a plain count. */
+static void schedule_counts_stations_in_an_interval(void **state)
+{
+    (void)state;
+    bt_config c = continuous();
+    uint32_t last = 0;
+    assert_int_equal(bt_schedule_count(&c, NOW, NOW + 599u, &last), 0);
+    assert_int_equal(bt_schedule_count(&c, NOW, NOW + 600u, &last), 1);
+    assert_int_equal(last, NOW + 600u);
+    assert_int_equal(bt_schedule_count(&c, NOW + 600u, NOW + 1900u, &last), 4);
+    assert_int_equal(last, NOW + 1800u);
+    assert_int_equal(bt_schedule_count(&c, 0, 0xFFFFFFFFu, &last), 10); /* the count bounds */
+    assert_int_equal(last, NOW + 600u + 9u * 300u);
+    const uint16_t times[] = {0, 60, 1439};
+    bt_config t = timed(3, times);
+    uint32_t midnight = 20000u * 86400u;
+    for (uint32_t span = 1; span < 5u * 86400u; span += 3541u) {
+        uint32_t brute = 0, brute_last = 0;
+        uint32_t after = midnight + 17u, due = 0, at = after;
+        for (int k = 0; k < 100 && bt_schedule_next(&t, at, &due) == 0 && due <= after + span;
+             k++) {
+            brute++;
+            brute_last = due;
+            at = due;
+        }
+        uint16_t n = bt_schedule_count(&t, after, after + span, &last);
+        assert_int_equal(n, brute);
+        if (n > 0) {
+            assert_int_equal(last, brute_last);
+        }
+    }
+}
+
+/* Finding 6: an interval of 2^31 s or a first time in 2106 used to wrap to times that
+ * ran at once. */
+static void schedule_arithmetic_never_wraps(void **state)
+{
+    (void)state;
+    bt_config c = continuous();
+    c.count = 3;
+    c.interval_s = 0x80000000u;
+    assert_int_equal(bt_config_validate(&c, NOW), BT_CFG_BEYOND_CLOCK);
+    c.interval_s = 300u;
+    c.first_time = 0xFFFFFF00u; /* early 2106 */
+    assert_int_equal(bt_config_validate(&c, NOW), BT_CFG_BEYOND_CLOCK);
+    c.first_time = 0xFFFFFFFFu - BT_STATION_SLACK_S - 600u; /* just fits */
+    assert_int_equal(bt_config_validate(&c, NOW), BT_CFG_OK);
+    uint32_t due = 0;
+    c.interval_s = 0x80000000u; /* even unvalidated, the schedule itself does not wrap */
+    assert_int_equal(bt_schedule_next(&c, c.first_time, &due), -1);
+    const uint16_t times[] = {1439};
+    bt_config t = timed(1, times);
+    assert_int_equal(bt_schedule_next(&t, 0xFFFFFFF0u, &due), -1);
+}
+
+/* Finding 5: the PT100 offset was never validated (+400 degC gave -255.38 degC). */
+static void rtd_offset_is_validated(void **state)
+{
+    (void)state;
+    bt_config c = continuous();
+    c.rtd_offset_mc = 400000;
+    assert_int_equal(bt_config_validate(&c, NOW), BT_CFG_BAD_RTD);
+    c.rtd_offset_mc = -BT_RTD_OFFSET_MAX_MC - 1;
+    assert_int_equal(bt_config_validate(&c, NOW), BT_CFG_BAD_RTD);
+    c.rtd_offset_mc = BT_RTD_OFFSET_MAX_MC;
+    assert_int_equal(bt_config_validate(&c, NOW), BT_CFG_OK);
 }
 
 static void config_bytes_round_trip(void **state)
@@ -166,6 +234,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(rules_give_reason_codes),
         cmocka_unit_test(schedules_give_due_times),
+        cmocka_unit_test(schedule_counts_stations_in_an_interval),
+        cmocka_unit_test(schedule_arithmetic_never_wraps),
+        cmocka_unit_test(rtd_offset_is_validated),
         cmocka_unit_test(config_bytes_round_trip),
         cmocka_unit_test(settings_survive_a_cut_during_every_save),
     };

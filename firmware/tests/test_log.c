@@ -108,7 +108,7 @@ static void full_log_refuses_and_erase_empties(void **state)
     assert_int_equal(bt_log_append(&log, &extra), BT_LOG_FULL);
     uint32_t before = sim.writes;
     assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
-    assert_int_equal(sim.writes - before, 2); /* two header writes, no wipe */
+    assert_int_equal(sim.writes - before, 4); /* a marker and a header per half, no wipe */
     assert_int_equal(log.count, 0);
     bt_log again;
     assert_int_equal(bt_log_mount(&again, mem), BT_LOG_OK);

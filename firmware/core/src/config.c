@@ -58,7 +58,8 @@ bt_cfg_reason bt_config_validate(const bt_config *cfg, uint32_t now)
         cfg->altitude_cm < -1200000 || cfg->altitude_cm > 1200000) {
         return BT_CFG_BAD_SITE;
     }
-    if (cfg->rtd_gain_ppm < 900000 || cfg->rtd_gain_ppm > 1100000) {
+    if (cfg->rtd_gain_ppm < 900000 || cfg->rtd_gain_ppm > 1100000 ||
+        cfg->rtd_offset_mc < -BT_RTD_OFFSET_MAX_MC || cfg->rtd_offset_mc > BT_RTD_OFFSET_MAX_MC) {
         return BT_CFG_BAD_RTD;
     }
     switch (cfg->mode) {
@@ -73,6 +74,10 @@ bt_cfg_reason bt_config_validate(const bt_config *cfg, uint32_t now)
         }
         if (cfg->first_time <= now || cfg->first_time - now < cfg->warmup_s) {
             return BT_CFG_FIRST_IN_PAST;
+        }
+        uint64_t last = (uint64_t)cfg->first_time + (uint64_t)(cfg->count - 1u) * cfg->interval_s;
+        if (last + BT_STATION_SLACK_S > BT_CLOCK_MAX_S) {
+            return BT_CFG_BEYOND_CLOCK;
         }
         return BT_CFG_OK;
     case BT_MODE_TIMED:
@@ -123,27 +128,96 @@ int bt_config_decode(const uint8_t in[BT_CONFIG_SIZE], bt_config *cfg)
     return cfg->mode <= BT_MODE_TIMED ? 0 : -1; /* the rest is bt_config_validate's job */
 }
 
-int bt_schedule_next(const bt_config *cfg, uint32_t taken, uint32_t after, uint32_t *due)
+/* Continuous mode: index of the first station strictly after `after`. */
+static uint64_t first_index_after(const bt_config *cfg, uint32_t after)
+{
+    if (after < cfg->first_time) {
+        return 0;
+    }
+    if (cfg->interval_s == 0) {
+        return 1; /* a single station (count 1 needs no interval) */
+    }
+    return (uint64_t)(after - cfg->first_time) / cfg->interval_s + 1u;
+}
+
+/* Timed mode: stations in one UTC day at or before second-of-day `sod` (inclusive). */
+static uint32_t timed_upto(const bt_config *cfg, uint64_t sod)
+{
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < cfg->n_times && i < BT_MAX_TIMES; i++) {
+        n += (uint64_t)cfg->times_min[i] * 60u <= sod;
+    }
+    return n;
+}
+
+int bt_schedule_next(const bt_config *cfg, uint32_t after, uint32_t *due)
 {
     if (cfg->mode == BT_MODE_CONTINUOUS) {
-        if (taken >= cfg->count) {
+        uint64_t k = first_index_after(cfg, after);
+        if (k >= cfg->count) {
             return -1;
         }
-        uint32_t t = cfg->first_time + taken * cfg->interval_s;
-        *due = t > after ? t : after; /* late (e.g. a slow retry): take it now */
+        uint64_t t = (uint64_t)cfg->first_time + k * cfg->interval_s;
+        if (t > BT_CLOCK_MAX_S) {
+            return -1;
+        }
+        *due = (uint32_t)t;
         return 0;
     }
     if (cfg->mode == BT_MODE_TIMED && cfg->n_times > 0) {
-        uint32_t day = after / DAY_S;
-        for (uint32_t d = day; d <= day + 1u; d++) {
+        uint64_t day = after / DAY_S;
+        for (uint64_t d = day; d <= day + 1u; d++) {
             for (uint32_t i = 0; i < cfg->n_times && i < BT_MAX_TIMES; i++) {
-                uint32_t t = d * DAY_S + cfg->times_min[i] * 60u;
-                if (t >= after) {
-                    *due = t;
+                uint64_t t = d * DAY_S + (uint64_t)cfg->times_min[i] * 60u;
+                if (t > after) {
+                    if (t > BT_CLOCK_MAX_S) {
+                        return -1;
+                    }
+                    *due = (uint32_t)t;
                     return 0;
                 }
             }
         }
     }
     return -1;
+}
+
+/* Stations at or before `t` counted from the start of the schedule (64-bit). */
+static uint64_t stations_upto(const bt_config *cfg, uint64_t t)
+{
+    if (cfg->mode == BT_MODE_CONTINUOUS) {
+        if (t < cfg->first_time) {
+            return 0;
+        }
+        uint64_t k = cfg->interval_s == 0 ? 1u : (t - cfg->first_time) / cfg->interval_s + 1u;
+        return k < cfg->count ? k : cfg->count;
+    }
+    if (cfg->mode == BT_MODE_TIMED) {
+        uint32_t per_day = cfg->n_times < BT_MAX_TIMES ? cfg->n_times : BT_MAX_TIMES;
+        return t / DAY_S * per_day + timed_upto(cfg, t % DAY_S);
+    }
+    return 0;
+}
+
+uint16_t bt_schedule_count(const bt_config *cfg, uint32_t after, uint32_t until, uint32_t *last)
+{
+    if (until <= after) {
+        return 0;
+    }
+    uint64_t n = stations_upto(cfg, until) - stations_upto(cfg, after);
+    if (n == 0) {
+        return 0;
+    }
+    /* the last one: the first station after the one before it, found by bisection on time */
+    uint32_t lo = after, hi = until; /* invariant: a station in (lo, hi], none in (hi, until] */
+    for (int i = 0; i < 33 && hi - lo > 1u; i++) {
+        uint32_t mid = lo + (hi - lo) / 2u;
+        if (stations_upto(cfg, until) - stations_upto(cfg, mid) > 0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    *last = hi;
+    return n > 0xFFFFu ? 0xFFFFu : (uint16_t)n;
 }

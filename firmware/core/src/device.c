@@ -1,4 +1,5 @@
-/* The controller's state machine: boot, schedule, module power and link, records. */
+/* The controller's state machine: boot, the clock-driven schedule, module power and
+ * link, records, the energy account, and the operations the PC protocol calls. */
 #include "bt/device.h"
 
 #include <string.h>
@@ -8,9 +9,7 @@
 #define UART_CHUNK 64u
 #define MAX_CHUNKS_PER_STEP 32u /* bounds the time one step spends on a flooded link */
 
-static uint8_t tx_wire[BT_FRAME_MAX_WIRE]; /* one reply at a time: not re-entrant */
-
-static uint32_t now_s(bt_device *dev)
+static uint32_t now_s(const bt_device *dev)
 {
     bool valid = false;
     uint32_t t = dev->hal->rtc_get(dev->hal->ctx, &valid);
@@ -27,15 +26,44 @@ static void note_fault(bt_device *dev, uint32_t code, uint16_t detail)
     dev->fault_count++;
 }
 
+/* ---- energy account ---- */
+
 static void account_time(bt_device *dev)
 {
     uint32_t ms = dev->hal->millis(dev->hal->ctx);
-    dev->awake_ms += ms - dev->last_ms;
+    dev->awake_ms += (uint32_t)(ms - dev->last_ms); /* u32 differences survive a tick wrap */
     dev->last_ms = ms;
     if (dev->module_on) {
-        dev->module_on_ms += ms - dev->module_since_ms;
+        dev->module_on_ms += (uint32_t)(ms - dev->module_since_ms);
         dev->module_since_ms = ms;
     }
+}
+
+static uint32_t clamp_s(uint64_t ms)
+{
+    uint64_t s = ms / 1000u;
+    return s > UINT32_MAX ? UINT32_MAX : (uint32_t)s;
+}
+
+static uint32_t energy_j(const bt_device *dev)
+{
+    uint64_t uj = dev->module_on_ms * BT_MODULE_POWER_MW + dev->awake_ms * BT_AWAKE_POWER_MW;
+    uint64_t j = uj / 1000000u;
+    return j > UINT32_MAX ? UINT32_MAX : (uint32_t)j;
+}
+
+/* Store the settings, with the energy account as it stands. */
+static int save_settings(bt_device *dev)
+{
+    account_time(dev);
+    dev->settings.module_on_s = clamp_s(dev->module_on_ms);
+    dev->settings.awake_s = clamp_s(dev->awake_ms);
+    dev->saved_ms = dev->hal->millis(dev->hal->ctx);
+    if (bt_settings_save(&dev->store, &dev->settings) != 0) {
+        note_fault(dev, BT_FAULT_SETTINGS_IO, 0);
+        return -1;
+    }
+    return 0;
 }
 
 static void module_power(bt_device *dev, bool on)
@@ -48,12 +76,54 @@ static void module_power(bt_device *dev, bool on)
     }
 }
 
+/* ---- boot ---- */
+
+/* Where an armed schedule stands: the last scheduled record of this arming (surface
+ * checks and damaged records say nothing about stations). */
+static uint32_t find_sched_after(const bt_device *dev)
+{
+    uint32_t after = dev->settings.armed_at;
+    if (!dev->settings.armed || !dev->log_ok) {
+        return after;
+    }
+    uint32_t base = dev->settings.base_count;
+    for (uint32_t k = dev->log.count; k > base && k > 0; k--) {
+        bt_record rec;
+        if (bt_log_read(&dev->log, k - 1u, &rec) != BT_LOG_OK ||
+            (rec.status & (BT_REC_SURFACE | BT_REC_DAMAGED))) {
+            continue;
+        }
+        /* a measured station was due at or before its average began */
+        uint32_t t = (rec.status & BT_REC_MISSED) ? rec.time
+                     : rec.time > rec.duration_s ? rec.time - rec.duration_s
+                                                 : 0u;
+        return t > after ? t : after;
+    }
+    return after;
+}
+
+static void mount_log(bt_device *dev)
+{
+    dev->log_ok = bt_log_mount(&dev->log, dev->hal->records) == BT_LOG_OK;
+    if (!dev->log_ok) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_MOUNT);
+        return;
+    }
+    if (dev->log.damaged > 0) {
+        note_fault(dev, BT_FAULT_LOG_DAMAGED, (uint16_t)dev->log.damaged);
+    }
+    if (dev->log.unrepaired > 0) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_REPAIR);
+    }
+}
+
 void bt_device_init(bt_device *dev, const bt_hal *hal)
 {
     memset(dev, 0, sizeof *dev);
     dev->hal = hal;
+    hal->watchdog_kick(hal->ctx); /* the mount reads the whole memory */
     dev->last_ms = hal->millis(hal->ctx);
-    bt_frame_rx_init(&dev->pc_rx);
+    bt_proto_init(&dev->pc, hal);
     bt_frame_rx_init(&dev->module_rx);
     hal->module_power(hal->ctx, false);
     dev->reset_cause = hal->reset_cause(hal->ctx);
@@ -63,17 +133,21 @@ void bt_device_init(bt_device *dev, const bt_hal *hal)
     if (dev->reset_cause & BT_RESET_WATCHDOG) {
         note_fault(dev, BT_FAULT_WATCHDOG, 0);
     }
-    dev->log_ok = bt_log_mount(&dev->log, hal->records) == BT_LOG_OK;
-    if (!dev->log_ok) {
-        note_fault(dev, BT_FAULT_LOG_IO, 0);
+    if (dev->reset_cause & BT_RESET_CRASH) {
+        note_fault(dev, BT_FAULT_CRASH, hal->reset_detail ? hal->reset_detail(hal->ctx) : 0u);
     }
+    mount_log(dev);
     (void)bt_settings_load(&dev->store, hal->settings, &dev->settings);
+    dev->module_on_ms = (uint64_t)dev->settings.module_on_s * 1000u;
+    dev->awake_ms = (uint64_t)dev->settings.awake_s * 1000u;
+    dev->saved_ms = dev->last_ms;
     bool valid = false;
     (void)hal->rtc_get(hal->ctx, &valid);
     dev->clock_set = valid;
     if (!valid) {
         note_fault(dev, BT_FAULT_CLOCK_LOST, dev->settings.armed);
     }
+    dev->sched_after = find_sched_after(dev);
     dev->rtd = (bt_max31865){hal->ctx, hal->spi_transfer, hal->delay_ms, 430.0, 100.0, false,
                              true};
     if (bt_max31865_init(&dev->rtd) != 0) {
@@ -82,9 +156,22 @@ void bt_device_init(bt_device *dev, const bt_hal *hal)
     dev->last_borehole_c100 = INT16_MIN;
 }
 
-static uint32_t taken(const bt_device *dev)
+/* ---- schedule ---- */
+
+/* The next station still to handle (0: none, or the tool cannot measure). */
+static uint32_t next_station(const bt_device *dev)
 {
-    return dev->log.count - dev->settings.base_count;
+    uint32_t due = 0;
+    if (!dev->settings.armed || !dev->clock_set || (dev->log_ok && bt_log_full(&dev->log))) {
+        return 0;
+    }
+    return bt_schedule_next(&dev->settings.cfg, dev->sched_after, &due) == 0 ? due : 0;
+}
+
+/* Power the module for a station only while the log takes records. */
+static bool log_healthy(const bt_device *dev)
+{
+    return dev->log_ok && dev->log_failures < BT_LOG_BACKOFF;
 }
 
 uint8_t bt_device_state(const bt_device *dev)
@@ -95,32 +182,14 @@ uint8_t bt_device_state(const bt_device *dev)
     if (!dev->settings.armed) {
         return BT_STATE_IDLE;
     }
-    if (dev->log.count >= dev->log.capacity) {
+    if (dev->log_ok && bt_log_full(&dev->log)) {
         return BT_STATE_FULL;
     }
     uint32_t due;
-    if (bt_schedule_next(&dev->settings.cfg, taken(dev), 0, &due) != 0) {
+    if (bt_schedule_next(&dev->settings.cfg, dev->sched_after, &due) != 0) {
         return BT_STATE_DONE;
     }
     return BT_STATE_ARMED;
-}
-
-/* The RTC time of the next scheduled measurement (0 if none is pending). */
-static uint32_t next_due(const bt_device *dev)
-{
-    uint32_t due = 0;
-    if (!dev->settings.armed || !dev->clock_set || !dev->log_ok ||
-        dev->log.count >= dev->log.capacity) {
-        return 0;
-    }
-    uint32_t after = dev->settings.armed_at;
-    if (dev->log.count > dev->settings.base_count) {
-        bt_record last;
-        if (bt_log_read(&dev->log, dev->log.count - 1u, &last) == BT_LOG_OK) {
-            after = last.time + 1u;
-        }
-    }
-    return bt_schedule_next(&dev->settings.cfg, taken(dev), after, &due) == 0 ? due : 0;
 }
 
 uint32_t bt_device_next_wake(const bt_device *dev)
@@ -128,17 +197,64 @@ uint32_t bt_device_next_wake(const bt_device *dev)
     if (dev->phase != BT_PHASE_IDLE) {
         return dev->phase == BT_PHASE_WARMUP ? dev->due : 0; /* waiting on the module */
     }
-    uint32_t due = next_due(dev);
+    uint32_t due = next_station(dev);
     if (due == 0) {
         return 0;
     }
+    if (!log_healthy(dev)) {
+        return due; /* no warm-up: at the station's time the log is probed */
+    }
     uint32_t warm = dev->settings.cfg.warmup_s;
-    return due > warm ? due - warm : 0;
+    return due > warm ? due - warm : 1u;
+}
+
+static void append_record(bt_device *dev, bt_record *rec)
+{
+    if (!dev->log_ok) {
+        return;
+    }
+    bt_log_status st = bt_log_append(&dev->log, rec);
+    uint32_t retired = dev->log.retired, single = dev->log.single;
+    if (st == BT_LOG_FULL) {
+        note_fault(dev, BT_FAULT_LOG_FULL, 0);
+    } else if (st != BT_LOG_OK) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_APPEND);
+        if (dev->log_failures < 0xFFu) {
+            dev->log_failures++;
+        }
+        return;
+    } else {
+        dev->log_failures = 0;
+    }
+    if (retired != 0) {
+        note_fault(dev, BT_FAULT_LOG_RETIRED, (uint16_t)retired);
+        dev->log.retired = 0;
+    }
+    if (single != 0) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_SINGLE_COPY);
+        dev->log.single = 0;
+    }
+}
+
+/* Stations that passed while the tool could not measure them: one log entry. */
+static void record_missed(bt_device *dev, uint16_t n, uint32_t last_due)
+{
+    bt_record rec;
+    memset(&rec, 0, sizeof rec);
+    rec.time = last_due;
+    rec.status = BT_REC_MISSED | BT_REC_CLOCK_SET;
+    rec.attempts = n;
+    rec.module_temp_c100 = INT16_MIN;
+    rec.borehole_temp_c100 = INT16_MIN;
+    dev->missed += n;
+    dev->sched_after = last_due;
+    note_fault(dev, BT_FAULT_MISSED, n);
+    append_record(dev, &rec);
 }
 
 static void send_module_request(bt_device *dev)
 {
-    uint8_t req[5] = {BT_PROTOCOL_VERSION, dev->module_seq, 0x41, 0, 0};
+    uint8_t req[5] = {BT_PROTOCOL_VERSION, dev->module_seq, BT_MODULE_MEASURE, 0, 0};
     bt_put_u16(req + 3, dev->settings.cfg.averaging_s);
     uint8_t wire[32];
     size_t n = bt_frame_encode(req, sizeof req, wire, sizeof wire);
@@ -149,10 +265,13 @@ static void send_module_request(bt_device *dev)
     dev->phase = BT_PHASE_WAIT_REPLY;
 }
 
-static void start_measurement(bt_device *dev, uint32_t due, bool surface)
+/* Module on now; the request goes out after a full warm-up, never before `station`. */
+static void start_measurement(bt_device *dev, uint32_t station, bool surface)
 {
+    uint32_t ready = now_s(dev) + dev->settings.cfg.warmup_s;
     dev->phase = BT_PHASE_WARMUP;
-    dev->due = due;
+    dev->station = station;
+    dev->due = ready > station ? ready : station;
     dev->surface = surface;
     dev->attempts = 0;
     dev->meas_faults = 0;
@@ -171,8 +290,15 @@ static int16_t borehole_temperature(bt_device *dev, uint16_t *status)
     }
     double t = r.temperature_c * (double)dev->settings.cfg.rtd_gain_ppm / 1e6 +
                (double)dev->settings.cfg.rtd_offset_mc / 1000.0;
+    double c100 = t * 100.0;
+    if (!(c100 > (double)INT16_MIN + 0.5 && c100 < (double)INT16_MAX - 0.5)) {
+        /* beyond what a record holds (-327.67..327.67 degC), or not a number */
+        note_fault(dev, BT_FAULT_RTD, BT_RTD_FAULT_RANGE);
+        dev->meas_faults |= (uint16_t)BT_FAULT_RTD;
+        return INT16_MIN;
+    }
     *status |= BT_REC_OK_BOREHOLE;
-    return (int16_t)(t * 100.0 + (t >= 0 ? 0.5 : -0.5));
+    return (int16_t)(c100 + (c100 >= 0 ? 0.5 : -0.5));
 }
 
 /* Finish a measurement: store what we have (angles or not), switch the module off. */
@@ -212,11 +338,12 @@ static void finish_measurement(bt_device *dev, const uint8_t *data, size_t len)
         dev->meas_faults |= (uint16_t)BT_FAULT_LOW_BATTERY;
     }
     rec.faults = dev->meas_faults;
-    bt_log_status st = bt_log_append(&dev->log, &rec);
-    if (st == BT_LOG_FULL) {
-        note_fault(dev, BT_FAULT_LOG_FULL, 0);
-    } else if (st != BT_LOG_OK) {
-        note_fault(dev, BT_FAULT_LOG_IO, (uint16_t)-st);
+    if (!dev->surface) {
+        dev->sched_after = dev->station;
+    }
+    append_record(dev, &rec);
+    if ((uint32_t)(dev->hal->millis(dev->hal->ctx) - dev->saved_ms) >= BT_ENERGY_SAVE_S * 1000u) {
+        (void)save_settings(dev); /* at a bounded rate: the on-chip EEPROM wears */
     }
 }
 
@@ -231,7 +358,7 @@ static void on_module_frame(bt_device *dev)
         return; /* wait: the deadline brings a retry */
     }
     if (dev->phase != BT_PHASE_WAIT_REPLY || n < 4u || payload[1] != dev->module_seq ||
-        payload[2] != (0x41u | 0x80u)) {
+        payload[2] != (BT_MODULE_MEASURE | BT_REPLY_FLAG)) {
         return; /* stale or unrelated */
     }
     if (payload[3] != 0 || n < 44u) {
@@ -240,36 +367,6 @@ static void on_module_frame(bt_device *dev)
         return;
     }
     finish_measurement(dev, payload + 4, n - 4u);
-}
-
-static void serve_pc(bt_device *dev)
-{
-    uint8_t chunk[UART_CHUNK];
-    for (uint32_t c = 0; c < MAX_CHUNKS_PER_STEP; c++) {
-        size_t n = dev->hal->uart_read(dev->hal->ctx, BT_UART_PC, chunk, sizeof chunk);
-        if (n == 0) {
-            return;
-        }
-        for (size_t i = 0; i < n; i++) {
-            if (!bt_frame_rx_push(&dev->pc_rx, chunk[i])) {
-                continue;
-            }
-            uint8_t req[BT_FRAME_MAX_PAYLOAD];
-            size_t len = 0;
-            size_t reply = 0;
-            if (!dev->pc_rx.overflow &&
-                bt_frame_decode(dev->pc_rx.buf, dev->pc_rx.len, req, sizeof req, &len) ==
-                    BT_FRAME_OK) {
-                reply = bt_device_handle(dev, req, len);
-            } else {
-                const uint8_t nak[4] = {BT_PROTOCOL_VERSION, 0, 0xFF, 1};
-                memcpy(dev->reply, nak, sizeof nak);
-                reply = sizeof nak;
-            }
-            size_t w = bt_frame_encode(dev->reply, reply, tx_wire, sizeof tx_wire);
-            (void)dev->hal->uart_write(dev->hal->ctx, BT_UART_PC, tx_wire, w);
-        }
-    }
 }
 
 static void serve_module(bt_device *dev)
@@ -288,14 +385,51 @@ static void serve_module(bt_device *dev)
     }
 }
 
+/* An idle, armed tool: measure the next station with a full warm-up, or record that it
+ * (and any others) passed; with a failing log the module stays off and each station's
+ * time only probes the log. */
+static void schedule_idle(bt_device *dev, uint32_t now)
+{
+    uint32_t due = next_station(dev);
+    if (due == 0) {
+        return;
+    }
+    uint32_t warm = dev->settings.cfg.warmup_s;
+    if (!dev->log_ok) {
+        if ((uint64_t)now + warm >= due) {
+            mount_log(dev); /* the memory may answer again */
+            if (!dev->log_ok) {
+                dev->missed++;
+                dev->sched_after = due;
+                return;
+            }
+        } else {
+            return;
+        }
+    }
+    if ((uint64_t)now + warm > (uint64_t)due + BT_WAKE_GRACE_S) {
+        uint32_t last = due;
+        uint32_t until = now + warm - BT_WAKE_GRACE_S - 1u; /* >= due: no underflow */
+        uint16_t n = bt_schedule_count(&dev->settings.cfg, dev->sched_after, until, &last);
+        record_missed(dev, n > 0 ? n : 1u, n > 0 ? last : due);
+        return;
+    }
+    if (!log_healthy(dev)) {
+        if (now >= due) {
+            record_missed(dev, 1u, due); /* the probe: a success clears the back-off */
+        }
+        return;
+    }
+    if ((uint64_t)now + warm >= due) {
+        start_measurement(dev, due, false);
+    }
+}
+
 static void run_schedule(bt_device *dev)
 {
     uint32_t now = now_s(dev);
     if (dev->phase == BT_PHASE_IDLE) {
-        uint32_t wake = bt_device_next_wake(dev);
-        if (wake != 0 && now >= wake) {
-            start_measurement(dev, next_due(dev), false);
-        }
+        schedule_idle(dev, now);
     }
     if (dev->phase == BT_PHASE_WARMUP && now >= dev->due) {
         send_module_request(dev);
@@ -314,7 +448,7 @@ static void run_schedule(bt_device *dev)
 void bt_device_step(bt_device *dev)
 {
     dev->hal->watchdog_kick(dev->hal->ctx);
-    serve_pc(dev);
+    bt_proto_poll(&dev->pc, dev);
     serve_module(dev);
     run_schedule(dev);
     account_time(dev);
@@ -327,26 +461,217 @@ void bt_device_step(bt_device *dev)
         dev->hal->sleep_until(dev->hal->ctx, bt_device_next_wake(dev)); /* 0: a byte */
     }
     dev->last_ms = dev->hal->millis(dev->hal->ctx); /* sleeping is not awake time */
+    if (dev->module_on) {
+        /* but the module stayed powered all along */
+        dev->module_on_ms += (uint32_t)(dev->last_ms - dev->module_since_ms);
+        dev->module_since_ms = dev->last_ms;
+    }
 }
 
-void bt_device_measure_now(bt_device *dev)
+/* ---- operations ---- */
+
+static bt_result ok(void)
 {
-    start_measurement(dev, now_s(dev) + dev->settings.cfg.warmup_s, true);
+    return (bt_result){BT_ST_OK, 0};
 }
 
-uint32_t bt_device_next_due(const bt_device *dev)
+static bt_result refuse(uint8_t status, uint8_t why)
 {
-    return next_due(dev);
+    return (bt_result){status, why};
 }
 
-uint32_t bt_device_energy_j(const bt_device *dev)
+void bt_device_info(const bt_device *dev, bt_info *out)
 {
-    uint64_t uj = (uint64_t)dev->module_on_ms * BT_MODULE_POWER_MW +
-                  (uint64_t)dev->awake_ms * BT_AWAKE_POWER_MW;
-    return (uint32_t)(uj / 1000000u);
+    out->serial = dev->settings.serial;
+    out->capacity = dev->log.capacity;
+    out->count = dev->log.count;
+    out->epoch = dev->log.epoch;
+    out->clock_set = dev->clock_set;
+    out->armed = dev->settings.armed != 0;
 }
 
-uint32_t bt_device_now(bt_device *dev)
+uint32_t bt_device_time(const bt_device *dev, bool *set)
 {
-    return now_s(dev);
+    bool valid = false;
+    uint32_t t = dev->hal->rtc_get(dev->hal->ctx, &valid);
+    *set = valid && dev->clock_set;
+    return t;
+}
+
+bt_result bt_device_set_time(bt_device *dev, uint32_t t)
+{
+    account_time(dev); /* the monotonic tick does not jump with the clock */
+    dev->hal->rtc_set(dev->hal->ctx, t);
+    dev->clock_set = true;
+    dev->faults &= ~(uint32_t)BT_FAULT_CLOCK_LOST;
+    return ok();
+}
+
+const bt_config *bt_device_config(const bt_device *dev)
+{
+    return &dev->settings.cfg;
+}
+
+bt_result bt_device_configure(bt_device *dev, const bt_config *cfg)
+{
+    if (dev->settings.armed) {
+        return refuse(BT_E_STATE, BT_WHY_ARMED);
+    }
+    bt_cfg_reason why = bt_config_validate(cfg, dev->clock_set ? now_s(dev) : 0u);
+    if (why != BT_CFG_OK) {
+        return refuse(BT_E_CONFIG, (uint8_t)why);
+    }
+    bt_config old = dev->settings.cfg;
+    dev->settings.cfg = *cfg;
+    if (save_settings(dev) != 0) {
+        dev->settings.cfg = old;
+        return refuse(BT_E_IO, 0);
+    }
+    return ok();
+}
+
+bt_result bt_device_arm(bt_device *dev, uint32_t *first_due)
+{
+    if (!dev->clock_set) {
+        return refuse(BT_E_STATE, BT_WHY_CLOCK);
+    }
+    if (dev->settings.cfg.mode == BT_MODE_NONE) {
+        return refuse(BT_E_STATE, BT_WHY_NO_SCHEDULE);
+    }
+    if (!dev->log_ok) {
+        return refuse(BT_E_STATE, BT_WHY_LOG_IO);
+    }
+    if (bt_log_full(&dev->log)) {
+        return refuse(BT_E_STATE, BT_WHY_FULL);
+    }
+    uint32_t now = now_s(dev);
+    bt_cfg_reason why = bt_config_validate(&dev->settings.cfg, now);
+    if (why != BT_CFG_OK) {
+        return refuse(BT_E_CONFIG, (uint8_t)why);
+    }
+    bt_settings old = dev->settings;
+    dev->settings.armed = 1;
+    dev->settings.base_count = dev->log.count;
+    dev->settings.armed_at = now;
+    uint64_t module_ms = dev->module_on_ms, awake_ms = dev->awake_ms;
+    dev->module_on_ms = dev->awake_ms = 0; /* the account is the run's */
+    if (save_settings(dev) != 0) {
+        dev->settings = old;
+        dev->module_on_ms = module_ms;
+        dev->awake_ms = awake_ms;
+        return refuse(BT_E_IO, 0);
+    }
+    dev->sched_after = now;
+    dev->missed = 0;
+    dev->log_failures = 0;
+    *first_due = next_station(dev);
+    return ok();
+}
+
+bt_result bt_device_disarm(bt_device *dev)
+{
+    if (!dev->settings.armed) {
+        return refuse(BT_E_STATE, BT_WHY_NOT_ARMED);
+    }
+    dev->settings.armed = 0;
+    if (save_settings(dev) != 0) {
+        dev->settings.armed = 1;
+        return refuse(BT_E_IO, 0);
+    }
+    return ok();
+}
+
+void bt_device_status(bt_device *dev, bt_status_report *out)
+{
+    account_time(dev);
+    out->state = bt_device_state(dev);
+    out->battery_mv = dev->hal->battery_mv(dev->hal->ctx);
+    out->module_on_s = clamp_s(dev->module_on_ms);
+    out->awake_s = clamp_s(dev->awake_ms);
+    out->energy_j = energy_j(dev);
+    out->faults = dev->faults;
+    out->board_temp_c100 = dev->hal->board_temp_c100(dev->hal->ctx);
+    out->borehole_temp_c100 = dev->last_borehole_c100;
+    out->next_due = next_station(dev);
+    uint32_t last = 0;
+    out->taken = dev->settings.armed ? bt_schedule_count(&dev->settings.cfg,
+                                                         dev->settings.armed_at,
+                                                         dev->sched_after, &last)
+                                     : 0u;
+    out->fault_entries = dev->fault_count;
+    out->reset_cause = dev->reset_cause;
+    out->damaged = dev->log.damaged;
+    out->missed = dev->missed;
+}
+
+bt_result bt_device_measure_now(bt_device *dev)
+{
+    if (dev->phase != BT_PHASE_IDLE) {
+        return refuse(BT_E_BUSY, 0);
+    }
+    if (!dev->log_ok) {
+        return refuse(BT_E_STATE, BT_WHY_LOG_IO);
+    }
+    if (bt_log_full(&dev->log)) {
+        return refuse(BT_E_STATE, BT_WHY_FULL);
+    }
+    start_measurement(dev, now_s(dev), true);
+    return ok();
+}
+
+bt_result bt_device_read(bt_device *dev, uint32_t index, uint8_t out[BT_RECORD_SIZE])
+{
+    bt_log_status st = bt_log_read_raw(&dev->log, index, out);
+    if (st == BT_LOG_RANGE) {
+        return refuse(BT_E_RANGE, 0);
+    }
+    if (st < 0) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_READ);
+        return refuse(BT_E_IO, 0);
+    }
+    return ok(); /* a damaged record reads as its placeholder */
+}
+
+bt_result bt_device_erase(bt_device *dev, uint32_t token, uint32_t *epoch)
+{
+    if (token != (dev->log.epoch ^ BT_ERASE_KEY)) {
+        return refuse(BT_E_TOKEN, 0);
+    }
+    if (dev->settings.armed) {
+        return refuse(BT_E_STATE, BT_WHY_ARMED); /* a running schedule keeps its records */
+    }
+    if (dev->phase != BT_PHASE_IDLE) {
+        return refuse(BT_E_BUSY, 0);
+    }
+    if (!dev->log_ok || bt_log_erase(&dev->log) != BT_LOG_OK) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_ERASE);
+        return refuse(BT_E_IO, 0);
+    }
+    dev->faults &= ~(uint32_t)(BT_FAULT_LOG_FULL | BT_FAULT_LOG_DAMAGED);
+    *epoch = dev->log.epoch;
+    return ok();
+}
+
+bt_result bt_device_log_crc(bt_device *dev, uint32_t *count, uint32_t *crc)
+{
+    if (bt_log_crc32(&dev->log, crc) != BT_LOG_OK) {
+        note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_READ);
+        return refuse(BT_E_IO, 0);
+    }
+    *count = dev->log.count;
+    return ok();
+}
+
+uint32_t bt_device_record_count(const bt_device *dev)
+{
+    return dev->log.count;
+}
+
+uint16_t bt_device_faults(const bt_device *dev, bt_fault_entry out[BT_FAULT_LOG_SIZE])
+{
+    uint16_t n = dev->fault_count < BT_FAULT_LOG_SIZE ? dev->fault_count : BT_FAULT_LOG_SIZE;
+    for (uint16_t k = 0; k < n; k++) {
+        out[k] = dev->fault_log[(dev->fault_count - n + k) % BT_FAULT_LOG_SIZE];
+    }
+    return n;
 }

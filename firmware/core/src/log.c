@@ -1,4 +1,4 @@
-/* The mirrored record log; see log.h and docs/firmware.md for the design. */
+/* The mirrored record log; see log.h and docs/firmware.md ("The record log"). */
 #include "bt/log.h"
 
 #include <string.h>
@@ -6,17 +6,40 @@
 #include "bt/crc.h"
 
 #define LOG_MAGIC 0x474C5442u /* "BTLG" */
-#define LOG_VERSION 1u
+#define LOG_VERSION 2u
 #define HEADER_SIZE 20u
+
+/* What one copy of a slot holds, as far as the current epoch is concerned. */
+typedef enum {
+    COPY_BLANK,  /* erased (all 0xFF) or zeroed: never written */
+    COPY_OTHER,  /* a valid block that is no record of this epoch: stale, marker, foreign */
+    COPY_LIVE,   /* a record of this epoch that may sit in this slot */
+    COPY_BAD,    /* readable, but fails its CRC: torn or damaged */
+    COPY_UNREAD, /* every read failed */
+} copy_kind;
+
+typedef struct {
+    copy_kind kind;
+    uint32_t epoch; /* of a valid block */
+    uint32_t seq;
+    uint8_t raw[BT_RECORD_SIZE];
+} slot_copy;
+
+/* State of one mount scan. */
+typedef struct {
+    uint32_t max_epoch; /* newest epoch of any valid block seen */
+    bool any_valid;     /* some block passed its CRC */
+    bool any_unread;
+} scan_info;
 
 static uint32_t half(const bt_xmem *mem)
 {
     return mem->size / 2u;
 }
 
-static uint32_t slot_addr(const bt_xmem *mem, int copy, uint32_t index)
+static uint32_t slot_addr(const bt_xmem *mem, int copy, uint32_t slot)
 {
-    return (uint32_t)copy * half(mem) + mem->page_size + index * BT_RECORD_SIZE;
+    return (uint32_t)copy * half(mem) + mem->page_size + slot * BT_RECORD_SIZE;
 }
 
 uint32_t bt_log_capacity(uint32_t size, uint32_t page_size)
@@ -25,6 +48,44 @@ uint32_t bt_log_capacity(uint32_t size, uint32_t page_size)
         return 0;
     }
     return (size / 2u - page_size) / BT_RECORD_SIZE;
+}
+
+bool bt_log_full(const bt_log *log)
+{
+    return log->next_slot >= log->capacity;
+}
+
+void bt_log_placeholder(uint32_t epoch, uint32_t seq, bt_record *rec)
+{
+    memset(rec, 0, sizeof *rec);
+    rec->epoch = epoch;
+    rec->seq = seq;
+    rec->status = BT_REC_DAMAGED;
+    rec->module_temp_c100 = INT16_MIN;
+    rec->borehole_temp_c100 = INT16_MIN;
+}
+
+/* A read, tried up to BT_LOG_READ_TRIES times: transient bus errors do not count. */
+static int read_tries(const bt_xmem *mem, uint32_t addr, uint8_t *buf, size_t len)
+{
+    for (uint32_t t = 0; t < BT_LOG_READ_TRIES; t++) {
+        if (mem->read(mem->ctx, addr, buf, len) == 0) {
+            return 0;
+        }
+    }
+    return -1;
+}
+
+/* Write and read back; the only way this module changes the memory. */
+static bt_log_status durable_write(const bt_xmem *mem, uint32_t addr, const uint8_t *buf,
+                                   size_t len)
+{
+    uint8_t check[BT_RECORD_SIZE > HEADER_SIZE ? BT_RECORD_SIZE : HEADER_SIZE];
+    if (mem->write(mem->ctx, addr, buf, len) != 0 || read_tries(mem, addr, check, len) != 0 ||
+        memcmp(check, buf, len) != 0) {
+        return BT_LOG_EIO;
+    }
+    return BT_LOG_OK;
 }
 
 static void header_encode(const bt_xmem *mem, uint32_t epoch, uint8_t out[HEADER_SIZE])
@@ -37,31 +98,17 @@ static void header_encode(const bt_xmem *mem, uint32_t epoch, uint8_t out[HEADER
     bt_put_u32(out + 16, bt_crc32(BT_CRC32_INIT, out, 16));
 }
 
-/* Returns the epoch of a valid header, or 0 for a missing or torn one. */
-static uint32_t header_read(const bt_xmem *mem, int copy)
+/* The epoch of a valid header, or 0 (missing, torn, or unreadable: *unread is set). */
+static uint32_t header_read(const bt_xmem *mem, int copy, bool *unread)
 {
     uint8_t buf[HEADER_SIZE];
-    if (mem->read(mem->ctx, (uint32_t)copy * half(mem), buf, sizeof buf) != 0) {
-        return 0;
-    }
-    if (bt_get_u32(buf + 16) != bt_crc32(BT_CRC32_INIT, buf, 16) ||
+    *unread = read_tries(mem, (uint32_t)copy * half(mem), buf, sizeof buf) != 0;
+    if (*unread || bt_get_u32(buf + 16) != bt_crc32(BT_CRC32_INIT, buf, 16) ||
         bt_get_u32(buf) != LOG_MAGIC || bt_get_u16(buf + 4) != LOG_VERSION ||
         bt_get_u16(buf + 6) != BT_RECORD_SIZE || bt_get_u32(buf + 8) != mem->size) {
         return 0;
     }
     return bt_get_u32(buf + 12);
-}
-
-/* Write and read back; the only way this module changes the memory. */
-static bt_log_status durable_write(const bt_xmem *mem, uint32_t addr, const uint8_t *buf,
-                                   size_t len)
-{
-    uint8_t check[BT_RECORD_SIZE > HEADER_SIZE ? BT_RECORD_SIZE : HEADER_SIZE];
-    if (mem->write(mem->ctx, addr, buf, len) != 0 || mem->read(mem->ctx, addr, check, len) != 0 ||
-        memcmp(check, buf, len) != 0) {
-        return BT_LOG_EIO;
-    }
-    return BT_LOG_OK;
 }
 
 static bt_log_status header_write(const bt_xmem *mem, int copy, uint32_t epoch)
@@ -71,85 +118,203 @@ static bt_log_status header_write(const bt_xmem *mem, int copy, uint32_t epoch)
     return durable_write(mem, (uint32_t)copy * half(mem), buf, sizeof buf);
 }
 
-/* A copy is valid when its CRC holds and it belongs at this place of this epoch. */
-static bool copy_valid(const bt_log *log, const uint8_t raw[BT_RECORD_SIZE], uint32_t index)
+static bool all_bytes(const uint8_t *p, size_t n, uint8_t v)
 {
-    bt_record rec;
-    return bt_record_decode(raw, &rec) == 0 && rec.epoch == log->epoch && rec.seq == index;
+    for (size_t i = 0; i < n; i++) {
+        if (p[i] != v) {
+            return false;
+        }
+    }
+    return true;
 }
 
-static bool read_copy(const bt_log *log, int copy, uint32_t index, uint8_t raw[BT_RECORD_SIZE])
+/* Read and classify one copy of `slot` against `epoch`. */
+static void read_copy(const bt_xmem *mem, uint32_t epoch, int copy, uint32_t slot,
+                      slot_copy *c, scan_info *info)
 {
-    return log->mem->read(log->mem->ctx, slot_addr(log->mem, copy, index), raw,
-                          BT_RECORD_SIZE) == 0 &&
-           copy_valid(log, raw, index);
+    c->epoch = 0;
+    c->seq = 0;
+    if (read_tries(mem, slot_addr(mem, copy, slot), c->raw, BT_RECORD_SIZE) != 0) {
+        c->kind = COPY_UNREAD;
+        if (info != NULL) {
+            info->any_unread = true;
+        }
+        return;
+    }
+    bt_record rec;
+    if (bt_record_decode(c->raw, &rec) != 0) {
+        bool blank = all_bytes(c->raw, BT_RECORD_SIZE, 0xFF) || all_bytes(c->raw, BT_RECORD_SIZE, 0);
+        c->kind = blank ? COPY_BLANK : COPY_BAD;
+        return;
+    }
+    c->epoch = rec.epoch;
+    c->seq = rec.seq;
+    if (info != NULL) {
+        info->any_valid = true;
+        info->max_epoch = rec.epoch > info->max_epoch ? rec.epoch : info->max_epoch;
+    }
+    /* record k sits in a slot at or after k: anything else is misplaced */
+    c->kind = rec.epoch == epoch && rec.seq <= slot ? COPY_LIVE : COPY_OTHER;
+}
+
+/* A slot whose copies may hide a committed record nobody can read any more. Copy A is
+ * written first, so a blank or foreign A means nothing was committed here; a bad A with
+ * a blank B is a torn or retired slot. */
+static bool damaged_candidate(const slot_copy *a, const slot_copy *b)
+{
+    if (a->kind == COPY_UNREAD) {
+        return b->kind != COPY_LIVE;
+    }
+    return a->kind == COPY_BAD && (b->kind == COPY_BAD || b->kind == COPY_UNREAD);
+}
+
+static void note_damaged(bt_log *log)
+{
+    log->slot_of[log->count++] = BT_LOG_NO_SLOT;
+    log->damaged++;
+}
+
+/* Index every slot for log->epoch; rewrite single bad copies when `repair`. */
+static void scan(bt_log *log, bool repair, scan_info *info)
+{
+    const bt_xmem *mem = log->mem;
+    uint32_t pending = 0; /* damage candidates since the last record */
+    uint32_t last_candidate = 0;
+    log->count = log->damaged = log->next_slot = 0;
+    log->repaired = log->unrepaired = 0;
+    for (uint32_t s = 0; s < log->capacity; s++) {
+        if (mem->keepalive != NULL) {
+            mem->keepalive(mem->ctx);
+        }
+        slot_copy a, b;
+        read_copy(mem, log->epoch, 0, s, &a, info);
+        read_copy(mem, log->epoch, 1, s, &b, info);
+        if (a.kind == COPY_LIVE || b.kind == COPY_LIVE) {
+            const slot_copy *rec = a.kind == COPY_LIVE ? &a : &b;
+            const slot_copy *other = a.kind == COPY_LIVE ? &b : &a;
+            if (rec->seq < log->count) {
+                continue; /* a duplicate of a record already indexed: not a record here */
+            }
+            while (log->count < rec->seq) {
+                note_damaged(log); /* seq numbers no slot holds: both copies lost */
+            }
+            log->slot_of[log->count++] = (uint16_t)s;
+            log->next_slot = s + 1u;
+            pending = 0;
+            if (repair && (other->kind != COPY_LIVE || memcmp(a.raw, b.raw, BT_RECORD_SIZE) != 0)) {
+                int to = rec == &a ? 1 : 0;
+                if (durable_write(mem, slot_addr(mem, to, s), rec->raw, BT_RECORD_SIZE) ==
+                    BT_LOG_OK) {
+                    log->repaired++;
+                } else {
+                    log->unrepaired++;
+                }
+            }
+        } else if (damaged_candidate(&a, &b)) {
+            pending++;
+            last_candidate = s;
+        }
+    }
+    /* after the last record, nothing tells a damaged record from garbage but its place:
+     * report it damaged rather than lose a committed record without a word */
+    for (uint32_t k = 0; k < pending; k++) {
+        note_damaged(log);
+    }
+    if (pending > 0) {
+        log->next_slot = last_candidate + 1u;
+    }
+}
+
+/* The newest epoch slot 0 shows (an erase writes its marker there first). */
+static uint32_t slot0_epoch(const bt_xmem *mem)
+{
+    uint32_t e = 0;
+    for (int copy = 0; copy < 2; copy++) {
+        slot_copy c;
+        read_copy(mem, 0, copy, 0, &c, NULL);
+        if (c.kind == COPY_OTHER || c.kind == COPY_LIVE) {
+            e = c.epoch > e ? c.epoch : e;
+        }
+    }
+    return e;
 }
 
 bt_log_status bt_log_mount(bt_log *log, const bt_xmem *mem)
 {
+    memset(log, 0, sizeof *log);
     log->mem = mem;
-    log->count = 0;
-    log->repaired = 0;
     log->capacity = bt_log_capacity(mem->size, mem->page_size);
-    if (log->capacity == 0) {
+    if (log->capacity == 0 || log->capacity > BT_LOG_MAX_SLOTS) {
         return BT_LOG_GEOMETRY;
     }
-    uint32_t ea = header_read(mem, 0);
-    uint32_t eb = header_read(mem, 1);
-    /* A is always written first: if both are valid and differ, A holds the newer epoch
-     * (an erase was cut between the two header writes). */
-    log->epoch = ea ? ea : eb;
+    bool unread_a, unread_b;
+    uint32_t ea = header_read(mem, 0, &unread_a);
+    uint32_t eb = header_read(mem, 1, &unread_b);
+    if (unread_a && unread_b) {
+        return BT_LOG_EIO; /* the memory does not answer: decide nothing */
+    }
+    uint32_t e0 = slot0_epoch(mem);
+    uint32_t epoch = ea > eb ? ea : eb;
+    log->epoch = e0 > epoch ? e0 : epoch;
+    scan_info info = {0, false, false};
     if (log->epoch == 0) {
-        log->epoch = 1; /* unformatted memory */
+        log->epoch = 1; /* no header: first look at the records with the first epoch */
+    }
+    scan(log, true, &info);
+    if (ea == 0 && eb == 0 && info.max_epoch > log->epoch) {
+        /* both headers lost: the records themselves say which epoch is current */
+        log->epoch = info.max_epoch;
+        scan(log, true, &info);
+    }
+    if (ea == 0 && eb == 0 && e0 == 0 && !info.any_valid) {
+        if (info.any_unread) {
+            return BT_LOG_EIO; /* unformatted or unreadable: cannot tell */
+        }
+        /* an unformatted memory: whatever it holds is no record */
+        log->count = log->damaged = log->next_slot = 0;
     }
     for (int copy = 0; copy < 2; copy++) {
         if ((copy == 0 ? ea : eb) != log->epoch) {
-            bt_log_status st = header_write(mem, copy, log->epoch);
-            if (st != BT_LOG_OK) {
-                return st;
+            if (header_write(mem, copy, log->epoch) == BT_LOG_OK) {
+                log->repaired++;
+            } else {
+                log->unrepaired++;
             }
-            log->repaired++;
         }
-    }
-    for (uint32_t k = 0; k < log->capacity; k++) {
-        uint8_t a[BT_RECORD_SIZE], b[BT_RECORD_SIZE];
-        bool va = read_copy(log, 0, k, a);
-        bool vb = read_copy(log, 1, k, b);
-        if (!va && !vb) {
-            break;
-        }
-        if (va != vb || memcmp(a, b, BT_RECORD_SIZE) != 0) {
-            const uint8_t *good = va ? a : b;
-            bt_log_status st = durable_write(mem, slot_addr(mem, va ? 1 : 0, k), good,
-                                             BT_RECORD_SIZE);
-            if (st != BT_LOG_OK) {
-                return st;
-            }
-            log->repaired++;
-        }
-        log->count = k + 1u;
     }
     return BT_LOG_OK;
 }
 
 bt_log_status bt_log_append(bt_log *log, bt_record *rec)
 {
-    if (log->count >= log->capacity) {
-        return BT_LOG_FULL;
-    }
-    uint8_t raw[BT_RECORD_SIZE];
-    rec->epoch = log->epoch;
-    rec->seq = log->count;
-    bt_record_encode(rec, raw);
-    for (int copy = 0; copy < 2; copy++) {
-        bt_log_status st = durable_write(log->mem, slot_addr(log->mem, copy, log->count), raw,
-                                         BT_RECORD_SIZE);
-        if (st != BT_LOG_OK) {
-            return st;
+    const bt_xmem *mem = log->mem;
+    for (uint32_t t = 0; t < BT_LOG_SLOT_TRIES; t++) {
+        if (bt_log_full(log)) {
+            return BT_LOG_FULL;
         }
+        uint32_t s = log->next_slot;
+        /* a bad second copy here would make a cut during the first copy's write look like
+         * a damaged record: skip such a slot */
+        slot_copy b;
+        read_copy(mem, log->epoch, 1, s, &b, NULL);
+        uint8_t raw[BT_RECORD_SIZE];
+        rec->epoch = log->epoch;
+        rec->seq = log->count;
+        bt_record_encode(rec, raw);
+        if (b.kind == COPY_BAD || b.kind == COPY_UNREAD ||
+            durable_write(mem, slot_addr(mem, 0, s), raw, BT_RECORD_SIZE) != BT_LOG_OK) {
+            log->retired++;
+            log->next_slot = s + 1u;
+            continue;
+        }
+        log->slot_of[log->count++] = (uint16_t)s; /* committed */
+        log->next_slot = s + 1u;
+        if (durable_write(mem, slot_addr(mem, 1, s), raw, BT_RECORD_SIZE) != BT_LOG_OK) {
+            log->single++;
+        }
+        return BT_LOG_OK;
     }
-    log->count++;
-    return BT_LOG_OK;
+    return BT_LOG_EIO;
 }
 
 bt_log_status bt_log_read_raw(const bt_log *log, uint32_t index, uint8_t out[BT_RECORD_SIZE])
@@ -157,17 +322,33 @@ bt_log_status bt_log_read_raw(const bt_log *log, uint32_t index, uint8_t out[BT_
     if (index >= log->count) {
         return BT_LOG_RANGE;
     }
-    if (read_copy(log, 0, index, out) || read_copy(log, 1, index, out)) {
-        return BT_LOG_OK;
+    uint16_t s = log->slot_of[index];
+    bool unread = false;
+    if (s != BT_LOG_NO_SLOT) {
+        for (int copy = 0; copy < 2; copy++) {
+            slot_copy c;
+            read_copy(log->mem, log->epoch, copy, s, &c, NULL);
+            if (c.kind == COPY_LIVE && c.seq == index) {
+                memcpy(out, c.raw, BT_RECORD_SIZE);
+                return BT_LOG_OK;
+            }
+            unread = unread || c.kind == COPY_UNREAD;
+        }
+        if (unread) {
+            return BT_LOG_EIO; /* perhaps transient: the PC asks again */
+        }
     }
-    return BT_LOG_CORRUPT;
+    bt_record ph;
+    bt_log_placeholder(log->epoch, index, &ph);
+    bt_record_encode(&ph, out);
+    return BT_LOG_DAMAGED;
 }
 
 bt_log_status bt_log_read(const bt_log *log, uint32_t index, bt_record *rec)
 {
     uint8_t raw[BT_RECORD_SIZE];
     bt_log_status st = bt_log_read_raw(log, index, raw);
-    if (st == BT_LOG_OK) {
+    if (st >= 0) {
         (void)bt_record_decode(raw, rec);
     }
     return st;
@@ -175,17 +356,29 @@ bt_log_status bt_log_read(const bt_log *log, uint32_t index, bt_record *rec)
 
 bt_log_status bt_log_erase(bt_log *log)
 {
-    uint32_t next = log->epoch + 1u;
-    for (int copy = 0; copy < 2; copy++) {
-        bt_log_status st = header_write(log->mem, copy, next);
-        if (st != BT_LOG_OK) {
-            return st;
-        }
-        if (copy == 0) {
-            log->epoch = next; /* committed: mount now finds the new epoch in A */
-            log->count = 0;
-        }
+    if (log->epoch == UINT32_MAX) {
+        return BT_LOG_FULL; /* four billion erases: the epochs are used up */
     }
+    uint32_t next = log->epoch + 1u;
+    bt_record marker;
+    bt_log_placeholder(next, BT_LOG_MARKER_SEQ, &marker);
+    marker.status = 0;
+    uint8_t raw[BT_RECORD_SIZE];
+    bt_record_encode(&marker, raw);
+    /* the first of these writes that is durable commits the erase; mount repairs the rest */
+    bool done = false;
+    for (int copy = 0; copy < 2; copy++) {
+        done |= durable_write(log->mem, slot_addr(log->mem, copy, 0), raw, BT_RECORD_SIZE) ==
+                BT_LOG_OK;
+    }
+    for (int copy = 0; copy < 2; copy++) {
+        done |= header_write(log->mem, copy, next) == BT_LOG_OK;
+    }
+    if (!done) {
+        return BT_LOG_EIO;
+    }
+    log->epoch = next;
+    log->count = log->damaged = log->next_slot = 0;
     return BT_LOG_OK;
 }
 
@@ -194,9 +387,8 @@ bt_log_status bt_log_crc32(const bt_log *log, uint32_t *crc)
     uint32_t c = BT_CRC32_INIT;
     for (uint32_t k = 0; k < log->count; k++) {
         uint8_t raw[BT_RECORD_SIZE];
-        bt_log_status st = bt_log_read_raw(log, k, raw);
-        if (st != BT_LOG_OK) {
-            return st;
+        if (bt_log_read_raw(log, k, raw) < 0) {
+            return BT_LOG_EIO;
         }
         c = bt_crc32(c, raw, BT_RECORD_SIZE);
     }

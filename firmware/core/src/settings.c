@@ -6,8 +6,9 @@
 #include "bt/crc.h"
 #include "bt/record.h"
 
-#define SETTINGS_MAGIC 0x53544542u /* "BETS" */
+#define SETTINGS_MAGIC 0x32544542u /* "BET2": layout 2 (docs/firmware.md) */
 #define BODY 120u                  /* bytes covered by the CRC, which follows them */
+#define CFG_BYTES 84u              /* the configuration without its reserved tail */
 
 static uint32_t slot_addr(const bt_xmem *nvm, int copy)
 {
@@ -20,26 +21,34 @@ static void encode(const bt_settings *s, uint32_t seq, uint8_t out[BT_SETTINGS_S
     memset(out, 0, BT_SETTINGS_SLOT);
     bt_put_u32(out + 0, SETTINGS_MAGIC);
     bt_put_u32(out + 4, seq);
-    bt_config_encode(&s->cfg, out + 8);
-    bt_put_u32(out + 104, s->serial);
-    out[108] = s->armed;
-    bt_put_u32(out + 112, s->base_count);
-    bt_put_u32(out + 116, s->armed_at);
+    uint8_t cfg[BT_CONFIG_SIZE];
+    bt_config_encode(&s->cfg, cfg);
+    memcpy(out + 8, cfg, CFG_BYTES);
+    bt_put_u32(out + 92, s->serial);
+    out[96] = s->armed;
+    bt_put_u32(out + 100, s->base_count);
+    bt_put_u32(out + 104, s->armed_at);
+    bt_put_u32(out + 108, s->module_on_s);
+    bt_put_u32(out + 112, s->awake_s);
     bt_put_u32(out + BODY, bt_crc32(BT_CRC32_INIT, out, BODY));
 }
 
 /* Returns the sequence number of a valid copy, or 0. */
 static uint32_t decode(const uint8_t in[BT_SETTINGS_SLOT], bt_settings *s)
 {
+    uint8_t cfg[BT_CONFIG_SIZE] = {0};
+    memcpy(cfg, in + 8, CFG_BYTES);
     if (bt_get_u32(in) != SETTINGS_MAGIC ||
         bt_get_u32(in + BODY) != bt_crc32(BT_CRC32_INIT, in, BODY) ||
-        bt_config_decode(in + 8, &s->cfg) != 0) {
+        bt_config_decode(cfg, &s->cfg) != 0) {
         return 0;
     }
-    s->serial = bt_get_u32(in + 104);
-    s->armed = in[108];
-    s->base_count = bt_get_u32(in + 112);
-    s->armed_at = bt_get_u32(in + 116);
+    s->serial = bt_get_u32(in + 92);
+    s->armed = in[96];
+    s->base_count = bt_get_u32(in + 100);
+    s->armed_at = bt_get_u32(in + 104);
+    s->module_on_s = bt_get_u32(in + 108);
+    s->awake_s = bt_get_u32(in + 112);
     return bt_get_u32(in + 4);
 }
 

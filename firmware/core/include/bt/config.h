@@ -24,8 +24,15 @@ typedef enum {
     BT_CFG_TIMES_UNORDERED = 9,     /* duplicated or not increasing */
     BT_CFG_TIMES_TOO_CLOSE = 10,    /* two times closer than warm-up + averaging + margin */
     BT_CFG_BAD_SITE = 11,           /* latitude, longitude or altitude out of range */
-    BT_CFG_BAD_RTD = 12,            /* PT100 gain correction out of 0.9..1.1 */
+    BT_CFG_BAD_RTD = 12,            /* PT100 gain out of 0.9..1.1 or offset beyond 50 degC */
+    BT_CFG_BEYOND_CLOCK = 13,       /* the last measurement lies beyond the clock's range */
 } bt_cfg_reason;
+
+#define BT_RTD_OFFSET_MAX_MC 50000 /* largest PT100 offset correction, milli-degC */
+/* The last moment a schedule may reach: the clock is u32 seconds, and a measurement at
+ * the last station still needs its averaging and the module's retries after it. */
+#define BT_CLOCK_MAX_S 0xFFFFFFFFu
+#define BT_STATION_SLACK_S 14400u
 
 typedef struct {
     uint8_t mode;            /* bt_mode */
@@ -53,8 +60,14 @@ void bt_config_encode(const bt_config *cfg, uint8_t out[BT_CONFIG_SIZE]);
 /* Returns 0, or -1 for an unknown mode; the other rules are bt_config_validate's. */
 int bt_config_decode(const uint8_t in[BT_CONFIG_SIZE], bt_config *cfg);
 
-/* Next measurement time at or after `after` (s), given how many were taken; returns 0
- * and sets *due, or -1 when the schedule is complete or empty. */
-int bt_schedule_next(const bt_config *cfg, uint32_t taken, uint32_t after, uint32_t *due);
+/* The schedule as a clock: stations are due at fixed times (continuous: first + k *
+ * interval, k < count; timed: each time of every UTC day). All in 64-bit arithmetic.
+ * bt_schedule_next: the first station strictly after `after`; returns 0 and sets *due,
+ * or -1 when there is none (complete, or an empty schedule). */
+int bt_schedule_next(const bt_config *cfg, uint32_t after, uint32_t *due);
+
+/* Stations strictly after `after` and at or before `until`: how many (saturating at
+ * 0xFFFF) and the time of the last one (unchanged when none). */
+uint16_t bt_schedule_count(const bt_config *cfg, uint32_t after, uint32_t until, uint32_t *last);
 
 #endif

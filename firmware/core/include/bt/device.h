@@ -1,4 +1,5 @@
-/* The controller: state, the measurement state machine, and the PC protocol.
+/* The controller: its state, the clock-driven schedule, the measurement state machine,
+ * the energy account, and the operations the PC protocol (proto.h) calls.
  * bt_device_step() is the whole main loop body; it never blocks for long (except the
  * PT100 conversion, ~80 ms) and every loop in it is bounded. */
 #ifndef BT_DEVICE_H
@@ -11,17 +12,21 @@
 #include "bt/hal.h"
 #include "bt/log.h"
 #include "bt/max31865.h"
+#include "bt/proto.h"
+#include "bt/protocol.h"
 #include "bt/settings.h"
 
 #define BT_FW_MAJOR 1
-#define BT_FW_MINOR 0
+#define BT_FW_MINOR 1
 #define BT_FW_PATCH 0
-#define BT_PROTOCOL_VERSION 1
 
 #define BT_MODULE_ATTEMPTS 3
 #define BT_MODULE_REPLY_MARGIN_S 10u
 #define BT_FAULT_LOG_SIZE 16
 #define BT_LOW_BATTERY_MV 3300u
+#define BT_WAKE_GRACE_S 2u        /* a warm-up may start this late and still be full */
+#define BT_LOG_BACKOFF 3u         /* failed appends in a row before the module stays off */
+#define BT_ENERGY_SAVE_S 600u     /* the energy account is stored at most this often */
 
 /* power budget (build parameters; docs/firmware.md) */
 #ifndef BT_MODULE_POWER_MW
@@ -46,6 +51,14 @@ enum { BT_STATE_IDLE = 0, BT_STATE_ARMED = 1, BT_STATE_MEASURING = 2, BT_STATE_D
 #define BT_FAULT_WATCHDOG 0x0080u
 #define BT_FAULT_LOW_BATTERY 0x0100u
 #define BT_FAULT_SETTINGS_IO 0x0200u
+#define BT_FAULT_LOG_DAMAGED 0x0400u  /* mount found damaged records (detail: how many) */
+#define BT_FAULT_LOG_RETIRED 0x0800u  /* a slot failed write-verify and was skipped */
+#define BT_FAULT_MISSED 0x1000u       /* stations passed unmeasured (detail: how many) */
+#define BT_FAULT_CRASH 0x2000u        /* the last run ended in a crash (detail: the port's) */
+
+/* LOG_IO fault details */
+enum { BT_LOGIO_MOUNT = 1, BT_LOGIO_APPEND = 2, BT_LOGIO_READ = 3, BT_LOGIO_REPAIR = 4,
+       BT_LOGIO_ERASE = 5, BT_LOGIO_SINGLE_COPY = 6 };
 
 typedef struct {
     uint32_t time;
@@ -55,7 +68,31 @@ typedef struct {
 
 typedef enum { BT_PHASE_IDLE = 0, BT_PHASE_WARMUP, BT_PHASE_WAIT_REPLY } bt_phase;
 
+/* The outcome of an operation, as the protocol reports it. */
 typedef struct {
+    uint8_t status; /* BT_ST_OK or BT_E_* */
+    uint8_t why;    /* the reason byte of E_CONFIG / E_STATE; 0 otherwise */
+} bt_result;
+
+typedef struct {
+    uint32_t serial, capacity, count, epoch;
+    bool clock_set, armed;
+} bt_info;
+
+typedef struct {
+    uint8_t state;
+    uint16_t battery_mv;
+    uint32_t module_on_s, awake_s, energy_j, faults;
+    int16_t board_temp_c100, borehole_temp_c100;
+    uint32_t next_due;   /* 0: none */
+    uint32_t taken;      /* stations measured or missed since arming */
+    uint16_t fault_entries;
+    uint8_t reset_cause;
+    uint32_t damaged;    /* records the log reports damaged */
+    uint32_t missed;     /* stations missed since boot */
+} bt_status_report;
+
+typedef struct bt_device {
     const bt_hal *hal;
     bt_log log;
     bool log_ok;
@@ -66,37 +103,37 @@ typedef struct {
     bt_fault_entry fault_log[BT_FAULT_LOG_SIZE];
     uint16_t fault_count;
     uint8_t reset_cause;
+    /* schedule: stations due at or before sched_after are done (measured or missed) */
+    uint32_t sched_after;
+    uint32_t missed;
+    uint8_t log_failures; /* appends that failed in a row */
     /* measurement in progress */
     bt_phase phase;
     bool surface;       /* a MEASURE NOW check, outside the schedule */
-    uint32_t due;       /* RTC time the measurement is for */
+    uint32_t station;   /* the station's due time (scheduled measurements) */
+    uint32_t due;       /* RTC time the module request goes out: after a full warm-up */
     uint32_t deadline_ms;
     uint8_t attempts;
     uint8_t module_seq;
     uint16_t meas_faults;
-    /* energy account */
-    uint32_t module_on_ms, awake_ms, last_ms, module_since_ms;
+    /* energy account, from the monotonic tick; persisted with the settings */
+    uint64_t module_on_ms, awake_ms;
+    uint32_t last_ms, module_since_ms, saved_ms;
     bool module_on;
     int16_t last_borehole_c100;
     /* links */
-    bt_frame_rx pc_rx, module_rx;
-    uint8_t reply[BT_FRAME_MAX_PAYLOAD];
-    size_t reply_len;
-    bool cache_valid;
-    uint8_t cache_seq, cache_cmd;
-    uint16_t cache_key; /* CRC-16 of the whole cached request */
+    bt_proto pc;
+    bt_frame_rx module_rx;
     bt_max31865 rtd;
 } bt_device;
 
-/* Boot: mount the log, load settings, note the reset cause and the clock state. */
+/* Boot: mount the log, load settings, note the reset cause and the clock state, and find
+ * where an armed schedule stands. */
 void bt_device_init(bt_device *dev, const bt_hal *hal);
 
 /* One pass of the main loop: serve the PC link, the module link and the schedule; sleep
  * when there is nothing to do. */
 void bt_device_step(bt_device *dev);
-
-/* Handle one request payload; returns the reply payload length (in dev->reply). */
-size_t bt_device_handle(bt_device *dev, const uint8_t *req, size_t len);
 
 /* The time of the next thing the device will do by itself, for sleeping (0: none). */
 uint32_t bt_device_next_wake(const bt_device *dev);
@@ -104,12 +141,22 @@ uint32_t bt_device_next_wake(const bt_device *dev);
 /* STATUS state. */
 uint8_t bt_device_state(const bt_device *dev);
 
-/* Start a surface check (MEASURE NOW): warm-up, one measurement, a record. */
-void bt_device_measure_now(bt_device *dev);
-
-/* Next scheduled measurement time (0: none), energy used (J), clock time (0 if lost). */
-uint32_t bt_device_next_due(const bt_device *dev);
-uint32_t bt_device_energy_j(const bt_device *dev);
-uint32_t bt_device_now(bt_device *dev);
+/* ---- operations (the PC protocol's commands) ---- */
+void bt_device_info(const bt_device *dev, bt_info *out);
+uint32_t bt_device_time(const bt_device *dev, bool *set);
+bt_result bt_device_set_time(bt_device *dev, uint32_t t);
+const bt_config *bt_device_config(const bt_device *dev);
+bt_result bt_device_configure(bt_device *dev, const bt_config *cfg);
+bt_result bt_device_arm(bt_device *dev, uint32_t *first_due);
+bt_result bt_device_disarm(bt_device *dev);
+void bt_device_status(bt_device *dev, bt_status_report *out);
+bt_result bt_device_measure_now(bt_device *dev);
+/* one record as downloaded (a damaged record's placeholder is OK) */
+bt_result bt_device_read(bt_device *dev, uint32_t index, uint8_t out[BT_RECORD_SIZE]);
+bt_result bt_device_erase(bt_device *dev, uint32_t token, uint32_t *epoch);
+bt_result bt_device_log_crc(bt_device *dev, uint32_t *count, uint32_t *crc);
+uint32_t bt_device_record_count(const bt_device *dev);
+/* the fault log, oldest first; returns the number of entries (<= BT_FAULT_LOG_SIZE) */
+uint16_t bt_device_faults(const bt_device *dev, bt_fault_entry out[BT_FAULT_LOG_SIZE]);
 
 #endif

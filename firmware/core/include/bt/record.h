@@ -13,6 +13,9 @@
 #define BT_REC_CLOCK_SET 0x0008u    /* the time comes from a set clock */
 #define BT_REC_SURFACE 0x0010u      /* a MEASURE NOW surface check, not scheduled */
 #define BT_REC_RETRIED 0x0020u      /* the module needed more than one request */
+#define BT_REC_DAMAGED 0x0040u      /* the log lost this record (both copies bad): no data */
+#define BT_REC_MISSED 0x0080u       /* stations passed while the tool could not measure:
+                                       time = due time of the last one, attempts = how many */
 
 typedef struct {
     uint32_t epoch;           /* log generation; an erase starts a new one */

@@ -17,6 +17,8 @@ typedef struct {
     uint8_t armed;        /* 1 while a schedule runs */
     uint32_t base_count;  /* log record count when armed: taken = count - base */
     uint32_t armed_at;    /* clock time of arming */
+    uint32_t module_on_s; /* energy account since arming: module on-time */
+    uint32_t awake_s;     /* and the controller's awake time */
 } bt_settings;
 
 typedef struct {
