@@ -268,6 +268,434 @@ static void random_cuts_in_long_sequences(void **state)
     }
 }
 
+
+/* ---- real memory faults ------------------------------------------------------------ */
+
+static uint32_t addr_of(int copy, uint32_t slot)
+{
+    return (uint32_t)copy * (sim.size / 2u) + sim.page_size + slot * BT_RECORD_SIZE;
+}
+
+/* A fresh 4 KiB log (30 slots) holding records 1000 + n for n < count. */
+static void fill(bt_log *log, uint32_t count)
+{
+    xmem_sim_init(&sim, 4096u, 128u, 11u);
+    assert_int_equal(bt_log_mount(log, &sim.port), BT_LOG_OK);
+    for (uint32_t n = 0; n < count; n++) {
+        bt_record r = make_record(1000u + n);
+        assert_int_equal(bt_log_append(log, &r), BT_LOG_OK);
+    }
+}
+
+/* Record `index` reads back as make_record(id) of the log's epoch. */
+static void assert_record(const bt_log *log, uint32_t index, uint32_t id)
+{
+    bt_record r, want = make_record(id);
+    assert_int_equal(bt_log_read(log, index, &r), BT_LOG_OK);
+    want.epoch = log->epoch;
+    want.seq = index;
+    assert_same(&r, &want);
+}
+
+static void assert_damaged(const bt_log *log, uint32_t index)
+{
+    bt_record r;
+    assert_int_equal(bt_log_read(log, index, &r), BT_LOG_DAMAGED);
+    assert_int_equal(r.seq, index);
+    assert_int_equal(r.epoch, log->epoch);
+    assert_true(r.status & BT_REC_DAMAGED);
+}
+
+/* Finding 1: reads of slot 3 failing once used to end the log at 3 records, and the next
+ * append overwrote slot 3 ("1000 1001 1002 2000 1004 1005"). */
+static void a_read_error_while_mounting_loses_nothing(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 6);
+    xmem_sim_fail_reads(&sim, addr_of(0, 3), BT_RECORD_SIZE, 1);
+    xmem_sim_fail_reads(&sim, addr_of(1, 3), BT_RECORD_SIZE, 1);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 6);
+    bt_record r = make_record(2000);
+    assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 7);
+    for (uint32_t n = 0; n < 6; n++) {
+        assert_record(&log, n, 1000u + n);
+    }
+    assert_record(&log, 6, 2000);
+    /* unreadable for good: reported damaged, never the end of the log, never overwritten */
+    xmem_sim_fail_reads(&sim, addr_of(0, 3), BT_RECORD_SIZE, XMEM_FOREVER);
+    xmem_sim_fail_reads(&sim, addr_of(1, 3), BT_RECORD_SIZE, XMEM_FOREVER);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 7);
+    assert_int_equal(log.damaged, 1);
+    assert_damaged(&log, 3);
+    r = make_record(2001);
+    assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    assert_int_equal(log.slot_of[7], 7);
+    xmem_sim_clear_faults(&sim);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 8);
+    assert_record(&log, 3, 1003); /* readable again: nothing was lost */
+    assert_record(&log, 7, 2001);
+    /* a memory that does not answer at all decides nothing */
+    xmem_sim_fail_reads(&sim, 0, sim.size, XMEM_FOREVER);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_EIO);
+}
+
+/* Finding 2: one bit flipped in both copies of slot 2 used to end the log there, and the
+ * next append resurrected slots 3-5. */
+static void a_record_damaged_in_both_copies_is_reported_and_kept(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 6);
+    xmem_sim_flip(&sim, addr_of(0, 2) + 17u, 3);
+    xmem_sim_flip(&sim, addr_of(1, 2) + 40u, 6);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 6);
+    assert_int_equal(log.damaged, 1);
+    assert_damaged(&log, 2);
+    for (uint32_t n = 3; n < 6; n++) {
+        assert_record(&log, n, 1000u + n);
+    }
+    bt_record r = make_record(2000);
+    assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    assert_int_equal(r.seq, 6);
+    /* the last record damaged in both copies: reported, not silently dropped */
+    xmem_sim_flip(&sim, addr_of(0, 6), 0);
+    xmem_sim_flip(&sim, addr_of(1, 6) + 63u, 7);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 7);
+    assert_damaged(&log, 6);
+    assert_int_equal(log.next_slot, 7); /* and never written over */
+    /* one copy damaged: repaired from the other */
+    xmem_sim_flip(&sim, addr_of(1, 4) + 9u, 1);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.repaired, 1);
+    assert_record(&log, 4, 1004);
+    uint32_t crc = 0;
+    assert_int_equal(bt_log_crc32(&log, &crc), BT_LOG_OK); /* placeholders included */
+}
+
+/* Finding 2: with both headers damaged the epoch used to reset to 1, current records
+ * vanished and erased ones came back. */
+static void the_epoch_survives_both_headers_damaged(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 5);
+    assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
+    assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
+    uint32_t epoch = log.epoch;
+    for (uint32_t n = 0; n < 3; n++) {
+        bt_record r = make_record(3000u + n);
+        assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    }
+    for (int copy = 0; copy < 2; copy++) {
+        xmem_sim_flip(&sim, (uint32_t)copy * (sim.size / 2u) + 13u, 2); /* the epoch field */
+    }
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.epoch, epoch);
+    assert_int_equal(log.count, 3);
+    for (uint32_t n = 0; n < 3; n++) {
+        assert_record(&log, n, 3000u + n);
+    }
+    /* just after an erase there is no record of the new epoch: the marker tells */
+    assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
+    for (int copy = 0; copy < 2; copy++) {
+        xmem_sim_flip(&sim, (uint32_t)copy * (sim.size / 2u), 0); /* the magic */
+    }
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.epoch, epoch + 1u);
+    assert_int_equal(log.count, 0);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.repaired, 0); /* the headers were rewritten */
+}
+
+/* Both copies of every record are intact in the memory (unless the log said otherwise). */
+static void assert_two_copies(const bt_log *log)
+{
+    for (uint32_t k = 0; k < log->count; k++) {
+        uint16_t s = log->slot_of[k];
+        assert_true(s != BT_LOG_NO_SLOT);
+        bt_record a, b;
+        assert_int_equal(bt_record_decode(sim.data + addr_of(0, s), &a), 0);
+        assert_int_equal(bt_record_decode(sim.data + addr_of(1, s), &b), 0);
+        assert_int_equal(a.seq, k);
+        assert_memory_equal(sim.data + addr_of(0, s), sim.data + addr_of(1, s), BT_RECORD_SIZE);
+    }
+}
+
+/* A slot that fails write-verify is skipped, and the record goes to the next one. Without
+ * the read-back, a stuck bit or a write that did not take would leave one good copy. */
+static void write_verify_retires_bad_slots(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 3);
+    /* record 1003 has bit 4 of byte 20 (toolface) set: a cell stuck at 0 there */
+    xmem_sim_stick(&sim, addr_of(0, 3) + 20u, 4, false);
+    bt_record r = make_record(1003);
+    assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    xmem_sim_drop_after(&sim, 1); /* the next write reports success and does nothing */
+    bt_record r2 = make_record(1004);
+    assert_int_equal(bt_log_append(&log, &r2), BT_LOG_OK);
+    assert_true(log.retired >= 2);
+    assert_int_equal(log.count, 5);
+    assert_int_equal(log.single, 0);
+    assert_two_copies(&log);
+    bt_log again;
+    assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+    assert_int_equal(again.count, 5);
+    assert_int_equal(again.damaged, 0);
+    for (uint32_t n = 0; n < 5; n++) {
+        assert_record(&again, n, 1000u + n);
+    }
+    /* a second copy that cannot be written: the record is written again further on */
+    xmem_sim_stick(&sim, addr_of(1, again.next_slot) + 5u, 0, true); /* unseen when blank */
+    bt_record r3 = make_record(1005);
+    assert_int_equal(bt_log_append(&again, &r3), BT_LOG_OK);
+    assert_int_equal(again.single, 1);
+    assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+    assert_int_equal(again.count, 6);
+    assert_record(&again, 5, 1005);
+    /* a worn-out memory: every append is committed with two copies or refused */
+    xmem_sim_clear_faults(&sim);
+    xmem_sim_wear_limit(&sim, 1);
+    uint32_t taken = again.count;
+    for (uint32_t n = 0; n < 8; n++) {
+        bt_record w = make_record(1100u + n);
+        bt_log_status st = bt_log_append(&again, &w);
+        assert_true(st == BT_LOG_OK || st == BT_LOG_EIO || st == BT_LOG_FULL);
+        taken += st == BT_LOG_OK;
+    }
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, taken); /* nothing uncommitted appears, nothing is lost */
+    assert_int_equal(log.damaged, 0);
+}
+
+/* A valid copy of an earlier record in the wrong slot (a misdirected write) is not a
+ * record there: the slot-index rule. */
+static void a_misplaced_copy_is_not_a_record(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 5);
+    memcpy(sim.data + addr_of(0, 9), sim.data + addr_of(0, 1), BT_RECORD_SIZE);
+    memcpy(sim.data + addr_of(1, 9), sim.data + addr_of(1, 1), BT_RECORD_SIZE);
+    memcpy(sim.data + addr_of(0, 6), sim.data + addr_of(0, 12), BT_RECORD_SIZE); /* blank */
+    bt_record late = make_record(77);
+    late.epoch = log.epoch;
+    late.seq = 20; /* claims slot 20 while sitting in slot 7 */
+    bt_record_encode(&late, sim.data + addr_of(0, 7));
+    bt_record_encode(&late, sim.data + addr_of(1, 7));
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 5);
+    assert_int_equal(log.damaged, 0);
+    bt_record r;
+    assert_int_equal(bt_log_read(&log, 5, &r), BT_LOG_RANGE);
+}
+
+/* ---- the power-cut matrix combined with each fault class ----------------------------- */
+
+typedef enum {
+    F_NONE,
+    F_READ_TRANSIENT, /* every copy of one record fails its next two reads */
+    F_READ_ONE_COPY,  /* one copy of one record unreadable for good */
+    F_READ_BOTH,      /* both copies unreadable for good: damaged */
+    F_FLIP_ONE,       /* a bit flipped in one copy: repaired */
+    F_FLIP_BOTH,      /* a bit flipped in both copies: damaged */
+    F_HEADERS,        /* both headers damaged */
+    F_STUCK,          /* a stuck-at bit where appends will go (both halves) */
+    F_DROP,           /* one write silently does not take */
+    F_WEAR,           /* pages wear out after a few writes */
+    F_CLASSES
+} fault_class;
+
+static const char *const fault_names[F_CLASSES] = {
+    "none", "transient read", "read one copy", "read both copies", "flip one copy",
+    "flip both copies", "both headers", "stuck bit", "dropped write", "wear limit"};
+
+/* Faults present while the session runs (the part's own defects). */
+static void arm_write_faults(fault_class f, uint32_t cut)
+{
+    if (f == F_STUCK) {
+        xmem_sim_stick(&sim, addr_of(0, 2 + cut % 4u) + cut % 60u, (uint8_t)(cut % 8u), true);
+        xmem_sim_stick(&sim, addr_of(1, 5 + cut % 3u) + 7u, (uint8_t)(cut % 5u), false);
+    } else if (f == F_DROP) {
+        xmem_sim_drop_after(&sim, 1u + cut % 9u);
+    } else if (f == F_WEAR) {
+        xmem_sim_wear_limit(&sim, 3u);
+    }
+}
+
+/* Faults that strike after the cut, on what was committed; returns the record index they
+ * destroy (both copies), or -1. */
+static int strike(fault_class f, const bt_log *log, uint32_t cut)
+{
+    if (log->count == 0 || f == F_NONE || f >= F_STUCK) {
+        return -1;
+    }
+    uint32_t k = cut % log->count;
+    uint16_t s = log->slot_of[k];
+    if (s == BT_LOG_NO_SLOT) {
+        return -1;
+    }
+    int copy = (int)(cut % 2u);
+    switch (f) {
+    case F_READ_TRANSIENT:
+        xmem_sim_fail_reads(&sim, addr_of(0, s), BT_RECORD_SIZE, 2);
+        xmem_sim_fail_reads(&sim, addr_of(1, s), BT_RECORD_SIZE, 2);
+        return -1;
+    case F_READ_ONE_COPY:
+        xmem_sim_fail_reads(&sim, addr_of(copy, s), BT_RECORD_SIZE, XMEM_FOREVER);
+        return -1;
+    case F_READ_BOTH:
+        xmem_sim_fail_reads(&sim, addr_of(0, s), BT_RECORD_SIZE, XMEM_FOREVER);
+        xmem_sim_fail_reads(&sim, addr_of(1, s), BT_RECORD_SIZE, XMEM_FOREVER);
+        return (int)k;
+    case F_FLIP_ONE:
+        xmem_sim_flip(&sim, addr_of(copy, s) + cut % 64u, (uint8_t)(cut % 8u));
+        return -1;
+    case F_FLIP_BOTH:
+        xmem_sim_flip(&sim, addr_of(0, s) + cut % 64u, (uint8_t)(cut % 8u));
+        xmem_sim_flip(&sim, addr_of(1, s) + (cut * 7u) % 64u, (uint8_t)(cut % 3u));
+        return (int)k;
+    case F_HEADERS:
+        xmem_sim_flip(&sim, 12u + cut % 8u, 1);
+        xmem_sim_flip(&sim, sim.size / 2u + cut % 16u, 5);
+        return -1;
+    default:
+        return -1;
+    }
+}
+
+/* Ops: values >= 0 append record n; -1 erases. Runs until the power dies; an append the
+ * memory refuses (EIO) is simply not committed. */
+static void run_faulty_ops(const int *ops, size_t n_ops, model *mo)
+{
+    bt_log log;
+    memset(mo, 0, sizeof *mo);
+    if (bt_log_mount(&log, &sim.port) != BT_LOG_OK) {
+        return;
+    }
+    for (size_t i = 0; i < n_ops && !sim.dead; i++) {
+        if (ops[i] < 0) {
+            memcpy(mo->before_erase, mo->committed, sizeof mo->committed);
+            mo->before_count = mo->count;
+            mo->inflight_kind = 2;
+            if (bt_log_erase(&log) == BT_LOG_OK) {
+                mo->count = 0;
+            } else if (sim.dead) {
+                return;
+            }
+        } else {
+            bt_record r = make_record((uint32_t)ops[i]);
+            mo->inflight = r;
+            mo->inflight.epoch = log.epoch;
+            mo->inflight.seq = log.count;
+            mo->inflight_kind = 1;
+            bt_log_status st = bt_log_append(&log, &r);
+            if (st == BT_LOG_OK) {
+                mo->committed[mo->count++] = r;
+            } else if (sim.dead) {
+                return;
+            } else {
+                continue; /* refused: not committed, and no longer in flight */
+            }
+        }
+        mo->inflight_kind = 0;
+    }
+}
+
+/* Exactly the committed records (plus at most the one in flight), each intact, except the
+ * one the fault destroyed, which is reported damaged; nothing of an older epoch. */
+static int exactly(const bt_log *log, const bt_record *recs, uint32_t count, int damaged)
+{
+    if (log->count != count) {
+        return 0;
+    }
+    for (uint32_t k = 0; k < count; k++) {
+        bt_record r;
+        bt_log_status st = bt_log_read(log, k, &r);
+        if ((int)k == damaged) {
+            if (st != BT_LOG_DAMAGED && st != BT_LOG_EIO) {
+                return 0;
+            }
+            continue;
+        }
+        bt_record want = recs[k];
+        want.epoch = log->epoch;
+        uint8_t x[BT_RECORD_SIZE], y[BT_RECORD_SIZE];
+        bt_record_encode(&r, x);
+        bt_record_encode(&want, y);
+        if (st != BT_LOG_OK || recs[k].epoch != log->epoch || memcmp(x, y, sizeof x) != 0) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void power_cuts_combined_with_every_fault_class(void **state)
+{
+    (void)state;
+    const int ops[] = {0, 1, 2, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11};
+    const size_t n_ops = sizeof ops / sizeof ops[0];
+    uint32_t cases = 0;
+    for (int f = 0; f < F_CLASSES; f++) {
+        xmem_sim_init(&sim, 4096u, 128u, 5u);
+        arm_write_faults((fault_class)f, 0);
+        model mo;
+        run_faulty_ops(ops, n_ops, &mo);
+        uint32_t total = sim.writes;
+        for (uint32_t cut = 1; cut <= total + 1u; cut++) {
+            for (uint32_t seed = 0; seed < 3; seed++) {
+                xmem_sim_init(&sim, 4096u, 128u, 7919u * cut + seed);
+                arm_write_faults((fault_class)f, cut);
+                xmem_sim_cut_after(&sim, cut);
+                run_faulty_ops(ops, n_ops, &mo);
+                xmem_sim_power_on(&sim);
+                /* the mount after the cut sees the committed state; the fault strikes it */
+                bt_log log;
+                assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+                int damaged = mo.inflight_kind == 2 ? -1 : strike((fault_class)f, &log, cut);
+                assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+                int ok = exactly(&log, mo.committed, mo.count, damaged);
+                if (!ok && mo.inflight_kind == 1) {
+                    bt_record with[65];
+                    memcpy(with, mo.committed, sizeof(bt_record) * mo.count);
+                    with[mo.count] = mo.inflight;
+                    ok = exactly(&log, with, mo.count + 1u, damaged);
+                }
+                if (!ok && mo.inflight_kind == 2) {
+                    ok = log.count == 0 ||
+                         exactly(&log, mo.before_erase, mo.before_count, damaged);
+                }
+                if (!ok) {
+                    print_error("fault '%s', cut at write %u, seed %u: %u records (%u damaged), "
+                                "model %u (in flight: %d)\n",
+                                fault_names[f], cut, seed, log.count, log.damaged, mo.count,
+                                mo.inflight_kind);
+                }
+                assert_true(ok);
+                /* and the log keeps working: an append, then a mount that agrees */
+                uint32_t before = log.count;
+                bt_record r = make_record(5000);
+                bt_log_status st = bt_log_append(&log, &r);
+                assert_true(st == BT_LOG_OK || f == F_WEAR || f == F_STUCK);
+                bt_log again;
+                assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+                assert_int_equal(again.count, before + (st == BT_LOG_OK ? 1u : 0u));
+                cases++;
+            }
+        }
+    }
+    print_message("power-cut x fault matrix: %u cases, %d fault classes\n", cases, F_CLASSES);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -277,6 +705,12 @@ int main(void)
         cmocka_unit_test(full_log_refuses_and_erase_empties),
         cmocka_unit_test(cut_at_every_write_step),
         cmocka_unit_test(random_cuts_in_long_sequences),
+        cmocka_unit_test(a_read_error_while_mounting_loses_nothing),
+        cmocka_unit_test(a_record_damaged_in_both_copies_is_reported_and_kept),
+        cmocka_unit_test(the_epoch_survives_both_headers_damaged),
+        cmocka_unit_test(write_verify_retires_bad_slots),
+        cmocka_unit_test(a_misplaced_copy_is_not_a_record),
+        cmocka_unit_test(power_cuts_combined_with_every_fault_class),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

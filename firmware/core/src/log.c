@@ -193,7 +193,10 @@ static void scan(bt_log *log, bool repair, scan_info *info)
             const slot_copy *rec = a.kind == COPY_LIVE ? &a : &b;
             const slot_copy *other = a.kind == COPY_LIVE ? &b : &a;
             if (rec->seq < log->count) {
-                continue; /* a duplicate of a record already indexed: not a record here */
+                /* a duplicate of a record already indexed (its second home after a failed
+                 * copy) or a misplaced copy: not a record here, but the slot is in use */
+                log->next_slot = s + 1u;
+                continue;
             }
             while (log->count < rec->seq) {
                 note_damaged(log); /* seq numbers no slot holds: both copies lost */
@@ -223,6 +226,7 @@ static void scan(bt_log *log, bool repair, scan_info *info)
     if (pending > 0) {
         log->next_slot = last_candidate + 1u;
     }
+    log->end_slot = log->next_slot;
 }
 
 /* The newest epoch slot 0 shows (an erase writes its marker there first). */
@@ -271,7 +275,7 @@ bt_log_status bt_log_mount(bt_log *log, const bt_xmem *mem)
             return BT_LOG_EIO; /* unformatted or unreadable: cannot tell */
         }
         /* an unformatted memory: whatever it holds is no record */
-        log->count = log->damaged = log->next_slot = 0;
+        log->count = log->damaged = log->next_slot = log->end_slot = 0;
     }
     for (int copy = 0; copy < 2; copy++) {
         if ((copy == 0 ? ea : eb) != log->epoch) {
@@ -285,36 +289,74 @@ bt_log_status bt_log_mount(bt_log *log, const bt_xmem *mem)
     return BT_LOG_OK;
 }
 
-bt_log_status bt_log_append(bt_log *log, bt_record *rec)
+/* A tear of a page may garble every slot on it. For a slot that holds no record that is
+ * harmless while its other copy is sound; with that copy bad too it would read as a
+ * damaged record. So no page is written that holds a bad copy of an unused slot. */
+static bool page_is_safe(const bt_log *log, uint32_t s)
+{
+    uint32_t per_page = log->mem->page_size / BT_RECORD_SIZE;
+    uint32_t first = s - s % per_page;
+    uint32_t end = first + per_page < log->capacity ? first + per_page : log->capacity;
+    for (uint32_t j = first > log->end_slot ? first : log->end_slot; j < end; j++) {
+        for (int copy = 0; copy < 2; copy++) {
+            if (copy == 0 && j == s) {
+                continue; /* about to be written */
+            }
+            slot_copy c;
+            read_copy(log->mem, log->epoch, copy, j, &c, NULL);
+            if (c.kind == COPY_BAD || c.kind == COPY_UNREAD) {
+                return false;
+            }
+        }
+    }
+    return true;
+}
+
+/* Write both copies of `raw` at slot s: 1 both durable, 0 only A (committed), -1 none. */
+static int write_pair(bt_log *log, uint32_t s, const uint8_t raw[BT_RECORD_SIZE])
 {
     const bt_xmem *mem = log->mem;
-    for (uint32_t t = 0; t < BT_LOG_SLOT_TRIES; t++) {
-        if (bt_log_full(log)) {
-            return BT_LOG_FULL;
-        }
+    if (!page_is_safe(log, s)) {
+        uint32_t per_page = mem->page_size / BT_RECORD_SIZE;
+        uint32_t skip = per_page - s % per_page;
+        log->retired += skip;
+        log->next_slot = s + skip;
+        return -1;
+    }
+    if (durable_write(mem, slot_addr(mem, 0, s), raw, BT_RECORD_SIZE) != BT_LOG_OK) {
+        log->retired++;
+        log->next_slot = s + 1u;
+        return -1;
+    }
+    log->next_slot = log->end_slot = s + 1u;
+    return durable_write(mem, slot_addr(mem, 1, s), raw, BT_RECORD_SIZE) == BT_LOG_OK ? 1 : 0;
+}
+
+bt_log_status bt_log_append(bt_log *log, bt_record *rec)
+{
+    uint8_t raw[BT_RECORD_SIZE];
+    rec->epoch = log->epoch;
+    rec->seq = log->count;
+    bt_record_encode(rec, raw);
+    bool committed = false;
+    for (uint32_t t = 0; t < BT_LOG_SLOT_TRIES && !bt_log_full(log); t++) {
         uint32_t s = log->next_slot;
-        /* a bad second copy here would make a cut during the first copy's write look like
-         * a damaged record: skip such a slot */
-        slot_copy b;
-        read_copy(mem, log->epoch, 1, s, &b, NULL);
-        uint8_t raw[BT_RECORD_SIZE];
-        rec->epoch = log->epoch;
-        rec->seq = log->count;
-        bt_record_encode(rec, raw);
-        if (b.kind == COPY_BAD || b.kind == COPY_UNREAD ||
-            durable_write(mem, slot_addr(mem, 0, s), raw, BT_RECORD_SIZE) != BT_LOG_OK) {
-            log->retired++;
-            log->next_slot = s + 1u;
+        int copies = write_pair(log, s, raw);
+        if (copies < 0) {
             continue;
         }
-        log->slot_of[log->count++] = (uint16_t)s; /* committed */
-        log->next_slot = s + 1u;
-        if (durable_write(mem, slot_addr(mem, 1, s), raw, BT_RECORD_SIZE) != BT_LOG_OK) {
-            log->single++;
+        if (!committed) {
+            log->slot_of[log->count++] = (uint16_t)s;
+            committed = true;
         }
-        return BT_LOG_OK;
+        if (copies == 1) {
+            return BT_LOG_OK;
+        }
+        /* one copy only: the same record again in the next slot, so that a later tear
+         * of this page cannot take it (mount indexes the first, keeps the second) */
+        log->single++;
     }
-    return BT_LOG_EIO;
+    return committed ? BT_LOG_OK : bt_log_full(log) ? BT_LOG_FULL : BT_LOG_EIO;
 }
 
 bt_log_status bt_log_read_raw(const bt_log *log, uint32_t index, uint8_t out[BT_RECORD_SIZE])
@@ -365,11 +407,13 @@ bt_log_status bt_log_erase(bt_log *log)
     marker.status = 0;
     uint8_t raw[BT_RECORD_SIZE];
     bt_record_encode(&marker, raw);
-    /* the first of these writes that is durable commits the erase; mount repairs the rest */
-    bool done = false;
-    for (int copy = 0; copy < 2; copy++) {
-        done |= durable_write(log->mem, slot_addr(log->mem, copy, 0), raw, BT_RECORD_SIZE) ==
+    /* the first of these writes that is durable commits the erase; mount repairs the rest.
+     * Copy B of slot 0 gets the marker only over a durable copy A: a failed write leaves
+     * garbage, and two garbled copies would read as a damaged record. */
+    bool done = durable_write(log->mem, slot_addr(log->mem, 0, 0), raw, BT_RECORD_SIZE) ==
                 BT_LOG_OK;
+    if (done) {
+        (void)durable_write(log->mem, slot_addr(log->mem, 1, 0), raw, BT_RECORD_SIZE);
     }
     for (int copy = 0; copy < 2; copy++) {
         done |= header_write(log->mem, copy, next) == BT_LOG_OK;
@@ -378,7 +422,7 @@ bt_log_status bt_log_erase(bt_log *log)
         return BT_LOG_EIO;
     }
     log->epoch = next;
-    log->count = log->damaged = log->next_slot = 0;
+    log->count = log->damaged = log->next_slot = log->end_slot = 0;
     return BT_LOG_OK;
 }
 

@@ -80,7 +80,8 @@ static int sim_write(void *ctx, uint32_t addr, const uint8_t *buf, size_t len)
         return 0; /* the part acknowledged, the cells did not change */
     }
     memcpy(m->data + addr, buf, len);
-    if (page < XMEM_SIM_MAX_PAGES && m->wear_limit != 0 && ++m->page_writes[page] > m->wear_limit) {
+    if (page < XMEM_SIM_MAX_PAGES && ++m->page_writes[page] > m->wear_limit &&
+        m->wear_limit != 0) {
         m->data[addr + (uint32_t)(next_random(m) % len)] ^= (uint8_t)(1u << (next_random(m) % 8u));
     }
     apply_stuck(m);

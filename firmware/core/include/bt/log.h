@@ -43,6 +43,7 @@ typedef struct {
     uint32_t count;     /* records of this epoch, damaged ones included */
     uint32_t capacity;  /* slots */
     uint32_t next_slot; /* where the next append goes */
+    uint32_t end_slot;  /* one past the last slot in use (records, damaged, duplicates) */
     uint32_t damaged;   /* records reported damaged */
     uint32_t repaired;  /* copies rewritten by the last mount */
     uint32_t unrepaired; /* copies the last mount could not rewrite */
