@@ -12,6 +12,7 @@
 #include "bt/crc.h"
 #include "bt/device.h"
 #include "bt/record.h"
+#include "bt/rtd.h"
 #include "vectors.h"
 
 #define T0 1800000000u
@@ -199,11 +200,11 @@ static void retried_request_is_not_executed_twice(void **state)
 {
     (void)state;
     set_time(T0);
-    assert_int_equal(call_seq(77, 0x09, NULL, 0), 0); /* MEASURE NOW */
-    assert_int_equal(call_seq(77, 0x09, NULL, 0), 0); /* the same again: cached */
+    assert_int_equal(call_seq(77, BT_CMD_MEASURE_NOW, NULL, 0), 0); /* MEASURE NOW */
+    assert_int_equal(call_seq(77, BT_CMD_MEASURE_NOW, NULL, 0), 0); /* the same again: cached */
     run_until_state(BT_STATE_IDLE, 5000);
     assert_int_equal(dev.log.count, 1);
-    assert_int_equal(call_seq(78, 0x09, NULL, 0), 0); /* a new one runs */
+    assert_int_equal(call_seq(78, BT_CMD_MEASURE_NOW, NULL, 0), 0); /* a new one runs */
     run_until_state(BT_STATE_IDLE, 5000);
     assert_int_equal(dev.log.count, 2);
     bt_record r;
@@ -236,7 +237,7 @@ static void erase_needs_the_token(void **state)
     bt_put_u32(arg, 12345u);
     assert_int_equal(call(0x0B, arg, 4), 7);
     assert_int_equal(dev.log.count, 1);
-    bt_put_u32(arg, dev.log.epoch ^ 0x45524153u);
+    bt_put_u32(arg, dev.log.epoch ^ BT_ERASE_KEY);
     assert_int_equal(call(0x0B, arg, 4), 0);
     assert_int_equal(dev.log.count, 0);
     assert_int_equal(bt_get_u32(resp + 4), dev.log.epoch);
@@ -281,7 +282,7 @@ static void full_log_stops_and_flags(void **state)
     assert_false(brd.module_powered);
     assert_int_equal(call(0x09, NULL, 0), 6); /* MEASURE NOW refused: full */
     uint8_t token[4];
-    bt_put_u32(token, dev.log.epoch ^ 0x45524153u);
+    bt_put_u32(token, dev.log.epoch ^ BT_ERASE_KEY);
     assert_int_equal(call(0x0B, token, 4), 6); /* ERASE refused while armed */
     assert_int_equal(resp[4], 4);
     assert_int_equal(dev.log.count, 510);
@@ -353,6 +354,208 @@ static void shared_exchange_vectors(void **state)
             fail();
         }
     }
+}
+
+/* ---- the schedule from the clock (finding 3), surface checks, energy (finding 7) ---- */
+
+static uint32_t read_all(bt_record *out, uint32_t max)
+{
+    uint32_t n = 0;
+    for (; n < dev.log.count && n < max; n++) {
+        assert_true(bt_log_read(&dev.log, n, &out[n]) >= 0);
+    }
+    return n;
+}
+
+/* Finding 3: after an hour without power a 300 s plan used to catch up in a burst, 61 s
+ * apart, with the module powered 0 s before each request. */
+static void an_outage_gives_missed_stations_not_a_burst(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 300u, 30u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    for (int i = 0; i < 5000 && dev.log.count < 2; i++) {
+        bt_device_step(&dev);
+    }
+    assert_int_equal(dev.log.count, 2);
+    board_reboot(&brd, true, BT_RESET_POWER_ON); /* RTC on its backup cell */
+    board_advance(&brd, 3600u * 1000u);          /* an hour without power */
+    boot();
+    uint32_t warmups[40], n_warm = 0;
+    bool was_on = false;
+    for (int i = 0; i < 200000 && bt_device_state(&dev) != BT_STATE_DONE; i++) {
+        uint64_t since = brd.module_on_since_ms; /* set by the board when it powers up */
+        bt_device_step(&dev);
+        if (!brd.module_powered && was_on && n_warm < 40) {
+            warmups[n_warm++] = (uint32_t)((brd.now_ms - since) / 1000u);
+        }
+        was_on = brd.module_powered;
+    }
+    bt_record recs[64];
+    uint32_t n = read_all(recs, 64);
+    uint32_t measured = 0, missed = 0, prev = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        if (recs[k].status & BT_REC_MISSED) {
+            missed += recs[k].attempts;
+            continue;
+        }
+        if (measured > 0) {
+            assert_true(recs[k].time - prev >= c.interval_s); /* never closer than planned */
+        }
+        prev = recs[k].time;
+        measured++;
+    }
+    assert_int_equal(measured + missed, 30u);
+    assert_true(missed >= 12u); /* the hour's stations, plus the one cut short */
+    for (uint32_t k = 0; k < n_warm; k++) {
+        assert_true(warmups[k] >= c.warmup_s + c.averaging_s); /* every one warmed up */
+    }
+    assert_true(dev.faults & BT_FAULT_MISSED);
+}
+
+/* A stuck bit in the record memory used to keep the module on for an hour, 59 faults,
+ * and the log never advanced: now the slot is skipped, and a log that keeps failing
+ * leaves the module off. */
+static void a_failing_log_backs_off(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 300u, 12u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    xmem_sim_stick(&brd.records, BT_RECORD_PAGE_BYTES + 20u, 7, false); /* slot 0, copy A */
+    run_until_state(BT_STATE_DONE, 400000);
+    assert_int_equal(dev.log.count, 12); /* the bad slot was skipped */
+    assert_true(dev.faults & BT_FAULT_LOG_RETIRED);
+    /* now every write fails: after BT_LOG_BACKOFF failed measurements the module stays
+     * off; each station's time only probes the log */
+    assert_int_equal(call(BT_CMD_DISARM, NULL, 0), 0);
+    uint32_t now = (uint32_t)(brd.now_ms / 1000u);
+    c = continuous(now + 600u, 300u, 12u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    xmem_sim_wear_limit(&brd.records, 1);
+    for (uint32_t p = 0; p < XMEM_SIM_MAX_PAGES; p++) {
+        brd.records.page_writes[p] = 2; /* worn out */
+    }
+    bt_status_report before;
+    bt_device_status(&dev, &before);
+    run_until_state(BT_STATE_DONE, 400000);
+    bt_status_report after;
+    bt_device_status(&dev, &after);
+    uint32_t module_s = after.module_on_s - before.module_on_s;
+    assert_true(module_s <= BT_LOG_BACKOFF * (c.warmup_s + c.averaging_s + 2u));
+    assert_int_equal(dev.log.count, 12); /* nothing written, nothing lost */
+}
+
+/* Finding 6: MEASURE NOW while armed used up a station. */
+static void a_surface_check_is_not_a_station(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 900u, 300u, 3u);
+    assert_int_equal(set_config(&c), 0);
+    brd.jump_when_idle = false; /* stay at T0 while the surface check runs */
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 0);
+    for (int i = 0; i < 1000 && dev.log.count == 0; i++) {
+        board_advance(&brd, 1000u);
+        bt_device_step(&dev);
+    }
+    assert_int_equal(dev.log.count, 1);
+    brd.jump_when_idle = true;
+    run_until_state(BT_STATE_DONE, 20000);
+    bt_record recs[8];
+    uint32_t n = read_all(recs, 8);
+    assert_int_equal(n, 4);
+    assert_true(recs[0].status & BT_REC_SURFACE);
+    for (uint32_t k = 1; k < 4; k++) {
+        assert_false(recs[k].status & (BT_REC_SURFACE | BT_REC_MISSED));
+        assert_int_equal(recs[k].time, T0 + 900u + 300u * (k - 1u) + c.averaging_s);
+    }
+}
+
+/* Finding 7: SET_TIME backwards used to wrap the awake time (4294957 s), and a reset
+ * lost the account. */
+static void the_energy_account_is_monotonic_and_survives_resets(void **state)
+{
+    (void)state;
+    set_time(T0);
+    bt_config c = continuous(T0 + 600u, 900u, 2u);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    run_until_state(BT_STATE_DONE, 20000);
+    board_advance(&brd, 3u * 1000u);
+    set_time(T0 - 86400u); /* a day backwards */
+    bt_status_report s1;
+    bt_device_status(&dev, &s1);
+    assert_true(s1.awake_s < 3600u);
+    assert_true(s1.module_on_s >= 2u * 120u && s1.module_on_s <= 2u * 125u);
+    assert_int_equal(call(BT_CMD_DISARM, NULL, 0), 0); /* a save */
+    board_reboot(&brd, true, BT_RESET_WATCHDOG);
+    boot();
+    bt_status_report s2;
+    bt_device_status(&dev, &s2);
+    assert_int_equal(s2.module_on_s, s1.module_on_s);
+    assert_true(s2.awake_s >= s1.awake_s && s2.awake_s <= s1.awake_s + 1u);
+    /* stored in whole seconds: up to a second of module time may go */
+    assert_true(s2.energy_j + BT_MODULE_POWER_MW / 1000u >= s1.energy_j);
+    assert_true(s2.energy_j <= s1.energy_j + 1u);
+}
+
+/* Finding 5: readings above 327.67 degC overflowed the int16 (undefined behaviour). */
+static void a_borehole_beyond_the_record_range_is_flagged(void **state)
+{
+    (void)state;
+    set_time(T0);
+    brd.rtd.rtd_ohm = bt_rtd_resistance(100.0, 340.0);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 0);
+    run_until_state(BT_STATE_IDLE, 5000);
+    bt_record r;
+    assert_int_equal(bt_log_read(&dev.log, 0, &r), BT_LOG_OK);
+    assert_false(r.status & BT_REC_OK_BOREHOLE);
+    assert_int_equal(r.borehole_temp_c100, INT16_MIN);
+    assert_true(r.faults & BT_FAULT_RTD);
+    brd.rtd.rtd_ohm = bt_rtd_resistance(100.0, 300.0);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 0);
+    run_until_state(BT_STATE_IDLE, 5000);
+    assert_int_equal(bt_log_read(&dev.log, 1, &r), BT_LOG_OK);
+    assert_true(r.status & BT_REC_OK_BOREHOLE);
+    assert_true(r.borehole_temp_c100 > 29900 && r.borehole_temp_c100 < 30100);
+}
+
+/* A damaged record is downloaded as its placeholder, every other one intact. */
+static void a_download_names_the_damaged_record(void **state)
+{
+    (void)state;
+    set_time(T0);
+    for (int k = 0; k < 5; k++) {
+        assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 0);
+        run_until_state(BT_STATE_IDLE, 5000);
+    }
+    uint32_t slot = dev.log.slot_of[2];
+    uint32_t a = BT_RECORD_PAGE_BYTES + slot * BT_RECORD_SIZE;
+    brd.records.data[a + 30] ^= 0x5A;
+    brd.records.data[BT_RECORD_MEMORY_BYTES / 2u + a + 31] ^= 0xA5;
+    board_reboot(&brd, true, BT_RESET_POWER_ON);
+    boot();
+    assert_true(dev.faults & BT_FAULT_LOG_DAMAGED);
+    uint8_t arg[5];
+    bt_put_u32(arg, 0);
+    arg[4] = BT_READ_MAX;
+    assert_int_equal(call(BT_CMD_READ, arg, 5), BT_ST_OK);
+    assert_int_equal(resp[8], 5);
+    for (uint32_t k = 0; k < 5; k++) {
+        bt_record r;
+        assert_int_equal(bt_record_decode(resp + 9 + 64 * k, &r), 0);
+        assert_int_equal(r.seq, k);
+        assert_int_equal((r.status & BT_REC_DAMAGED) != 0, k == 2);
+        assert_int_equal((r.status & BT_REC_OK_ANGLES) != 0, k != 2);
+    }
+    assert_int_equal(call(BT_CMD_STATUS, NULL, 0), BT_ST_OK);
+    assert_int_equal(bt_get_u32(resp + 38), 1u); /* damaged records, after reset cause */
 }
 
 /* ---- power cut at every memory write of a whole session ---------------------------- */
@@ -431,7 +634,7 @@ static void session_script(session *ses)
         return;
     }
     note_settings(ses);
-    bt_put_u32(arg, dev.log.epoch ^ 0x45524153u);
+    bt_put_u32(arg, dev.log.epoch ^ BT_ERASE_KEY);
     if (!try_call(0x0B, arg, 4)) {
         return;
     }
@@ -484,13 +687,18 @@ static void power_cut_at_every_write_of_a_session(void **state)
             bt_device_init(&dev, &brd.hal);
             session_script(NULL);
             assert_false(powered());
+            /* what the log had committed when the power died */
+            uint32_t pre_epoch = dev.log.epoch, pre_count = dev.log.count;
             board_reboot(&brd, true, BT_RESET_POWER_ON);
             bt_device_init(&dev, &brd.hal);
             assert_true(dev.log_ok);
-            /* every stored record is the reference record of its epoch and place */
+            /* exactly the committed records (an erase cut after its marker has happened),
+             * each the reference record of its epoch and place */
             uint32_t e = dev.log.epoch - 1u;
             assert_true(e < 2u);
-            assert_true(dev.log.count <= ref.counts[e]);
+            assert_true((dev.log.epoch == pre_epoch && dev.log.count == pre_count) ||
+                        (dev.log.epoch == pre_epoch + 1u && dev.log.count == 0));
+            assert_int_equal(dev.log.damaged, 0);
             for (uint32_t k = 0; k < dev.log.count; k++) {
                 uint8_t raw[BT_RECORD_SIZE];
                 assert_int_equal(bt_log_read_raw(&dev.log, k, raw), BT_LOG_OK);
@@ -530,6 +738,12 @@ int main(void)
         cmocka_unit_test_setup(full_log_stops_and_flags, setup),
         cmocka_unit_test_setup(full_log_download_efficiency, setup),
         cmocka_unit_test_setup(shared_exchange_vectors, setup),
+        cmocka_unit_test_setup(an_outage_gives_missed_stations_not_a_burst, setup),
+        cmocka_unit_test_setup(a_failing_log_backs_off, setup),
+        cmocka_unit_test_setup(a_surface_check_is_not_a_station, setup),
+        cmocka_unit_test_setup(the_energy_account_is_monotonic_and_survives_resets, setup),
+        cmocka_unit_test_setup(a_borehole_beyond_the_record_range_is_flagged, setup),
+        cmocka_unit_test_setup(a_download_names_the_damaged_record, setup),
         cmocka_unit_test(power_cut_at_every_write_of_a_session),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
