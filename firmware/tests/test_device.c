@@ -65,14 +65,14 @@ static void set_time(uint32_t t)
 {
     uint8_t arg[4];
     bt_put_u32(arg, t);
-    assert_int_equal(call(0x03, arg, 4), 0);
+    assert_int_equal(call(BT_CMD_SET_TIME, arg, 4), 0);
 }
 
 static uint8_t set_config(const bt_config *c)
 {
     uint8_t raw[BT_CONFIG_SIZE];
     bt_config_encode(c, raw);
-    return call(0x05, raw, sizeof raw);
+    return call(BT_CMD_SET_CONFIG, raw, sizeof raw);
 }
 
 static bt_config continuous(uint32_t first, uint32_t interval, uint16_t count)
@@ -108,15 +108,15 @@ static int setup(void **state)
 static void fresh_tool_reports_itself_and_refuses_to_arm(void **state)
 {
     (void)state;
-    assert_int_equal(call(0x01, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_INFO, NULL, 0), 0);
     assert_int_equal(resp[4], BT_FW_MAJOR);
     assert_int_equal(bt_get_u32(resp + 12), 510u); /* capacity */
     assert_int_equal(bt_get_u32(resp + 16), 0u);   /* records */
     assert_int_equal(resp[24], 0);                 /* clock not set */
-    assert_int_equal(call(0x06, NULL, 0), 6);      /* E_STATE */
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 6);      /* E_STATE */
     assert_int_equal(resp[4], 1);                  /* clock not set */
     set_time(T0);
-    assert_int_equal(call(0x06, NULL, 0), 6);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 6);
     assert_int_equal(resp[4], 2); /* no schedule */
 }
 
@@ -125,7 +125,7 @@ static void bad_requests_change_nothing(void **state)
     (void)state;
     assert_int_equal(call(0x33, NULL, 0), 3); /* unknown */
     uint8_t two[2] = {1, 2};
-    assert_int_equal(call(0x03, two, 2), 4); /* SET_TIME with 2 bytes */
+    assert_int_equal(call(BT_CMD_SET_TIME, two, 2), 4); /* SET_TIME with 2 bytes */
     bt_config c = continuous(T0 - 10u, 600u, 3u);
     set_time(T0);
     assert_int_equal(set_config(&c), 5);
@@ -134,7 +134,7 @@ static void bad_requests_change_nothing(void **state)
     assert_int_equal(set_config(&c), 5);
     assert_int_equal(resp[4], BT_CFG_INTERVAL_TOO_SHORT);
     /* a corrupted frame gets the NAK */
-    uint8_t req[3] = {1, 9, 0x01};
+    uint8_t req[3] = {1, 9, BT_CMD_INFO};
     uint8_t wire[16];
     size_t w = bt_frame_encode(req, 3, wire, sizeof wire);
     wire[1] ^= 0x20;
@@ -156,9 +156,9 @@ static void continuous_schedule_runs_and_records(void **state)
     set_time(T0);
     bt_config c = continuous(T0 + 600u, 900u, 3u);
     assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(0x06, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
     assert_int_equal(bt_get_u32(resp + 4), T0 + 600u); /* first due */
-    assert_int_equal(call(0x05, resp, 0), 4);        /* wrong length first */
+    assert_int_equal(call(BT_CMD_SET_CONFIG, resp, 0), 4);        /* wrong length first */
     assert_int_equal(set_config(&c), 6);             /* armed: refused */
     uint32_t kicks = brd.watchdog_kicks;
     run_until_state(BT_STATE_DONE, 5000);
@@ -168,7 +168,7 @@ static void continuous_schedule_runs_and_records(void **state)
     uint8_t arg[5];
     bt_put_u32(arg, 0);
     arg[4] = 15;
-    assert_int_equal(call(0x0A, arg, 5), 0);
+    assert_int_equal(call(BT_CMD_READ, arg, 5), 0);
     assert_int_equal(resp[8], 3);
     uint32_t crc = BT_CRC32_INIT;
     for (uint32_t k = 0; k < 3; k++) {
@@ -183,10 +183,10 @@ static void continuous_schedule_runs_and_records(void **state)
         assert_true(r.status & BT_REC_OK_BOREHOLE);
         assert_int_equal(r.attempts, 1);
     }
-    assert_int_equal(call(0x0C, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_LOG_CRC, NULL, 0), 0);
     assert_int_equal(bt_get_u32(resp + 4), 3);
     assert_int_equal(bt_get_u32(resp + 8), crc);
-    assert_int_equal(call(0x08, NULL, 0), 0); /* STATUS: energy account */
+    assert_int_equal(call(BT_CMD_STATUS, NULL, 0), 0); /* STATUS: energy account */
     assert_int_equal(resp[4], BT_STATE_DONE);
     uint32_t module_s = bt_get_u32(resp + 7);
     assert_true(module_s >= 3u * 120u && module_s <= 3u * 125u);
@@ -217,7 +217,7 @@ static void silent_module_gives_a_failed_record_after_retries(void **state)
     (void)state;
     brd.stub_silent = true;
     set_time(T0);
-    assert_int_equal(call(0x09, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 0);
     run_until_state(BT_STATE_IDLE, 5000);
     bt_record r;
     assert_int_equal(bt_log_read(&dev.log, 0, &r), BT_LOG_OK);
@@ -231,14 +231,14 @@ static void erase_needs_the_token(void **state)
 {
     (void)state;
     set_time(T0);
-    assert_int_equal(call(0x09, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 0);
     run_until_state(BT_STATE_IDLE, 5000);
     uint8_t arg[4];
     bt_put_u32(arg, 12345u);
-    assert_int_equal(call(0x0B, arg, 4), 7);
+    assert_int_equal(call(BT_CMD_ERASE, arg, 4), 7);
     assert_int_equal(dev.log.count, 1);
     bt_put_u32(arg, dev.log.epoch ^ BT_ERASE_KEY);
-    assert_int_equal(call(0x0B, arg, 4), 0);
+    assert_int_equal(call(BT_CMD_ERASE, arg, 4), 0);
     assert_int_equal(dev.log.count, 0);
     assert_int_equal(bt_get_u32(resp + 4), dev.log.epoch);
 }
@@ -249,7 +249,7 @@ static void power_loss_keeps_records_and_blocks_until_clock_set(void **state)
     set_time(T0);
     bt_config c = continuous(T0 + 600u, 900u, 5u);
     assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(0x06, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
     for (int i = 0; i < 5000 && dev.log.count < 2; i++) {
         bt_device_step(&dev);
     }
@@ -276,14 +276,14 @@ static void full_log_stops_and_flags(void **state)
     set_time(T0);
     bt_config c = continuous(T0 + 600u, 130u, 600u);
     assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(0x06, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
     run_until_state(BT_STATE_FULL, 200000);
     assert_int_equal(dev.log.count, 510);
     assert_false(brd.module_powered);
-    assert_int_equal(call(0x09, NULL, 0), 6); /* MEASURE NOW refused: full */
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), 6); /* MEASURE NOW refused: full */
     uint8_t token[4];
     bt_put_u32(token, dev.log.epoch ^ BT_ERASE_KEY);
-    assert_int_equal(call(0x0B, token, 4), 6); /* ERASE refused while armed */
+    assert_int_equal(call(BT_CMD_ERASE, token, 4), 6); /* ERASE refused while armed */
     assert_int_equal(resp[4], 4);
     assert_int_equal(dev.log.count, 510);
 }
@@ -296,18 +296,18 @@ static void full_log_download_efficiency(void **state)
     set_time(T0);
     bt_config c = continuous(T0 + 600u, 130u, 600u);
     assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(0x06, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
     run_until_state(BT_STATE_FULL, 200000);
     uint32_t wire_bytes = 0, trips = 0, payload = 0, crc = BT_CRC32_INIT;
     for (uint32_t index = 0; index < dev.log.count; trips++) {
         uint8_t arg[5];
         bt_put_u32(arg, index);
         arg[4] = 15;
-        uint8_t req[8] = {1, (uint8_t)(trips % 255u + 1u), 0x0A};
+        uint8_t req[8] = {1, (uint8_t)(trips % 255u + 1u), BT_CMD_READ};
         memcpy(req + 3, arg, 5);
         uint8_t wire[BT_FRAME_MAX_WIRE];
         wire_bytes += (uint32_t)bt_frame_encode(req, 8, wire, sizeof wire);
-        assert_int_equal(call_seq(req[1], 0x0A, arg, 5), 0);
+        assert_int_equal(call_seq(req[1], BT_CMD_READ, arg, 5), 0);
         wire_bytes += (uint32_t)bt_frame_encode(resp, resp_len, wire, sizeof wire);
         uint32_t n = resp[8];
         for (uint32_t k = 0; k < n; k++) {
@@ -316,7 +316,7 @@ static void full_log_download_efficiency(void **state)
         payload += n * 64u;
         index += n;
     }
-    assert_int_equal(call(0x0C, NULL, 0), 0);
+    assert_int_equal(call(BT_CMD_LOG_CRC, NULL, 0), 0);
     assert_int_equal(bt_get_u32(resp + 8), crc);
     double efficiency = (double)payload / (double)wire_bytes;
     double seconds = (double)wire_bytes * 10.0 / 115200.0; /* 8N1: 10 bits a byte */
@@ -620,27 +620,27 @@ static void session_script(session *ses)
 {
     uint8_t arg[BT_CONFIG_SIZE];
     bt_put_u32(arg, T0);
-    if (!try_call(0x03, arg, 4)) {
+    if (!try_call(BT_CMD_SET_TIME, arg, 4)) {
         return;
     }
     bt_config c = continuous(T0 + 600u, 130u, 3u);
     bt_config_encode(&c, arg);
-    if (!try_call(0x05, arg, BT_CONFIG_SIZE) || !try_call(0x06, NULL, 0)) {
+    if (!try_call(BT_CMD_SET_CONFIG, arg, BT_CONFIG_SIZE) || !try_call(BT_CMD_ARM, NULL, 0)) {
         return;
     }
     note_settings(ses);
     want_records = 3;
-    if (!run_while_powered(have_records, 20000) || !try_call(0x07, NULL, 0)) {
+    if (!run_while_powered(have_records, 20000) || !try_call(BT_CMD_DISARM, NULL, 0)) {
         return;
     }
     note_settings(ses);
     bt_put_u32(arg, dev.log.epoch ^ BT_ERASE_KEY);
-    if (!try_call(0x0B, arg, 4)) {
+    if (!try_call(BT_CMD_ERASE, arg, 4)) {
         return;
     }
     c = continuous((uint32_t)(brd.now_ms / 1000u) + 600u, 140u, 4u);
     bt_config_encode(&c, arg);
-    if (!try_call(0x05, arg, BT_CONFIG_SIZE) || !try_call(0x06, NULL, 0)) {
+    if (!try_call(BT_CMD_SET_CONFIG, arg, BT_CONFIG_SIZE) || !try_call(BT_CMD_ARM, NULL, 0)) {
         return;
     }
     note_settings(ses);
@@ -717,8 +717,8 @@ static void power_cut_at_every_write_of_a_session(void **state)
             uint32_t before = dev.log.count;
             uint8_t arg[4];
             bt_put_u32(arg, (uint32_t)(brd.now_ms / 1000u));
-            assert_true(try_call(0x03, arg, 4));
-            assert_true(try_call(0x09, NULL, 0));
+            assert_true(try_call(BT_CMD_SET_TIME, arg, 4));
+            assert_true(try_call(BT_CMD_MEASURE_NOW, NULL, 0));
             want_records = before + 1u;
             assert_true(run_while_powered(have_records, 20000));
         }
