@@ -54,9 +54,10 @@ FUZZ_SECONDS ?= 20
 firmware-fuzz: system-deps
 	CC=clang cmake -S firmware -B build/fuzz -DCMAKE_BUILD_TYPE=Debug -DBT_TESTS=OFF -DBT_FUZZ=ON
 	cmake --build build/fuzz -j2
-	mkdir -p build/fuzz/corpus-protocol build/fuzz/corpus-log
+	mkdir -p build/fuzz/corpus-protocol build/fuzz/corpus-log build/fuzz/corpus-decoders
 	build/fuzz/fuzz_protocol -max_total_time=$(FUZZ_SECONDS) -max_len=2048 build/fuzz/corpus-protocol
 	build/fuzz/fuzz_log_mount -max_total_time=$(FUZZ_SECONDS) -max_len=4096 build/fuzz/corpus-log
+	build/fuzz/fuzz_decoders -max_total_time=$(FUZZ_SECONDS) -max_len=256 build/fuzz/corpus-decoders
 
 # Cross-compile the Cortex-M0+ image and print its size report.
 firmware-arm: system-deps

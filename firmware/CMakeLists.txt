@@ -15,8 +15,9 @@ add_compile_definitions(BT_RECORD_MEMORY_BYTES=${BT_RECORD_MEMORY_BYTES}u
 add_compile_options(-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion)
 if(BT_FUZZ)
     # instrument everything for coverage and sanitizers; the targets add the fuzzer main
-    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -g)
-    add_link_options(-fsanitize=address,undefined)
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
+                        -fno-sanitize-recover=all -g)
+    add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 add_library(bt_core STATIC
@@ -61,7 +62,7 @@ target_link_libraries(boretrace-fw-sim PRIVATE bt_host_models bt_core m)
 target_compile_options(boretrace-fw-sim PRIVATE -Wno-conversion)
 
 if(BT_FUZZ)
-    foreach(name fuzz_protocol fuzz_log_mount)
+    foreach(name fuzz_protocol fuzz_log_mount fuzz_decoders)
         add_executable(${name} tests/${name}.c)
         target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
         target_link_options(${name} PRIVATE -fsanitize=fuzzer)

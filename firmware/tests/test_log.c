@@ -560,9 +560,9 @@ static int strike(fault_class f, const bt_log *log, uint32_t cut)
     case F_FLIP_ONE:
         xmem_sim_flip(&sim, addr_of(copy, s) + cut % 64u, (uint8_t)(cut % 8u));
         return -1;
-    case F_FLIP_BOTH:
+    case F_FLIP_BOTH: /* not both epoch fields: then the last record reads as garbage */
         xmem_sim_flip(&sim, addr_of(0, s) + cut % 64u, (uint8_t)(cut % 8u));
-        xmem_sim_flip(&sim, addr_of(1, s) + (cut * 7u) % 64u, (uint8_t)(cut % 3u));
+        xmem_sim_flip(&sim, addr_of(1, s) + 4u + (cut * 7u) % 60u, (uint8_t)(cut % 3u));
         return (int)k;
     case F_HEADERS:
         xmem_sim_flip(&sim, 12u + cut % 8u, 1);

@@ -154,7 +154,7 @@ int bt_schedule_next(const bt_config *cfg, uint32_t after, uint32_t *due)
 {
     if (cfg->mode == BT_MODE_CONTINUOUS) {
         uint64_t k = first_index_after(cfg, after);
-        if (k >= cfg->count) {
+        if (k >= cfg->count || (k > 0 && cfg->interval_s == 0)) { /* no interval: one station */
             return -1;
         }
         uint64_t t = (uint64_t)cfg->first_time + k * cfg->interval_s;
@@ -165,18 +165,19 @@ int bt_schedule_next(const bt_config *cfg, uint32_t after, uint32_t *due)
         return 0;
     }
     if (cfg->mode == BT_MODE_TIMED && cfg->n_times > 0) {
-        uint64_t day = after / DAY_S;
+        /* the earliest time of day, today or tomorrow, after `after` (in any order) */
+        uint64_t day = after / DAY_S, best = UINT64_MAX;
         for (uint64_t d = day; d <= day + 1u; d++) {
             for (uint32_t i = 0; i < cfg->n_times && i < BT_MAX_TIMES; i++) {
                 uint64_t t = d * DAY_S + (uint64_t)cfg->times_min[i] * 60u;
-                if (t > after) {
-                    if (t > BT_CLOCK_MAX_S) {
-                        return -1;
-                    }
-                    *due = (uint32_t)t;
-                    return 0;
+                if (cfg->times_min[i] < 1440u && t > after && t < best) {
+                    best = t;
                 }
             }
+        }
+        if (best <= BT_CLOCK_MAX_S) {
+            *due = (uint32_t)best;
+            return 0;
         }
     }
     return -1;

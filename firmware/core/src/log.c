@@ -157,15 +157,24 @@ static void read_copy(const bt_xmem *mem, uint32_t epoch, int copy, uint32_t slo
     c->kind = rec.epoch == epoch && rec.seq <= slot ? COPY_LIVE : COPY_OTHER;
 }
 
-/* A slot whose copies may hide a committed record nobody can read any more. Copy A is
- * written first, so a blank or foreign A means nothing was committed here; a bad A with
- * a blank B is a torn or retired slot. */
-static bool damaged_candidate(const slot_copy *a, const slot_copy *b)
+/* A slot whose copies may hide a committed record nobody can read any more: neither
+ * copy is valid, and one still carries this epoch in its first bytes, or neither can be
+ * read at all. A torn copy beside a sound one, and the garbage or damaged records of
+ * older epochs, are not. */
+static bool claims_epoch(const slot_copy *c, uint32_t epoch)
 {
-    if (a->kind == COPY_UNREAD) {
-        return b->kind != COPY_LIVE;
+    return c->kind == COPY_BAD && bt_get_u32(c->raw) == epoch;
+}
+
+static bool damaged_candidate(const slot_copy *a, const slot_copy *b, uint32_t epoch)
+{
+    bool a_lost = a->kind == COPY_BAD || a->kind == COPY_UNREAD;
+    bool b_lost = b->kind == COPY_BAD || b->kind == COPY_UNREAD;
+    if (!a_lost || !b_lost) {
+        return false;
     }
-    return a->kind == COPY_BAD && (b->kind == COPY_BAD || b->kind == COPY_UNREAD);
+    return (a->kind == COPY_UNREAD && b->kind == COPY_UNREAD) || claims_epoch(a, epoch) ||
+           claims_epoch(b, epoch);
 }
 
 static void note_damaged(bt_log *log)
@@ -213,7 +222,7 @@ static void scan(bt_log *log, bool repair, scan_info *info)
                     log->unrepaired++;
                 }
             }
-        } else if (damaged_candidate(&a, &b)) {
+        } else if (damaged_candidate(&a, &b, log->epoch)) {
             pending++;
             last_candidate = s;
         }
@@ -227,6 +236,22 @@ static void scan(bt_log *log, bool repair, scan_info *info)
         log->next_slot = last_candidate + 1u;
     }
     log->end_slot = log->next_slot;
+}
+
+/* Formatting: blank copy A (else B) of every slot that would read as a damaged record. */
+static void blank_candidates(bt_log *log)
+{
+    uint8_t blank[BT_RECORD_SIZE];
+    memset(blank, 0xFF, sizeof blank);
+    for (uint32_t s = 0; s < log->capacity; s++) {
+        slot_copy a, b;
+        read_copy(log->mem, log->epoch, 0, s, &a, NULL);
+        read_copy(log->mem, log->epoch, 1, s, &b, NULL);
+        if (damaged_candidate(&a, &b, log->epoch) &&
+            durable_write(log->mem, slot_addr(log->mem, 0, s), blank, sizeof blank) != BT_LOG_OK) {
+            (void)durable_write(log->mem, slot_addr(log->mem, 1, s), blank, sizeof blank);
+        }
+    }
 }
 
 /* The newest epoch slot 0 shows (an erase writes its marker there first). */
@@ -265,8 +290,9 @@ bt_log_status bt_log_mount(bt_log *log, const bt_xmem *mem)
         log->epoch = 1; /* no header: first look at the records with the first epoch */
     }
     scan(log, true, &info);
-    if (ea == 0 && eb == 0 && info.max_epoch > log->epoch) {
-        /* both headers lost: the records themselves say which epoch is current */
+    if (info.max_epoch > log->epoch) {
+        /* the epoch only grows: a valid block of a newer epoch than the headers say means
+         * they are stale or lost, and the records themselves tell the current one */
         log->epoch = info.max_epoch;
         scan(log, true, &info);
     }
@@ -274,7 +300,9 @@ bt_log_status bt_log_mount(bt_log *log, const bt_xmem *mem)
         if (info.any_unread) {
             return BT_LOG_EIO; /* unformatted or unreadable: cannot tell */
         }
-        /* an unformatted memory: whatever it holds is no record */
+        /* an unformatted memory: whatever it holds is no record, and once the headers
+         * exist no leftover garbage may read as a damaged one */
+        blank_candidates(log);
         log->count = log->damaged = log->next_slot = log->end_slot = 0;
     }
     for (int copy = 0; copy < 2; copy++) {
