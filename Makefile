@@ -52,7 +52,8 @@ firmware-test: firmware firmware-arm firmware-fuzz
 # libFuzzer targets (clang), each run for a bounded time.
 FUZZ_SECONDS ?= 20
 firmware-fuzz: system-deps
-	CC=clang cmake -S firmware -B build/fuzz -DCMAKE_BUILD_TYPE=Debug -DBT_TESTS=OFF -DBT_FUZZ=ON
+	CC=clang cmake -S firmware -B build/fuzz -DCMAKE_BUILD_TYPE=Debug -DBT_TESTS=OFF -DBT_FUZZ=ON \
+	  -DBT_RECORD_MEMORY_BYTES=8192
 	cmake --build build/fuzz -j2
 	mkdir -p build/fuzz/corpus-protocol build/fuzz/corpus-log build/fuzz/corpus-decoders
 	build/fuzz/fuzz_protocol -max_total_time=$(FUZZ_SECONDS) -max_len=2048 build/fuzz/corpus-protocol

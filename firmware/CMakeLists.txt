@@ -13,6 +13,11 @@ add_compile_definitions(BT_RECORD_MEMORY_BYTES=${BT_RECORD_MEMORY_BYTES}u
                         BT_RECORD_PAGE_BYTES=${BT_RECORD_PAGE_BYTES}u)
 
 add_compile_options(-Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion)
+option(BT_SANITIZE "Host builds: stop at any undefined behaviour (UBSan)" ON)
+if(BT_SANITIZE AND NOT BT_FUZZ AND NOT CMAKE_CROSSCOMPILING)
+    add_compile_options(-fsanitize=undefined,float-cast-overflow -fno-sanitize-recover=all)
+    add_link_options(-fsanitize=undefined,float-cast-overflow)
+endif()
 if(BT_FUZZ)
     # instrument everything for coverage and sanitizers; the targets add the fuzzer main
     add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow

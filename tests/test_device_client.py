@@ -65,6 +65,10 @@ def test_the_pc_refuses_exactly_what_the_firmware_refuses(tool):
         Config("continuous", first_time=T0 + 600, interval_s=600, count=3, warmup_s=0),
         Config("continuous", first_time=T0 + 600, interval_s=600, count=3, latitude_deg=91),
         Config("continuous", first_time=T0 + 600, interval_s=600, count=3, rtd_gain=1.2),
+        Config("continuous", first_time=T0 + 600, interval_s=600, count=3, rtd_offset_c=400),
+        Config("continuous", first_time=T0 + 600, interval_s=600, count=3, rtd_offset_c=-50),
+        Config("continuous", first_time=T0 + 600, interval_s=2**31, count=3),
+        Config("continuous", first_time=2**32 - 1000, interval_s=600, count=1),
     ]
     for cfg in cases:
         expected = cfg.problem(T0)
@@ -75,7 +79,7 @@ def test_the_pc_refuses_exactly_what_the_firmware_refuses(tool):
             assert err.reply.status == 5
             got = err.reply.data[0]
         assert got == expected, cfg
-    assert {c.problem(T0) for c in cases} == set(range(13)) - {1}  # every rule exercised
+    assert {c.problem(T0) for c in cases} == set(range(14)) - {1}  # every rule exercised
 
 
 def test_config_round_trips_through_the_tool(tool):

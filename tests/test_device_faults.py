@@ -32,9 +32,10 @@ class Tool:
         self.proc: subprocess.Popen[str] | None = None
         self.names: dict[str, str] = {}
 
-    def start(self, *extra: str) -> str:
+    def start(self, *extra: str, jump: bool = True) -> str:
+        start = [] if "--start-time" in extra else ["--start-time", str(T0)]
         self.proc = subprocess.Popen(
-            [str(SIM), "--state", str(self.state), "--jump", "--start-time", str(T0), *extra],
+            [str(SIM), "--state", str(self.state), *(["--jump"] if jump else []), *start, *extra],
             stdout=subprocess.PIPE,
             text=True,
         )
@@ -193,3 +194,80 @@ def test_power_cut_mid_run_keeps_records_and_resumes(tool):
         time.sleep(0.02)
     assert client.info().records == 12
     client.close()
+
+
+def control(tool: Tool, line: str) -> str:
+    """One line on the simulator's control channel, and its answer."""
+    fd = os.open(tool.names["control"], os.O_RDWR | os.O_NOCTTY)
+    try:
+        tty.setraw(fd)
+        os.write(fd, line.encode() + b"\n")
+        answer = b""
+        deadline = time.monotonic() + 5
+        while not answer.endswith(b"\n") and time.monotonic() < deadline:
+            if select.select([fd], [], [], 0.1)[0]:
+                answer += os.read(fd, 256)
+        return answer.decode().strip()
+    finally:
+        os.close(fd)
+
+
+def test_a_record_damaged_in_the_tools_memory_is_named_and_the_rest_arrive(tool, tmp_path):
+    """Both copies of one stored record destroyed: the download still verifies, returns
+    every other record intact, and marks that one damaged by its index."""
+    client = Client(tool.start(), timeout_s=1.0)
+    try:
+        fill(client, 6)
+        assert control(tool, "damage 2") == "ok"
+        records = client.download(tmp_path / "records.bin")
+    finally:
+        client.close()
+    assert [r.seq for r in records] == list(range(6))
+    assert [r.damaged for r in records] == [False, False, True, False, False, False]
+    assert all(r.has_angles for k, r in enumerate(records) if k != 2)
+    assert not records[2].has_angles and records[2].time == 0
+    tool.stop()  # and after a reboot the tool itself reports it
+    client = Client(tool.start(), timeout_s=1.0)
+    try:
+        status = client.status()
+        assert status.damaged == 1
+        assert "damaged records in the log" in status.faults
+    finally:
+        client.close()
+
+
+def test_after_an_outage_no_burst_and_every_measurement_warmed_up(tool):
+    """A 300 s plan, power off for an hour: the stations that passed are one missed entry,
+    the rest are measured on their times, never closer than the interval, each after a
+    full warm-up (the stub module answers after the averaging time, so a record's time is
+    its station time + averaging when the warm-up was full)."""
+    client = Client(tool.start("--rtc-backup"), timeout_s=1.0)
+    cfg = Config("continuous", first_time=T0 + 300, interval_s=300, count=20)
+    try:
+        client.set_time(T0)
+        client.set_config(cfg)
+        # the power fails while the third record is written (two page writes a record)
+        assert control(tool, "cut-after 5") == "ok"
+        client.arm()
+        assert tool.proc.wait(timeout=30) == 3
+    finally:
+        client.close()
+    # an hour passes without power; the RTC keeps time on its backup cell
+    when = cfg.first_time + 2 * cfg.interval_s + cfg.averaging_s + 3600
+    client = Client(tool.start("--rtc-backup", "--start-time", str(when)), timeout_s=1.0)
+    try:
+        deadline = time.monotonic() + 60
+        while client.status().state != "done":
+            assert time.monotonic() < deadline
+            time.sleep(0.02)
+        records = client.download(Path(tool.state) / "download.bin")
+    finally:
+        client.close()
+    measured = [r for r in records if r.has_angles]
+    missed = [r for r in records if r.missed]
+    assert missed and sum(r.missed for r in missed) + len(measured) == cfg.count
+    times = [r.time for r in measured]
+    assert all(b - a >= cfg.interval_s for a, b in zip(times, times[1:]))
+    stations = {cfg.first_time + k * cfg.interval_s for k in range(cfg.count)}
+    assert all(r.time - cfg.averaging_s in stations for r in measured)
+    assert sum(r.missed for r in missed) >= 3600 // cfg.interval_s  # the hour's stations

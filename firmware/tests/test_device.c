@@ -32,7 +32,9 @@ static void boot(void)
 static uint8_t call_seq(uint8_t seq, uint8_t cmd, const uint8_t *arg, size_t n)
 {
     uint8_t req[128] = {1, seq, cmd};
-    memcpy(req + 3, arg, n);
+    if (n > 0) {
+        memcpy(req + 3, arg, n);
+    }
     uint8_t wire[BT_FRAME_MAX_WIRE];
     size_t w = bt_frame_encode(req, n + 3, wire, sizeof wire);
     board_queue_put(&brd.pc_in, wire, w);
@@ -605,7 +607,9 @@ static bool try_call(uint8_t cmd, const uint8_t *arg, size_t n)
     }
     seq_no = (uint8_t)(seq_no % 255u + 1u);
     uint8_t req[128] = {1, seq_no, cmd};
-    memcpy(req + 3, arg, n);
+    if (n > 0) {
+        memcpy(req + 3, arg, n);
+    }
     uint8_t wire[BT_FRAME_MAX_WIRE];
     board_queue_put(&brd.pc_in, wire, bt_frame_encode(req, n + 3, wire, sizeof wire));
     bt_device_step(&dev);

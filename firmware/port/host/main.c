@@ -154,6 +154,23 @@ static void control_command(int fd, char *cmd)
         reply_line(fd, "ok power-cut");
         usleep(100000); /* let the reply reach the reader before the link goes down */
         _exit(EXIT_POWER_CUT);
+    } else if (strcmp(word, "damage") == 0 && have == 2 && value >= 0 &&
+               (uint32_t)value < dev.log.count &&
+               dev.log.slot_of[(uint32_t)value] != BT_LOG_NO_SLOT) {
+        /* destroy both copies of record K (past the epoch field), as a failing part would */
+        uint32_t slot = dev.log.slot_of[(uint32_t)value];
+        for (uint32_t copy = 0; copy < 2; copy++) {
+            uint32_t a = copy * (brd.records.size / 2u) + brd.records.page_size +
+                         slot * BT_RECORD_SIZE;
+            brd.records.data[a + 20u + copy] ^= 0x5Au;
+            uint32_t page = a - a % brd.records.page_size;
+            if (records_file.fd >= 0 &&
+                pwrite(records_file.fd, brd.records.data + page, brd.records.page_size, page) !=
+                    (ssize_t)brd.records.page_size) {
+                die("write state file");
+            }
+        }
+        snprintf(out, sizeof out, "ok");
     } else if (strcmp(word, "cut-after") == 0 && have == 2 && value >= 1) {
         xmem_sim_cut_after(&brd.records, (uint32_t)value);
         xmem_sim_cut_after(&brd.settings, (uint32_t)value);

@@ -348,9 +348,14 @@ def status() -> None:
     """State, battery, energy used, faults, temperatures, next measurement."""
     s = _client().status()
     click.echo(
-        f"state {s.state}; {s.taken} measurements taken; "
+        f"state {s.state}; {s.taken} stations done (measured or missed); "
         f"next {_iso(s.next_due) if s.next_due else '-'}"
     )
+    if s.missed or s.damaged:
+        click.echo(
+            f"{s.missed} stations missed since the tool started; "
+            f"{s.damaged} records damaged in its memory"
+        )
     click.echo(
         f"battery {s.battery_mv} mV; module on {s.module_on_s} s, controller awake "
         f"{s.awake_s} s, energy {s.energy_j} J"
@@ -410,6 +415,21 @@ def download(job: Path, txt_file: Path | None, csv_file: Path | None) -> None:
             write_records(records, path, fmt)
             click.echo(f"wrote {path}")
     click.echo(f"{len(records)} records verified (CRC-32 {crc:08x}); wrote {job / 'raw'}")
+    damaged = [r.seq for r in records if r.damaged]
+    if damaged:
+        click.echo(
+            f"warning: {len(damaged)} record(s) damaged in the tool's memory, no data: "
+            + ", ".join(f"#{k}" for k in damaged),
+            err=True,
+        )
+    missed = [r for r in records if r.missed]
+    if missed:
+        click.echo(
+            f"note: {sum(r.missed for r in missed)} station(s) passed unmeasured "
+            "(the tool had no power or could not record): "
+            + ", ".join(f"{r.missed} up to {_iso(r.time)}" for r in missed),
+            err=True,
+        )
 
 
 @_command("erase")

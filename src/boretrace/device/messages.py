@@ -54,6 +54,7 @@ STATE_REASON = {
     3: "the record log is full",
     4: "the tool is armed: disarm it first",
     5: "the tool is not armed",
+    6: "the tool's record memory does not answer",
 }
 
 CONFIG_REASON = {
@@ -68,7 +69,8 @@ CONFIG_REASON = {
     9: "times of day must be increasing without duplicates",
     10: "two times of day are closer than warm-up + averaging + 5 s",
     11: "latitude, longitude or altitude out of range",
-    12: "the PT100 gain must be within 0.9 to 1.1",
+    12: "the PT100 gain must be within 0.9 to 1.1 and the offset within ±50 °C",
+    13: "the last measurement lies beyond the tool clock's range (year 2106)",
 }
 
 STATES = {0: "idle", 1: "armed", 2: "measuring", 3: "done", 4: "full"}
@@ -84,9 +86,19 @@ FAULTS = {
     0x0080: "watchdog reset",
     0x0100: "low battery",
     0x0200: "settings memory error",
+    0x0400: "damaged records in the log",
+    0x0800: "bad memory slot skipped",
+    0x1000: "stations missed",
+    0x2000: "crash reset",
 }
 
 MIN_GAP_MARGIN_S = 5
+RTD_OFFSET_MAX_MC = 50_000
+CLOCK_MAX_S = 0xFFFF_FFFF
+STATION_SLACK_S = 14_400  # the last station's averaging and retries must fit the clock
+
+REC_DAMAGED = 0x0040
+REC_MISSED = 0x0080
 
 
 def fault_names(bits: int) -> list[str]:
@@ -166,10 +178,13 @@ class Status:
     taken: int
     fault_log_entries: int
     reset_cause: int
+    damaged: int = 0  # records the log reports damaged (firmware 1.1)
+    missed: int = 0  # stations missed since the tool booted (firmware 1.1)
 
     @classmethod
     def parse(cls, data: bytes) -> Status:
         f = struct.unpack_from("<BHIIIIhhIIHB", data)
+        extra = struct.unpack_from("<II", data, 34) if len(data) >= 42 else (0, 0)
         return cls(
             STATES.get(f[0], str(f[0])),
             f[1],
@@ -183,6 +198,7 @@ class Status:
             f[9],
             f[10],
             f[11],
+            *extra,
         )
 
 
@@ -232,6 +248,16 @@ class Record:
     @property
     def has_angles(self) -> bool:
         return bool(self.status & 0x01)
+
+    @property
+    def damaged(self) -> bool:
+        """The tool's memory lost this record (both copies): a placeholder, no data."""
+        return bool(self.status & REC_DAMAGED)
+
+    @property
+    def missed(self) -> int:
+        """Stations that passed unmeasured (0 for a measurement); ``time`` is the last."""
+        return self.attempts if self.status & REC_MISSED else 0
 
     @property
     def timestamp(self) -> datetime:
@@ -315,7 +341,10 @@ class Config:
             and -12000 <= self.altitude_m <= 12000
         ):
             return 11
-        if not 0.9 <= self.rtd_gain <= 1.1:
+        if not (
+            900_000 <= round(self.rtd_gain * 1e6) <= 1_100_000
+            and abs(round(self.rtd_offset_c * 1000)) <= RTD_OFFSET_MAX_MC
+        ):
             return 12
         if self.mode == "continuous":
             if self.count < 1:
@@ -324,6 +353,9 @@ class Config:
                 return 3
             if self.first_time <= now or self.first_time - now < self.warmup_s:
                 return 4
+            last = self.first_time + (self.count - 1) * self.interval_s
+            if last + STATION_SLACK_S > CLOCK_MAX_S:
+                return 13
         elif self.mode == "timed":
             t = self.times_min
             if not t:

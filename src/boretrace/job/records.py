@@ -32,6 +32,8 @@ STATUS_BITS = {
     0x08: "clock_set",
     0x10: "surface_check",
     0x20: "retried",
+    0x40: "damaged",
+    0x80: "missed_stations",
 }
 """Record status bits (docs/protocol.md) and the CSV column that shows each."""
 
@@ -165,6 +167,10 @@ def record_time(rec: Record) -> str:
 
 def status_words(rec: Record) -> str:
     """What went wrong or was special about a record, in words (``ok`` if nothing)."""
+    if rec.damaged:
+        return "damaged in the tool's memory: no data"
+    if rec.missed:
+        return f"{rec.missed} station(s) missed, the last due at this time"
     words = []
     if not rec.status & 0x01:
         words.append("no angles")
