@@ -96,7 +96,7 @@ def test_a_crew_configures_arms_and_downloads(port, tmp_path):
         deadline = time.monotonic() + 30
         while c.status().state != "done" and time.monotonic() < deadline:
             time.sleep(0.02)
-    assert "state done; 5 measurements taken" in run(port, "status")
+    assert "state done; 5 stations done" in run(port, "status")
     job = tmp_path / "job"
     assert "no such job folder" in run(port, "download", "--job", str(job), code=2)
     cal = make_cal(tmp_path)

@@ -3,6 +3,7 @@ order and without duplicates every time."""
 
 from __future__ import annotations
 
+import itertools
 import os
 import random
 import select
@@ -267,7 +268,7 @@ def test_after_an_outage_no_burst_and_every_measurement_warmed_up(tool):
     missed = [r for r in records if r.missed]
     assert missed and sum(r.missed for r in missed) + len(measured) == cfg.count
     times = [r.time for r in measured]
-    assert all(b - a >= cfg.interval_s for a, b in zip(times, times[1:]))
+    assert all(b - a >= cfg.interval_s for a, b in itertools.pairwise(times))
     stations = {cfg.first_time + k * cfg.interval_s for k in range(cfg.count)}
     assert all(r.time - cfg.averaging_s in stations for r in measured)
     assert sum(r.missed for r in missed) >= 3600 // cfg.interval_s  # the hour's stations

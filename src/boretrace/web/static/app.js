@@ -175,7 +175,7 @@ $("erase").addEventListener("click", () => {
 async function showStatus() {
   const s = await act("/api/status");
   if (!s) return null;
-  $("status").textContent = `state ${s.state}; ${s.taken} measurements taken; next ` +
+  $("status").textContent = `state ${s.state}; ${s.taken} stations done; next ` +
     `${s.next_due || "-"}\nbattery ${s.battery_mv} mV; module on ${s.module_on_s} s; energy ` +
     `${s.energy_j} J\nboard ${s.board_temp_c} degC; borehole ${s.borehole_temp_c ?? "-"} degC\n` +
     `faults: ${s.faults.join(", ") || "none"}`;
