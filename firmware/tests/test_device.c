@@ -88,6 +88,24 @@ static bt_config continuous(uint32_t first, uint32_t interval, uint16_t count)
     return c;
 }
 
+/* Set the clock to T0, configure a continuous schedule and arm it. */
+static bt_config armed_continuous(uint32_t first, uint32_t interval, uint16_t count)
+{
+    set_time(T0);
+    bt_config c = continuous(first, interval, count);
+    assert_int_equal(set_config(&c), 0);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    return c;
+}
+
+static void run_until_records(uint32_t n)
+{
+    for (int i = 0; i < 5000 && dev.log.count < n; i++) {
+        bt_device_step(&dev);
+    }
+    assert_int_equal(dev.log.count, n);
+}
+
 static void run_until_state(uint8_t state, int max_steps)
 {
     for (int i = 0; i < max_steps; i++) {
@@ -155,10 +173,7 @@ static void bad_requests_change_nothing(void **state)
 static void continuous_schedule_runs_and_records(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 900u, 3u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    bt_config c = armed_continuous(T0 + 600u, 900u, 3u);
     assert_int_equal(bt_get_u32(resp + 4), T0 + 600u); /* first due */
     assert_int_equal(call(BT_CMD_SET_CONFIG, resp, 0), 4);        /* wrong length first */
     assert_int_equal(set_config(&c), 6);             /* armed: refused */
@@ -248,13 +263,8 @@ static void erase_needs_the_token(void **state)
 static void power_loss_keeps_records_and_blocks_until_clock_set(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 900u, 5u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
-    for (int i = 0; i < 5000 && dev.log.count < 2; i++) {
-        bt_device_step(&dev);
-    }
+    (void)armed_continuous(T0 + 600u, 900u, 5u);
+    run_until_records(2);
     assert_int_equal(dev.log.count, 2);
     board_reboot(&brd, false, BT_RESET_BROWN_OUT); /* battery dropped out: RTC lost */
     boot();
@@ -275,10 +285,7 @@ static void power_loss_keeps_records_and_blocks_until_clock_set(void **state)
 static void full_log_stops_and_flags(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 130u, 600u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    (void)armed_continuous(T0 + 600u, 130u, 600u);
     run_until_state(BT_STATE_FULL, 200000);
     assert_int_equal(dev.log.count, 510);
     assert_false(brd.module_powered);
@@ -295,10 +302,7 @@ static void full_log_stops_and_flags(void **state)
 static void full_log_download_efficiency(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 130u, 600u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    (void)armed_continuous(T0 + 600u, 130u, 600u);
     run_until_state(BT_STATE_FULL, 200000);
     uint32_t wire_bytes = 0, trips = 0, payload = 0, crc = BT_CRC32_INIT;
     for (uint32_t index = 0; index < dev.log.count; trips++) {
@@ -374,13 +378,8 @@ static uint32_t read_all(bt_record *out, uint32_t max)
 static void an_outage_gives_missed_stations_not_a_burst(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 300u, 30u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
-    for (int i = 0; i < 5000 && dev.log.count < 2; i++) {
-        bt_device_step(&dev);
-    }
+    bt_config c = armed_continuous(T0 + 600u, 300u, 30u);
+    run_until_records(2);
     assert_int_equal(dev.log.count, 2);
     board_reboot(&brd, true, BT_RESET_POWER_ON); /* RTC on its backup cell */
     board_advance(&brd, 3600u * 1000u);          /* an hour without power */
@@ -423,10 +422,7 @@ static void an_outage_gives_missed_stations_not_a_burst(void **state)
 static void a_failing_log_backs_off(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 300u, 12u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    bt_config c = armed_continuous(T0 + 600u, 300u, 12u);
     xmem_sim_stick(&brd.records, BT_RECORD_PAGE_BYTES + 20u, 7, false); /* slot 0, copy A */
     run_until_state(BT_STATE_DONE, 400000);
     assert_int_equal(dev.log.count, 12); /* the bad slot was skipped */
@@ -484,10 +480,7 @@ static void a_surface_check_is_not_a_station(void **state)
 static void the_energy_account_is_monotonic_and_survives_resets(void **state)
 {
     (void)state;
-    set_time(T0);
-    bt_config c = continuous(T0 + 600u, 900u, 2u);
-    assert_int_equal(set_config(&c), 0);
-    assert_int_equal(call(BT_CMD_ARM, NULL, 0), 0);
+    (void)armed_continuous(T0 + 600u, 900u, 2u);
     run_until_state(BT_STATE_DONE, 20000);
     board_advance(&brd, 3u * 1000u);
     set_time(T0 - 86400u); /* a day backwards */

@@ -129,7 +129,8 @@ typedef struct {
     uint32_t before_count;
 } model;
 
-/* Ops: values >= 0 append record n; -1 erases. Runs until the power dies. */
+/* Ops: values >= 0 append record n; -1 erases. Runs until the power dies; an append the
+ * memory refuses (EIO) is simply not committed. */
 static void run_ops(const int *ops, size_t n_ops, model *mo)
 {
     bt_log log;
@@ -137,25 +138,30 @@ static void run_ops(const int *ops, size_t n_ops, model *mo)
     if (bt_log_mount(&log, &sim.port) != BT_LOG_OK) {
         return;
     }
-    for (size_t i = 0; i < n_ops; i++) {
+    for (size_t i = 0; i < n_ops && !sim.dead; i++) {
         if (ops[i] < 0) {
             memcpy(mo->before_erase, mo->committed, sizeof mo->committed);
             mo->before_count = mo->count;
             mo->inflight_kind = 2;
-            if (bt_log_erase(&log) != BT_LOG_OK) {
+            if (bt_log_erase(&log) == BT_LOG_OK) {
+                mo->count = 0;
+            } else if (sim.dead) {
                 return;
             }
-            mo->count = 0;
         } else {
             bt_record r = make_record((uint32_t)ops[i]);
             mo->inflight = r;
             mo->inflight.epoch = log.epoch;
             mo->inflight.seq = log.count;
             mo->inflight_kind = 1;
-            if (bt_log_append(&log, &r) != BT_LOG_OK) {
+            bt_log_status st = bt_log_append(&log, &r);
+            if (st == BT_LOG_OK) {
+                mo->committed[mo->count++] = r;
+            } else if (sim.dead) {
                 return;
+            } else {
+                continue; /* refused: not committed, and no longer in flight */
             }
-            mo->committed[mo->count++] = r;
         }
         mo->inflight_kind = 0;
     }
@@ -573,44 +579,6 @@ static int strike(fault_class f, const bt_log *log, uint32_t cut)
     }
 }
 
-/* Ops: values >= 0 append record n; -1 erases. Runs until the power dies; an append the
- * memory refuses (EIO) is simply not committed. */
-static void run_faulty_ops(const int *ops, size_t n_ops, model *mo)
-{
-    bt_log log;
-    memset(mo, 0, sizeof *mo);
-    if (bt_log_mount(&log, &sim.port) != BT_LOG_OK) {
-        return;
-    }
-    for (size_t i = 0; i < n_ops && !sim.dead; i++) {
-        if (ops[i] < 0) {
-            memcpy(mo->before_erase, mo->committed, sizeof mo->committed);
-            mo->before_count = mo->count;
-            mo->inflight_kind = 2;
-            if (bt_log_erase(&log) == BT_LOG_OK) {
-                mo->count = 0;
-            } else if (sim.dead) {
-                return;
-            }
-        } else {
-            bt_record r = make_record((uint32_t)ops[i]);
-            mo->inflight = r;
-            mo->inflight.epoch = log.epoch;
-            mo->inflight.seq = log.count;
-            mo->inflight_kind = 1;
-            bt_log_status st = bt_log_append(&log, &r);
-            if (st == BT_LOG_OK) {
-                mo->committed[mo->count++] = r;
-            } else if (sim.dead) {
-                return;
-            } else {
-                continue; /* refused: not committed, and no longer in flight */
-            }
-        }
-        mo->inflight_kind = 0;
-    }
-}
-
 /* Exactly the committed records (plus at most the one in flight), each intact, except the
  * one the fault destroyed, which is reported damaged; nothing of an older epoch. */
 static int exactly(const bt_log *log, const bt_record *recs, uint32_t count, int damaged)
@@ -649,14 +617,14 @@ static void power_cuts_combined_with_every_fault_class(void **state)
         xmem_sim_init(&sim, 4096u, 128u, 5u);
         arm_write_faults((fault_class)f, 0);
         model mo;
-        run_faulty_ops(ops, n_ops, &mo);
+        run_ops(ops, n_ops, &mo);
         uint32_t total = sim.writes;
         for (uint32_t cut = 1; cut <= total + 1u; cut++) {
             for (uint32_t seed = 0; seed < 3; seed++) {
                 xmem_sim_init(&sim, 4096u, 128u, 7919u * cut + seed);
                 arm_write_faults((fault_class)f, cut);
                 xmem_sim_cut_after(&sim, cut);
-                run_faulty_ops(ops, n_ops, &mo);
+                run_ops(ops, n_ops, &mo);
                 xmem_sim_power_on(&sim);
                 /* the mount after the cut sees the committed state; the fault strikes it */
                 bt_log log;
