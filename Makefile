@@ -6,16 +6,17 @@ STAMP := $(VENV)/.installed
 
 FW_BUILD := build/firmware
 DEBIAN_PACKAGES := python3 python3-venv python3-pip cmake make gcc libc6-dev libcmocka-dev \
-                   gcc-arm-none-eabi libnewlib-arm-none-eabi clang libclang-rt-14-dev chromium
+                   gcc-arm-none-eabi libnewlib-arm-none-eabi clang libclang-rt-14-dev chromium \
+                   qemu-system-arm
 
-.PHONY: system-deps setup demo test lint format bench firmware firmware-test firmware-arm firmware-fuzz clean
+.PHONY: system-deps setup demo test lint format bench firmware firmware-test firmware-arm firmware-qemu firmware-fuzz clean
 
 # Debian packages, installed only when something is missing (a bare Debian machine).
 system-deps:
 	@if ! $(PYTHON) -c "import venv, ensurepip" 2>/dev/null || ! command -v cmake >/dev/null \
 	    || ! command -v cc >/dev/null || [ ! -f /usr/include/cmocka.h ] \
 	    || ! command -v arm-none-eabi-gcc >/dev/null || ! command -v clang >/dev/null \
-	    || [ ! -x /usr/bin/chromium ] \
+	    || [ ! -x /usr/bin/chromium ] || ! command -v qemu-system-arm >/dev/null \
 	    || [ -z "$$(ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a 2>/dev/null)" ]; then \
 	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y \
 	    --no-install-recommends $(DEBIAN_PACKAGES); fi
@@ -46,7 +47,7 @@ firmware: system-deps
 	cmake -S firmware -B $(FW_BUILD) -DCMAKE_BUILD_TYPE=Debug -DPython3_EXECUTABLE=$$(command -v $(PYTHON))
 	cmake --build $(FW_BUILD) -j2
 
-firmware-test: firmware firmware-arm firmware-fuzz
+firmware-test: firmware firmware-arm firmware-qemu firmware-fuzz
 	ctest --test-dir $(FW_BUILD) --output-on-failure
 
 # libFuzzer targets (clang), each run for a bounded time.
@@ -63,6 +64,13 @@ firmware-arm: system-deps
 	cmake -S firmware -B build/arm -DCMAKE_BUILD_TYPE=MinSizeRel -DBT_TESTS=OFF \
 	  -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/firmware/cmake/arm-none-eabi.cmake
 	cmake --build build/arm -j2
+
+# The Cortex-M0 image for QEMU's microbit machine (tests/test_fw_qemu.py boots it).
+firmware-qemu: system-deps
+	cmake -S firmware -B build/qemu -DCMAKE_BUILD_TYPE=MinSizeRel -DBT_TESTS=OFF -DBT_PORT=qemu \
+	  -DCMAKE_TOOLCHAIN_FILE=$(CURDIR)/firmware/cmake/arm-none-eabi-m0.cmake
+	cmake --build build/qemu -j2
+	arm-none-eabi-size --format=berkeley build/qemu/boretrace-fw-qemu.elf
 
 bench: setup
 	$(BIN)/python bench/accuracy.py

@@ -36,7 +36,29 @@ target_link_libraries(bt_core PUBLIC m)
 
 target_include_directories(bt_core PUBLIC core/include)
 
-if(CMAKE_CROSSCOMPILING)
+set(BT_PORT "stm32l0" CACHE STRING "Board port of the cross-compiled image: stm32l0 or qemu")
+set_property(CACHE BT_PORT PROPERTY STRINGS stm32l0 qemu)
+
+if(CMAKE_CROSSCOMPILING AND BT_PORT STREQUAL "qemu")
+    # The Cortex-M0 image for QEMU's microbit machine (toolchain arm-none-eabi-m0.cmake),
+    # with the host port's MAX31865 model on its virtual SPI bus.
+    add_executable(boretrace-fw-qemu.elf port/qemu/startup.c port/qemu/board.c
+                   port/qemu/main.c port/qemu/semihost.c port/qemu/module_stub.c
+                   port/host/max31865_sim.c)
+    target_include_directories(boretrace-fw-qemu.elf PRIVATE port/host)
+    target_link_libraries(boretrace-fw-qemu.elf PRIVATE bt_core)
+    target_link_options(boretrace-fw-qemu.elf PRIVATE
+        -T${CMAKE_CURRENT_SOURCE_DIR}/port/qemu/linker.ld
+        -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/boretrace-fw-qemu.map)
+    set_target_properties(boretrace-fw-qemu.elf PROPERTIES
+        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/port/qemu/linker.ld)
+    add_custom_command(TARGET boretrace-fw-qemu.elf POST_BUILD
+        COMMAND arm-none-eabi-size --format=berkeley boretrace-fw-qemu.elf)
+    return()
+elseif(CMAKE_CROSSCOMPILING)
+    if(NOT BT_PORT STREQUAL "stm32l0")
+        message(FATAL_ERROR "unknown BT_PORT '${BT_PORT}' (stm32l0 or qemu)")
+    endif()
     # The Cortex-M0+ image for the STM32L073 board.
     add_executable(boretrace-fw.elf port/stm32l0/startup.c port/stm32l0/board.c
                    port/stm32l0/main.c)
