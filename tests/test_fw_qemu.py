@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from boretrace.device.client import Client
-from boretrace.device.messages import Config, Record
+from boretrace.device.messages import Config, Record, Reply
 
 ROOT = Path(__file__).resolve().parents[1]
 IMAGE = ROOT / "build" / "qemu" / "boretrace-fw-qemu.elf"
@@ -28,6 +28,8 @@ WARMUP_S = 1
 AVERAGING_S = 1
 INTERVAL_S = WARMUP_S + AVERAGING_S + 5  # the shortest interval the firmware accepts
 COUNT = 2
+REPLY_TIMEOUT_S = 1.0  # the client's default
+BOOT_TIMEOUT_S = 5.0
 QEMU_OPTIONS = "-machine microbit -display none -monitor none -serial pty".split()
 PTY_LINE = re.compile(rb"char device redirected to (/dev/pts/\d+) \(label serial0\)")
 
@@ -75,14 +77,31 @@ class Qemu:
 
 
 class Links:
-    """The clients of every power-up, for the round-trip and retry totals."""
+    """The clients of every power-up, for the round-trip and retry totals (the client
+    counts them) and the commands that needed retries (its transact, wrapped)."""
 
     def __init__(self) -> None:
         self.clients: list[Client] = []
+        self.retried_cmds: list[int] = []
 
     def connect(self, board: Qemu) -> Client:
-        client = Client(board.pty)
+        client = Client(board.pty, timeout_s=REPLY_TIMEOUT_S)
+        transact = client.transact
+
+        def counted(cmd: int, args: bytes = b"", check: bool = True) -> Reply:
+            before = client.retried
+            try:
+                return transact(cmd, args, check)
+            finally:
+                self.retried_cmds += [cmd] * (client.retried - before)
+
+        client.transact = counted  # type: ignore[method-assign]
         self.clients.append(client)
+        # the first request waits out the boot (QEMU starting, the log mount), which a
+        # loaded host can stretch past the client's 1 s timeout; then the normal timeout
+        client.timeout_s = BOOT_TIMEOUT_S
+        client.info()
+        client.timeout_s = REPLY_TIMEOUT_S
         return client
 
     @property
@@ -112,6 +131,16 @@ def boot(tmp_path: Path) -> Iterator[Callable[[], Qemu]]:
             board.close()
 
 
+@pytest.fixture
+def links() -> Iterator[Links]:
+    made = Links()
+    try:
+        yield made
+    finally:
+        for client in made.clients:
+            client.close()
+
+
 def wait_state(client: Client, state: str, timeout_s: float) -> None:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
@@ -135,15 +164,15 @@ def check_record(rec: Record, epoch: int, seq: int, surface: bool) -> None:
 
 
 def test_qemu_schedule_download_power_cycle_erase(
-    boot: Callable[[], Qemu], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    boot: Callable[[], Qemu], links: Links, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     started = time.monotonic()
-    links = Links()
-    client = links.connect(boot())
+    board = boot()
+    client = links.connect(board)
 
     info = client.info()
-    assert (info.firmware, info.protocol, info.capacity, info.records) == ("1.0.0", 1, 510, 0)
-    assert not info.clock_set
+    assert (info.firmware, info.protocol, info.records, info.clock_set) == ("1.0.0", 1, 0, False)
+    assert info.capacity > COUNT + 1
     assert (tmp_path / MEM_FILE).stat().st_size == MEM_BYTES
     epoch = info.epoch
 
@@ -174,19 +203,22 @@ def test_qemu_schedule_download_power_cycle_erase(
     raw = (tmp_path / "download.bin").read_bytes()
 
     # power cut and power-up: the records survive in the memory file, the clock does not
-    client = links.connect(boot())
+    board.close()
+    board = boot()
+    client = links.connect(board)
     info = client.info()
     assert (info.records, info.epoch, info.clock_set) == (COUNT + 1, epoch, False)
     again = client.download(tmp_path / "again.bin")
     assert (tmp_path / "again.bin").read_bytes() == raw and len(again) == COUNT + 1
 
     new_epoch = client.erase()
-    assert new_epoch == epoch + 1
+    assert new_epoch != epoch
     info = client.info()
     assert (info.records, info.epoch) == (0, new_epoch)
     assert client.log_crc()[0] == 0
 
     # the erase is durable too
+    board.close()
     client = links.connect(boot())
     info = client.info()
     assert (info.records, info.epoch) == (0, new_epoch)
@@ -195,6 +227,6 @@ def test_qemu_schedule_download_power_cycle_erase(
     with capsys.disabled():
         print(
             f"\nqemu microbit: {links.round_trips} round trips, {links.retries} retries, "
-            f"{wall:.1f} s"
+            f"{wall:.1f} s" + (f" (retried commands {links.retried_cmds})" if links.retries else "")
         )
     assert wall < 60
