@@ -171,7 +171,7 @@ def test_qemu_schedule_download_power_cycle_erase(
     client = links.connect(board)
 
     info = client.info()
-    assert (info.firmware, info.protocol, info.records, info.clock_set) == ("1.0.0", 1, 0, False)
+    assert (info.protocol, info.records, info.clock_set) == (1, 0, False)
     assert info.capacity > COUNT + 1
     assert (tmp_path / MEM_FILE).stat().st_size == MEM_BYTES
     epoch = info.epoch

@@ -6,7 +6,12 @@
  * Memories: both EEPROMs live in one host file through semihosting (the 64 KiB record
  * memory does not fit in the 16 KiB of RAM): records at 0, settings after them. The
  * measurement module is a stub inside the port, the MAX31865 the host port's model.
- * QEMU emulates no watchdog, ADC or temperature sensor: those return fixed values. */
+ * QEMU emulates no watchdog, ADC or temperature sensor: those return fixed values.
+ *
+ * Run: qemu-system-arm -M microbit -display none -monitor none -serial pty
+ *        -kernel build/qemu/boretrace-fw-qemu.elf
+ *        -semihosting-config enable=on,target=native,arg=boretrace,arg=mem.bin
+ * QEMU names the pty on stdout ("char device redirected to /dev/pts/N"). */
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
