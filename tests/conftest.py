@@ -1,7 +1,9 @@
-"""Shared test fixtures: a virtual probe calibrated on a virtual turntable."""
+"""Shared test fixtures: a virtual probe calibrated on a virtual turntable; and, with
+BORETRACE_NO_SKIP=1 (as `.ci/run` sets it), every skip is a failure."""
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,6 +17,31 @@ from boretrace.sensors import SensorModel
 from boretrace.sim.probe import NoiseSpec, random_probe
 from boretrace.sim.turntable import Turntable, rotation_table, six_position_table
 from boretrace.tables import ROTATION, SIX_POSITION, read_table, write_table
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> object:
+    """In CI a skipped test (importorskip, skipif, a missing build) is a test that did not
+    run: report it as failed, with the reason it gave."""
+    outcome = yield
+    report = outcome.get_result()
+    if (
+        os.environ.get("BORETRACE_NO_SKIP") == "1"
+        and report.skipped
+        and not hasattr(report, "wasxfail")
+    ):
+        report.outcome = "failed"
+        report.longrepr = f"skipped, and skips are failures here: {report.longrepr}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector: pytest.Collector) -> object:
+    """The same for a whole module skipped while it is collected (importorskip)."""
+    outcome = yield
+    report = outcome.get_result()
+    if os.environ.get("BORETRACE_NO_SKIP") == "1" and report.skipped:
+        report.outcome = "failed"
+        report.longrepr = f"skipped, and skips are failures here: {report.longrepr}"
 
 
 @dataclass
