@@ -8,7 +8,9 @@
  *   I2C1 PB8 SCL / PB9 SDA    24LC512 record EEPROM at 0x50 (external pull-ups)
  *   PB0                       module power switch (high = on)
  *   PA0 / ADC channel 0       battery through a 1:2 divider
- *   PB5                       "awake" marker: high while running, low in Stop/Sleep
+ *   PB5                       "awake" marker: high while running, low in Stop; a 20 us
+ *                             low pulse when the core's first loop pass starts (boot and
+ *                             log mount done)
  *   PB4                       "writing" marker: high during each EEPROM page write
  *
  * Clock: HSI16 (16 MHz) in voltage range 2 with one flash wait state; LSE 32.768 kHz for
@@ -92,7 +94,7 @@ typedef struct {
 static volatile uint32_t ticks_ms;
 static volatile uint32_t last_link_ms; /* last PC link traffic, for the awake window */
 static ring rx_pc, rx_module;
-static bool module_on, xcvr_on, stop_ok;
+static bool module_on, xcvr_on, stop_ok, booted;
 static bool rtc_on_lsi;
 static uint32_t rtc_prediv_s = 1023u; /* RTC_SSR counts down from this each second */
 static uint32_t wut_hz = 2048u;       /* wake-up timer clock, RTCCLK / 16 */
@@ -1001,6 +1003,12 @@ static void watchdog_kick(void *ctx)
 {
     (void)ctx;
     iwdg_kick();
+    if (!booted) { /* the first call comes from the first loop pass: mark it for a scope */
+        booted = true;
+        pin_set(GPIOB_BASE, PIN_AWAKE, false);
+        spin_us(20);
+        pin_set(GPIOB_BASE, PIN_AWAKE, true);
+    }
 }
 
 static uint8_t reset_cause(void *ctx)

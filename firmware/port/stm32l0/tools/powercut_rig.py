@@ -136,8 +136,12 @@ def main() -> int:
     ap.add_argument("--sim", help="run against this boretrace-fw-sim instead of hardware")
     ap.add_argument("--cycles", type=int, default=100)
     ap.add_argument("--off-time", type=float, default=1.0, help="seconds without power")
-    ap.add_argument("--window", type=float, default=3.0,
-                    help="the cut falls uniformly in [0, window] s after MEASURE NOW")
+    ap.add_argument(
+        "--window",
+        type=float,
+        default=3.0,
+        help="the cut falls uniformly in [0, window] s after MEASURE NOW",
+    )
     ap.add_argument("--boot-timeout", type=float, default=10.0)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--csv", help="append one row per cycle")
@@ -152,8 +156,19 @@ def main() -> int:
     sink = open(args.csv, "a", newline="") if args.csv else None
     rows = csv.writer(sink) if sink else None
     if rows:
-        rows.writerow(["cycle", "cut_after_s", "boot_s", "before", "after", "in_flight_kept",
-                       "reset_cause", "verdict", "note"])
+        rows.writerow(
+            [
+                "cycle",
+                "cut_after_s",
+                "boot_s",
+                "before",
+                "after",
+                "in_flight_kept",
+                "reset_cause",
+                "verdict",
+                "note",
+            ]
+        )
     known: list[bytes] = []
     failures = 0
     last_cut = None
@@ -169,7 +184,7 @@ def main() -> int:
             after = len(now)
             if now[: len(known)] != known:
                 raise AssertionError("a record seen before the cut changed or vanished")
-            extra = now[len(known):]
+            extra = now[len(known) :]
             if len(extra) > 1:
                 raise AssertionError(f"{len(extra)} new records after one measurement")
             if extra:
@@ -201,11 +216,25 @@ def main() -> int:
             failures += 1
         last_cut = time.time()
         if rows:
-            rows.writerow([cycle, f"{delay:.3f}" if cycle else "", f"{boot_s:.2f}", before,
-                           after, kept, cause, verdict, note])
+            rows.writerow(
+                [
+                    cycle,
+                    f"{delay:.3f}" if cycle else "",
+                    f"{boot_s:.2f}",
+                    before,
+                    after,
+                    kept,
+                    cause,
+                    verdict,
+                    note,
+                ]
+            )
             sink.flush()
-        print(f"cycle {cycle}: {verdict} {note} (records {before} -> {after}, in flight kept:"
-              f" {kept or '-'}, boot {boot_s:.2f} s)", flush=True)
+        print(
+            f"cycle {cycle}: {verdict} {note} (records {before} -> {after}, in flight kept:"
+            f" {kept or '-'}, boot {boot_s:.2f} s)",
+            flush=True,
+        )
         if cycle < args.cycles:
             power.off()
             time.sleep(args.off_time)
