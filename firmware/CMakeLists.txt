@@ -121,4 +121,9 @@ if(BT_TESTS)
         add_dependencies(test_${name} bt_vectors)
         add_test(NAME ${name} COMMAND test_${name})
     endforeach()
+
+    # The STM32L0 port's logic against simulated peripheral registers.
+    add_executable(test_stm32l0_board port/stm32l0/tests/test_board.c)
+    target_include_directories(test_stm32l0_board PRIVATE core/include port/stm32l0)
+    add_test(NAME stm32l0_board COMMAND test_stm32l0_board)
 endif()

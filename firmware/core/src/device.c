@@ -502,7 +502,12 @@ bt_result bt_device_set_time(bt_device *dev, uint32_t t)
 {
     account_time(dev); /* the monotonic tick does not jump with the clock */
     dev->hal->rtc_set(dev->hal->ctx, t);
-    dev->clock_set = true;
+    bool valid = false;
+    (void)dev->hal->rtc_get(dev->hal->ctx, &valid);
+    dev->clock_set = valid; /* a clock without its crystal does not take the time */
+    if (!valid) {
+        return refuse(BT_E_STATE, BT_WHY_CLOCK);
+    }
     dev->faults &= ~(uint32_t)BT_FAULT_CLOCK_LOST;
     return ok();
 }
