@@ -49,7 +49,7 @@ if(CMAKE_CROSSCOMPILING AND BT_PORT STREQUAL "qemu")
     # The Cortex-M0 image for QEMU's microbit machine (toolchain arm-none-eabi-m0.cmake),
     # with the host port's MAX31865 model on its virtual SPI bus.
     add_executable(boretrace-fw-qemu.elf port/qemu/startup.c port/qemu/board.c
-                   port/qemu/main.c port/qemu/semihost.c port/qemu/module_stub.c
+                   port/cortexm/main.c port/qemu/semihost.c port/qemu/module_stub.c
                    port/host/max31865_sim.c)
     target_include_directories(boretrace-fw-qemu.elf PRIVATE port/host)
     target_link_libraries(boretrace-fw-qemu.elf PRIVATE bt_core)
@@ -67,7 +67,7 @@ elseif(CMAKE_CROSSCOMPILING)
     endif()
     # The Cortex-M0+ image for the STM32L073 board.
     add_executable(boretrace-fw.elf port/stm32l0/startup.c port/stm32l0/board.c
-                   port/stm32l0/main.c)
+                   port/cortexm/main.c)
     target_link_libraries(boretrace-fw.elf PRIVATE bt_core)
     target_link_options(boretrace-fw.elf PRIVATE
         -T${CMAKE_CURRENT_SOURCE_DIR}/port/stm32l0/linker.ld

@@ -1,10 +1,9 @@
-/* Cortex-M0 start-up for QEMU's microbit: vector table, .data/.bss initialisation, then
- * main(). Every fault and unexpected exception goes to one handler (board.c). */
+/* Cortex-M0 start-up for QEMU's microbit: the vector table (the C run-time start is in
+ * port/cortexm/main.c). Every fault and unexpected exception goes to one handler (board.c). */
 #include <stdint.h>
 
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
-int main(void);
-void Reset_Handler(void);
+extern uint32_t _estack;
+void Reset_Handler(void); /* port/cortexm/main.c */
 void Fault_Handler(void);
 void SysTick_Handler(void);
 void UART0_IRQHandler(void);
@@ -19,19 +18,6 @@ __attribute__((naked)) void Fault_Handler(void)
                      ".ltorg\n");
 }
 
-void Reset_Handler(void)
-{
-    uint32_t *src = &_sidata;
-    for (uint32_t *dst = &_sdata; dst < &_edata;) {
-        *dst++ = *src++;
-    }
-    for (uint32_t *dst = &_sbss; dst < &_ebss;) {
-        *dst++ = 0;
-    }
-    (void)main();
-    for (;;) {
-    }
-}
 
 __attribute__((section(".isr_vector"), used)) static void (*const vectors[48])(void) = {
     (void (*)(void))(&_estack), Reset_Handler, Fault_Handler, Fault_Handler,

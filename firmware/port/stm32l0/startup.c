@@ -1,13 +1,12 @@
-/* Cortex-M0+ start-up: vector table, .data/.bss initialisation, then main(); and the
- * fault handler that leaves a crash record for the next boot. */
+/* Cortex-M0+ start-up: the vector table (the C run-time start is in port/cortexm/main.c)
+ * and the fault handler that leaves a crash record for the next boot. */
 #include <stdint.h>
 
 #include "crash.h"
 #include "stm32l0.h"
 
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
-int main(void);
-void Reset_Handler(void);
+extern uint32_t _estack;
+void Reset_Handler(void); /* port/cortexm/main.c */
 void Fault_Handler(void);
 void bt_fault_record(const uint32_t *frame);
 void SysTick_Handler(void);
@@ -18,19 +17,6 @@ void USART2_IRQHandler(void);
 /* Not cleared by Reset_Handler: survives a system reset (not a power-down). */
 __attribute__((section(".noinit"))) bt_crash_record bt_crash;
 
-void Reset_Handler(void)
-{
-    uint32_t *src = &_sidata;
-    for (uint32_t *dst = &_sdata; dst < &_edata;) {
-        *dst++ = *src++;
-    }
-    for (uint32_t *dst = &_sbss; dst < &_ebss;) {
-        *dst++ = 0;
-    }
-    (void)main();
-    for (;;) {
-    }
-}
 
 /* HardFault, NMI, SVC, PendSV and every interrupt nobody enabled end here. Bit 2 of the
  * EXC_RETURN value in LR says which stack holds the exception frame (r0-r3, r12, LR, PC,
