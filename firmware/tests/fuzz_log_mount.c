@@ -4,7 +4,8 @@
  * every mix of current, stale, misplaced, torn and damaged copies. Checks: mount succeeds;
  * every record it reports reads back with its index and the log's epoch, or as damaged;
  * a second mount agrees and repairs nothing; an append lands after the rest and keeps
- * them; an erase leaves no record of an older epoch. */
+ * them (or, in a memory full of bad copies, retires slots and moves on); an erase leaves
+ * no record of an older epoch. */
 #include <assert.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -112,8 +113,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     bt_record r;
     memset(&r, 0, sizeof r);
     r.time = 42;
+    uint32_t from = again.next_slot;
     bt_log_status st = bt_log_append(&again, &r);
-    assert(st == BT_LOG_OK || st == BT_LOG_FULL);
+    /* EIO: every slot tried was bad; the next append starts further on */
+    assert(st == BT_LOG_OK || st == BT_LOG_FULL || (st == BT_LOG_EIO && again.next_slot > from));
     bt_log third;
     assert(bt_log_mount(&third, mem) == BT_LOG_OK);
     check_records(&third);
