@@ -82,23 +82,29 @@ def test_third_party_las_in_feet(tmp_path):
     assert survey.md_m == pytest.approx([0.0, 30.48, 60.96, 91.44])
     assert survey.inc_deg == pytest.approx([0.0, 1.5, 3.25, 5.0])
     assert survey.azi_deg == pytest.approx([0.0, 123.4, 125.0, 126.75])
-    assert list(rows_of(out)[0]) == ["md_m", "inc_deg", "azi_deg"]  # north unknown: no azi_ref
+    rows = rows_of(out)
+    assert list(rows[0]) == ["md_m", "inc_deg", "azi_deg", "azi_ref"]
+    assert {row["azi_ref"] for row in rows} == {"unknown"}  # the file states no north
+    assert survey.north_reference == "unknown"
 
 
 def test_las_without_md_curve_exits_2(tmp_path):
     path = tmp_path / "nomd.las"
     path.write_text(THIRD_PARTY.replace("DEPTH.F ", "TIME .S ").replace("~A  DEPTH", "~A  TIME"))
     result = run(["import", path, "-o", tmp_path / "s.csv"], code=2)
-    assert "nomd.las: field 'DEPT': no MD (DEPT, DEPTH or MD) curve" in result.output
+    assert "nomd.las: no survey curves: md missing (curves: " in result.output
+    assert "INCL, AZIM; " in result.output
+    assert "names taken: md: MD, DEPT, DEPTH" in result.output
     assert not (tmp_path / "s.csv").exists()
 
 
-def test_las_null_inclination_names_line_and_curve(tmp_path):
+def test_las_null_rows_are_left_out_with_a_note(tmp_path):
+    """A deviation log has NULLs where the tool read nothing (often its first rows)."""
     path = tmp_path / "null.las"
     path.write_text(THIRD_PARTY.replace("   3.2500 125.0000", "-999.2500 125.0000"))
-    result = run(["import", path, "-o", tmp_path / "s.csv"], code=2)
-    assert "null.las:19: field 'INCL': missing value (NULL)" in result.output
-    assert not (tmp_path / "s.csv").exists()
+    result = run(["import", path, "-o", tmp_path / "s.csv"])
+    assert "1 rows without MD, inclination or azimuth (NULL) left out" in result.output
+    assert "3 stations" in result.output
 
 
 def test_las_depth_not_increasing_names_line_and_curve(tmp_path):
@@ -168,12 +174,10 @@ def test_csv_survey_decreasing_md_names_line(tmp_path):
     assert not (tmp_path / "s.csv").exists()
 
 
-def test_missing_file_and_unknown_extension_exit_2(tmp_path):
+def test_missing_file_exits_2_and_any_extension_is_read_as_text(tmp_path):
     result = run(["import", tmp_path / "none.las", "-o", tmp_path / "s.csv"], code=2)
     assert "none.las: file not found" in result.output
     odd = tmp_path / "survey.dat"
     odd.write_text("md_m,inc_deg,azi_deg\n0,0,0\n10,1,1\n")
-    result = run(["import", odd, "-o", tmp_path / "s.csv"], code=2)
-    assert "--format" in result.output and "'.dat'" in result.output
-    run(["import", odd, "--format", "csv", "-o", tmp_path / "s.csv"])
+    run(["import", odd, "-o", tmp_path / "s.csv"])
     assert len(rows_of(tmp_path / "s.csv")) == 2

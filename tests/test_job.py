@@ -18,7 +18,7 @@ from test_job_data import HEIGHT, LATITUDE, SET_UP, build_job, truth_angles, wri
 from boretrace.cli import main
 from boretrace.earth import Site
 from boretrace.errors import InputError
-from boretrace.export.importers import import_survey
+from boretrace.importing import import_survey
 from boretrace.job import process_job, read_records, update_job
 from boretrace.job.audit import read_audit, sha256_file
 from boretrace.job.clock import fit_clock

@@ -1,15 +1,19 @@
 """``boretrace export`` (a listing to TXT, CSV, Excel, LAS, WITSML or mining tables) and
-``boretrace import`` (a survey back from CSV, TXT or LAS)."""
+``boretrace import`` (the surveys other tools write: CSV/TXT reports, LAS, WITSML,
+mining tables)."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import click
 
+from ..errors import InputError
 from .common import fail_cleanly, out_file_option
 
 EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
+IMPORT_FORMATS = ("csv", "txt", "las", "witsml", "mining")
 
 
 @click.command("export")
@@ -88,33 +92,134 @@ def export(
     "-f",
     "--format",
     "fmt",
-    type=click.Choice(["csv", "txt", "las"]),
+    type=click.Choice(IMPORT_FORMATS),
     default=None,
-    help="Input format (default: from the extension).",
+    help="The file's format (default: from its contents and extension).",
+)
+@click.option(
+    "--columns",
+    default=None,
+    metavar="md=NAME,inc=NAME,azi=NAME",
+    help="Which columns (or LAS curves) hold MD, inclination, azimuth "
+    "(and hole, dip for mining), where the names do not tell.",
 )
 @click.option(
     "--depth-unit",
-    type=click.Choice(["m", "ft"]),
+    type=click.Choice(["m", "ft", "usft"]),
     default=None,
-    help="Depth unit, used only where the file does not state one.",
+    help="Depth unit, only where the file does not state one.",
 )
-@out_file_option("Output survey.csv (md_m,inc_deg,azi_deg + gtf_deg,time,temp_c,azi_ref found).")
+@click.option(
+    "--north",
+    type=click.Choice(["true", "grid", "magnetic"]),
+    default=None,
+    help="North reference of the azimuths, only where the file does not state one.",
+)
+@click.option(
+    "--collar",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Mining: the collar table (hole id, easting, northing, elevation).",
+)
+@click.option("--hole", default=None, help="Mining: import only this hole.")
+@click.option(
+    "--dip-sign",
+    type=click.Choice(["down", "up"]),
+    default=None,
+    help="Mining: 'down' if a positive dip points down, 'up' if a negative one does.",
+)
+@click.option(
+    "-o",
+    "--out",
+    "out_path",
+    required=True,
+    type=click.Path(path_type=Path),
+    help="survey.csv (md_m,inc_deg,azi_deg,… azi_ref); mining: a folder with one "
+    "survey per hole and collars.csv.",
+)
 @fail_cleanly
 def import_survey(
-    survey_file: Path, fmt: str | None, depth_unit: str | None, out_file: Path
+    survey_file: Path,
+    fmt: str | None,
+    columns: str | None,
+    depth_unit: str | None,
+    north: str | None,
+    collar: Path | None,
+    hole: str | None,
+    dip_sign: str | None,
+    out_path: Path,
 ) -> None:
-    """Read a survey (MD, inclination, azimuth and the optional columns) from a boretrace
-    CSV, TXT or LAS export, or a third-party LAS survey (DEPT/DEPTH/MD, INC/INCL/DEVI,
-    AZI/AZIM/HAZI), check it and write survey.csv in metres."""
-    from ..export.importers import import_survey as read_any
-    from ..export.importers import write_survey_csv
+    """Read the survey(s) in FILE as they come: boretrace's own tables, third-party CSV/TXT
+    survey reports (header found below title lines, units from the header, a units row or
+    a label), LAS 1.2/2.0/3.0, WITSML 1.4.1.1/2.0 trajectories, or a mining survey table
+    for many holes; write the project's survey table(s) in metres with the north
+    reference stated (unknown where the file states none)."""
+    from ..importing import import_survey as read_any
+    from ..importing import read_collars, read_mining, write_survey_csv
 
-    imported = read_any(survey_file, fmt, depth_unit)
-    write_survey_csv(out_file, imported)
+    if fmt == "mining" or collar is not None or dip_sign is not None or hole is not None:
+        holes = read_mining(survey_file, _overrides(columns), depth_unit, north, dip_sign, hole)
+        collars = read_collars(collar, depth_unit) if collar is not None else {}
+        if out_path.exists() and not out_path.is_dir():
+            raise InputError("for a mining table -o names a folder", "-o")
+        names = {name: _file_name(name) for name in holes}
+        if len(set(names.values())) != len(names):
+            raise InputError("two hole ids map to one file name", str(survey_file), field="hole")
+        for name, imported in holes.items():
+            write_survey_csv(out_path / f"{names[name]}.csv", imported)
+        if collars:
+            _write_collars(out_path / "collars.csv", {n: collars[n] for n in holes if n in collars})
+        first = next(iter(holes.values()))
+        for note in first.notes:
+            click.echo(f"note: {note}", err=True)
+        missing = [n for n in holes if collars and n not in collars]
+        if missing:
+            click.echo(f"note: no collar for {', '.join(missing[:10])}", err=True)
+        click.echo(
+            f"{len(holes)} holes, azimuths from {first.north_reference} north; wrote {out_path}"
+        )
+        return
+    imported = read_any(survey_file, fmt, depth_unit, columns, north)
+    write_survey_csv(out_path, imported)
+    for note in imported.notes:
+        click.echo(f"note: {note}", err=True)
+    if imported.north_reference == "unknown":
+        click.echo(
+            "note: the file states no north reference: azi_ref is 'unknown' (give --north "
+            "true|grid|magnetic to state it)",
+            err=True,
+        )
     extras = ", ".join(imported.survey.extras) or "none"
     click.echo(
-        f"{len(imported.survey)} stations, azimuths from {imported.north_reference} north, "
-        f"extra columns: {extras}; wrote {out_file}"
+        f"{len(imported.survey)} stations, depths in {imported.depth_unit}, azimuths from "
+        f"{imported.north_reference} north, extra columns: {extras}; wrote {out_path}"
+    )
+
+
+def _overrides(columns: str | None) -> dict[str, str]:
+    from ..importing.roles import parse_overrides
+
+    return parse_overrides(columns)
+
+
+def _file_name(hole: str) -> str:
+    """A hole id as a file name (letters, digits, - _ . kept)."""
+    name = re.sub(r"[^A-Za-z0-9._-]+", "_", hole).strip("._") or "hole"
+    return name
+
+
+def _write_collars(path: Path, collars: dict[str, tuple[float, float, float]]) -> None:
+    from ..tables import write_table
+
+    write_table(
+        path,
+        {
+            "hole": list(collars),
+            "easting_m": [c[0] for c in collars.values()],
+            "northing_m": [c[1] for c in collars.values()],
+            "elevation_m": [c[2] for c in collars.values()],
+        },
+        {"easting_m": ".3f", "northing_m": ".3f", "elevation_m": ".3f"},
     )
 
 

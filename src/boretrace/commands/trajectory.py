@@ -8,6 +8,7 @@ the option, and leaves no output behind.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -77,6 +78,32 @@ def _tie_on(text: str | None, survey: Survey) -> TieOn:
             "--tie-on",
         )
     return tie
+
+
+def _stated_north(survey: Survey, given: str | None) -> Survey:
+    """The survey with its north reference known: an imported file that stated none
+    (azi_ref unknown) needs --survey-north; magnetic azimuths are refused."""
+    if survey.north_reference == "magnetic":
+        raise InputError(
+            "azimuths are from magnetic north: correct them for the declination first",
+            survey.source,
+            field="azi_ref",
+        )
+    if survey.north_reference == "unknown":
+        if given is None:
+            raise InputError(
+                "the survey's north reference is unknown (the file it came from states none): "
+                "give --survey-north true|grid",
+                survey.source,
+                field="azi_ref",
+            )
+        return replace(survey, north_reference=given)
+    if given is not None and given != survey.north_reference:
+        raise InputError(
+            f"the survey states {survey.north_reference} north, --survey-north says {given}",
+            "--survey-north",
+        )
+    return survey
 
 
 def _location(
@@ -159,6 +186,12 @@ def _location(
     help="North reference of the listing: true or grid (grid needs --crs and a location).",
 )
 @click.option(
+    "--survey-north",
+    type=click.Choice(["true", "grid"]),
+    default=None,
+    help="North reference of the survey's azimuths, where its azi_ref says unknown.",
+)
+@click.option(
     "--units",
     default="m",
     show_default=True,
@@ -202,6 +235,7 @@ def trajectory(
     lat: float | None,
     lon: float | None,
     north_ref: str,
+    survey_north: str | None,
     units: str,
     step: float | None,
     at_md: str | None,
@@ -241,7 +275,7 @@ def trajectory(
     if with_stations and not interpolating:
         raise InputError("--stations adds stations to --step/--at-md/--at-tvd rows", "--stations")
 
-    survey = read_survey_csv(survey_file)
+    survey = _stated_north(read_survey_csv(survey_file), survey_north)
     tie = _tie_on(tie_on, survey)
     location = _location(crs, easting, northing, lat, lon)
     gamma = None if location is None else location.convergence_deg

@@ -17,8 +17,14 @@ from ..tables import SURVEY, Column, read_table
 
 EXTRA_COLUMNS = ("gtf_deg", "time", "temp_c")
 
-NORTH_REFERENCES = {"true_north": "true", "grid_north": "grid"}
-"""``azi_ref`` values a survey file may carry, and the north reference each states."""
+NORTH_REFERENCES = {
+    "true_north": "true",
+    "grid_north": "grid",
+    "magnetic_north": "magnetic",
+    "unknown": "unknown",
+}
+"""``azi_ref`` values a survey file may carry, and the north reference each states
+(``unknown``: the file it was imported from stated none)."""
 
 _SURVEY_IN = (*SURVEY, Column("azi_ref", "choice", tuple(NORTH_REFERENCES), optional=True))
 
@@ -26,7 +32,8 @@ _SURVEY_IN = (*SURVEY, Column("azi_ref", "choice", tuple(NORTH_REFERENCES), opti
 @dataclass(frozen=True)
 class Survey:
     """Survey stations in MD order. ``extras`` holds the optional columns carried through;
-    ``north_reference`` (``true`` or ``grid``) is the north the azimuths are measured from."""
+    ``north_reference`` (``true``, ``grid``, ``magnetic`` or ``unknown``) is the north the
+    azimuths are measured from."""
 
     source: str
     md_m: NDArray
@@ -51,7 +58,9 @@ def make_survey(
 ) -> Survey:
     """Check a survey and build it; raise InputError naming the first bad line and field."""
     if north_reference not in NORTH_REFERENCES.values():
-        raise ValueError(f"north_reference must be true or grid, got {north_reference!r}")
+        raise ValueError(
+            f"north_reference must be one of {sorted(set(NORTH_REFERENCES.values()))}, got {north_reference!r}"
+        )
     md, inc, azi = (np.asarray(a, dtype=float) for a in (md_m, inc_deg, azi_deg))
     lines = np.asarray(lines)
     for name, values in (("md_m", md), ("inc_deg", inc), ("azi_deg", azi)):

@@ -1,0 +1,54 @@
+"""boretrace's own survey and listing tables read back (``md_m`` or ``md_ft`` columns,
+``azi_ref``, and the ``.meta.json`` sidecar that states the north reference)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError
+from ..export.listing import AZI_REFS, fields_for, listing_unit, read_meta
+from ..export.listing import meta_path as sidecar_path
+from ..tables import Column, read_table
+from .survey import Imported, finish
+
+
+def read_own_csv(path: str | Path) -> Imported:
+    """A survey or listing CSV (``md_m`` or ``md_ft``, ``inc_deg``, ``azi_deg`` + extras)."""
+    source = str(path)
+    unit = listing_unit(path)
+    fields = {f.role: f for f in fields_for(unit)}
+    schema = (
+        Column(fields["md"].name),
+        Column("inc_deg"),
+        Column("azi_deg"),
+        Column("gtf_deg", optional=True),
+        Column("time", "time", optional=True),
+        Column("temp_c", optional=True),
+        Column("azi_ref", "choice", tuple(AZI_REFS), optional=True),
+    )
+    table = read_table(path, schema)
+    north = read_meta(sidecar_path(path)).north_reference
+    if table.has("azi_ref"):
+        refs = {AZI_REFS[str(r)] for r in table["azi_ref"]}
+        if len(refs) > 1:
+            raise InputError("azi_ref changes within the file", source, field="azi_ref")
+        column_north = refs.pop()
+        if north not in ("unknown", column_north):
+            raise InputError(
+                f"azi_ref says {column_north} north but the meta file says {north} north",
+                source,
+                field="azi_ref",
+            )
+        north = column_north
+    extras = {c: table[c] for c in ("gtf_deg", "time", "temp_c") if table.has(c)}
+    survey = finish(
+        source,
+        table[fields["md"].name],
+        unit,
+        table["inc_deg"],
+        table["azi_deg"],
+        table.lines,
+        extras,
+        {"md_m": fields["md"].name},
+    )
+    return Imported(survey, north)

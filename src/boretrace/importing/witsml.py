@@ -1,0 +1,158 @@
+"""Trajectories in WITSML 1.4.1.1 (``trajectory`` / ``trajectoryStation``, lower case) and
+WITSML 2.0 (``Trajectory`` / ``TrajectoryStation``): stations with their ``uom``s, the
+azimuth reference (``aziRef`` / ``AziRef``), the tie-on station, well and wellbore names.
+
+The element names are matched without their namespace, so documents from any writer
+that follows either schema are read; the tie-on (``typeTrajStation`` ``tie in point``)
+is the first station.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..units import LENGTH_M, is_angle_unit, length_unit
+from .survey import Imported, finish, resolve_north
+
+_AZI_REF = {
+    "true north": "true",
+    "grid north": "grid",
+    "magnetic north": "magnetic",
+    "truenorth": "true",
+    "gridnorth": "grid",
+    "magneticnorth": "magnetic",
+}
+_ANGLE_TO_DEG = {"rad": 180.0 / np.pi, "dega": 1.0, "deg": 1.0, "0.001 rad": 0.18 / np.pi}
+
+
+def _local(tag: str) -> str:
+    return tag.rsplit("}", 1)[-1].lower()
+
+
+def _child(elem: ET.Element, name: str) -> ET.Element | None:
+    return next((c for c in elem if _local(c.tag) == name), None)
+
+
+def _text(elem: ET.Element, name: str) -> str | None:
+    c = _child(elem, name)
+    return c.text.strip() if c is not None and c.text and c.text.strip() else None
+
+
+def _measure(station: ET.Element, names: tuple[str, ...], source: str, k: int) -> tuple[float, str]:
+    for name in names:
+        c = _child(station, name)
+        if c is not None and c.text and c.text.strip():
+            try:
+                return float(c.text), (c.get("uom") or "").strip()
+            except ValueError:
+                raise InputError(
+                    f"not a number: {c.text.strip()!r}",
+                    source,
+                    None,
+                    f"trajectoryStation[{k}]/{name}",
+                ) from None
+    raise InputError(
+        f"station {k} has no {names[0]}", source, None, f"trajectoryStation[{k}]/{names[0]}"
+    )
+
+
+def read_witsml(path: str | Path, north: str | None = None) -> Imported:
+    """The first trajectory in a WITSML 1.4.1.1 or 2.0 document."""
+    source = str(path)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise InputError(f"not well-formed XML: {exc}", source, exc.position[0]) from None
+    except OSError as exc:
+        raise InputError(f"cannot read the file: {exc.strerror}", source) from None
+    traj = (
+        root
+        if _local(root.tag) == "trajectory"
+        else next((e for e in root.iter() if _local(e.tag) == "trajectory"), None)
+    )
+    if traj is None:
+        raise InputError("no trajectory element (WITSML 1.4.1.1 or 2.0)", source)
+    stations = [e for e in traj.iter() if _local(e.tag) == "trajectorystation"]
+    if not stations:
+        raise InputError("the trajectory has no trajectoryStation", source)
+    rows = []
+    md_unit = None
+    for k, st in enumerate(stations):
+        md, md_uom = _measure(st, ("md",), source, k)
+        inc, inc_uom = _measure(st, ("incl",), source, k)
+        azi, azi_uom = _measure(st, ("azi",), source, k)
+        unit = length_unit(md_uom)
+        if unit is None:
+            raise InputError(
+                f"md uom {md_uom!r} is not a length unit this reads (m, ft, ftUS)",
+                source,
+                None,
+                f"trajectoryStation[{k}]/md",
+            )
+        if md_unit not in (None, unit):
+            raise InputError(
+                "md changes its uom between stations", source, None, f"trajectoryStation[{k}]/md"
+            )
+        md_unit = unit
+        for uom, name in ((inc_uom, "incl"), (azi_uom, "azi")):
+            if uom.lower() not in _ANGLE_TO_DEG and not is_angle_unit(uom):
+                raise InputError(
+                    f"angle uom {uom!r} is not dega or rad",
+                    source,
+                    None,
+                    f"trajectoryStation[{k}]/{name}",
+                )
+        scale = {
+            "inc": _ANGLE_TO_DEG.get(inc_uom.lower(), 1.0),
+            "azi": _ANGLE_TO_DEG.get(azi_uom.lower(), 1.0),
+        }
+        extra = {}
+        for role, name in (("tvd", "tvd"), ("north", "dispns"), ("east", "dispew")):
+            c = _child(st, name)
+            if c is not None and c.text and c.text.strip():
+                u = length_unit(c.get("uom"))
+                extra[role] = float(c.text) * (LENGTH_M[u] if u else np.nan)
+        rows.append(
+            (
+                md,
+                inc * scale["inc"],
+                azi * scale["azi"],
+                extra,
+                (_text(st, "typetrajstation") or "").lower(),
+            )
+        )
+    assert md_unit is not None
+    md = np.array([r[0] for r in rows])
+    notes = []
+    order = np.argsort(md, kind="stable")
+    if not np.array_equal(order, np.arange(len(md))):
+        notes.append("stations were not in MD order: sorted")
+    survey = finish(
+        source,
+        md[order],
+        md_unit,
+        np.array([r[1] for r in rows])[order],
+        np.array([r[2] for r in rows])[order],
+        np.arange(1, len(md) + 1)[order],
+        {},
+        {"md_m": "md", "inc_deg": "incl", "azi_deg": "azi"},
+    )
+    tie = [k for k, r in enumerate(rows) if "tie" in r[4]]
+    if tie:
+        notes.append(f"tie-on station at MD {md[tie[0]]:g} {md_unit}")
+    ref = _text(traj, "aziref")
+    stated = _AZI_REF.get((ref or "").lower()) if ref else None
+    names = {}
+    for key, tags in (("well", ("namewell",)), ("wellbore", ("namewellbore",))):
+        value = next((_text(traj, t) for t in tags if _text(traj, t)), None)
+        if value:
+            names[key] = value
+    positions = {}
+    for role in ("tvd", "north", "east"):
+        if all(role in r[3] for r in rows):
+            positions[role] = np.array([r[3][role] for r in rows])[order]
+    return Imported(survey, resolve_north(stated, north, source), notes, names, positions, md_unit)
