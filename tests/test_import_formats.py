@@ -169,7 +169,8 @@ WITSML_20 = """<?xml version="1.0" encoding="utf-8"?>
  <TrajectoryStation uid="a"><TypeTrajStation>tie in point</TypeTrajStation>
   <Md uom="m" datum="KB">0</Md><Incl uom="dega">0</Incl><Azi uom="dega">0</Azi></TrajectoryStation>
  <TrajectoryStation uid="b"><TypeTrajStation>gyro</TypeTrajStation>
-  <Md uom="m" datum="KB">500</Md><Incl uom="dega">10</Incl><Azi uom="dega">200</Azi></TrajectoryStation>
+  <Md uom="m" datum="KB">500</Md><Incl uom="dega">10</Incl><Azi uom="dega">200</Azi>
+ </TrajectoryStation>
 </Trajectory>
 """
 

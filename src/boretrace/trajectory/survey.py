@@ -58,9 +58,8 @@ def make_survey(
 ) -> Survey:
     """Check a survey and build it; raise InputError naming the first bad line and field."""
     if north_reference not in NORTH_REFERENCES.values():
-        raise ValueError(
-            f"north_reference must be one of {sorted(set(NORTH_REFERENCES.values()))}, got {north_reference!r}"
-        )
+        known = sorted(set(NORTH_REFERENCES.values()))
+        raise ValueError(f"north_reference must be one of {known}, got {north_reference!r}")
     md, inc, azi = (np.asarray(a, dtype=float) for a in (md_m, inc_deg, azi_deg))
     lines = np.asarray(lines)
     for name, values in (("md_m", md), ("inc_deg", inc), ("azi_deg", azi)):
