@@ -243,3 +243,49 @@ def test_mining_tables_for_many_holes(tmp_path):
         ]
     )
     assert [p.name for p in (tmp_path / "only").iterdir()] == ["DD002.csv"]
+
+
+LAS3 = Path(__file__).with_name("data") / "las3_survey.las"
+
+LAS12_UPWARD = """~VERSION INFORMATION
+ VERS.                 1.20:   CWLS LOG ASCII STANDARD -VERSION 1.20
+ WRAP.                  NO:   ONE LINE PER DEPTH STEP
+~WELL INFORMATION BLOCK
+#MNEM.UNIT       DATA TYPE    INFORMATION
+ STRT.FT           300.0000:
+ STOP.FT             0.0000:
+ STEP.FT          -100.0000:
+ NULL.             -999.2500:
+ WELL.          UPWARD #1:   WELL
+~CURVE INFORMATION BLOCK
+ DEPT.FT                  :   1  DEPTH
+ GR  .GAPI                :   2  GAMMA RAY
+ DEVI.DEG                 :   3  HOLE DEVIATION
+ HAZI.DEG                 :   4  HOLE AZIMUTH
+~A  DEPTH     GR      DEVI     HAZI
+  300.000   55.0    4.500   45.000
+  200.000   60.0    3.000   45.000
+  100.000 -999.25   1.500   45.000
+    0.000   70.0    0.000    0.000
+"""
+
+
+def test_las_30_and_an_upward_las_12_log(tmp_path):
+    imported = import_survey(LAS3)
+    assert imported.survey.inc_deg == pytest.approx([0, 2, 4])
+    assert imported.north_reference == "grid"
+    path = tmp_path / "upward.las"
+    path.write_text(LAS12_UPWARD)
+    out = tmp_path / "s.csv"
+    result = run(["import", path, "-o", out])
+    assert "recorded upward: stations put in MD order" in result.output
+    survey = read_survey_csv(out)
+    assert survey.md_m == pytest.approx(np.array([0, 100, 200, 300]) * FOOT_M)
+    assert survey.inc_deg == pytest.approx([0, 1.5, 3, 4.5])
+    gr_only = tmp_path / "gr.las"
+    gr_only.write_text(
+        LAS12_UPWARD.replace("DEVI.DEG", "RHOB.G/C3").replace("HAZI.DEG", "NPHI.V/V")
+    )
+    result = run(["import", gr_only, "-o", out], code=2)
+    assert "no survey curves: inc/azi missing (curves: DEPT, GR, RHOB, NPHI" in result.output
+    assert "inc: INC, INCL, INCLINATION, DEVI, SDEV" in result.output

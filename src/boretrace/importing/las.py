@@ -5,6 +5,8 @@ azimuth curve's description; a log recorded upward is put in MD order, with a no
 
 from __future__ import annotations
 
+import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import lasio
@@ -19,6 +21,91 @@ from .roles import ALIASES, north_of, role_of
 from .survey import Imported, finish, resolve_north, resolve_unit
 
 _WORDS = {"true": "true", "grid": "grid", "magnetic": "magnetic", "mag": "magnetic"}
+_DELIMITERS = {"SPACE": None, "COMMA": ",", "TAB": "\t"}
+
+
+@dataclass
+class Curve:
+    mnemonic: str
+    unit: str
+    descr: str
+
+
+@dataclass
+class LasData:
+    """What a LAS file holds, whichever version: curves, their values, header items."""
+
+    curves: list[Curve]
+    values: dict[str, NDArray]
+    lines: NDArray
+    well: dict[str, tuple[str, str]]  # mnemonic -> (unit, value)
+    params: dict[str, str]
+
+
+def _from_lasio(text: str, source: str) -> LasData:
+    try:
+        las = lasio.read(text, ignore_header_errors=False)
+    except Exception as exc:  # lasio raises many types on malformed files
+        raise InputError(f"not a readable LAS file: {exc}", source) from None
+    curves = [Curve(c.mnemonic, c.unit or "", c.descr or "") for c in las.curves]
+    values = {c.mnemonic: np.asarray(las[c.mnemonic], dtype=float) for c in las.curves}
+    rows = len(next(iter(values.values()))) if values else 0
+    well = {k.mnemonic: (k.unit or "", str(k.value)) for k in las.well}
+    params = {k.mnemonic: str(k.value) for k in las.params}
+    return LasData(curves, values, _data_lines(text, rows), well, params)
+
+
+def _las3(text: str, source: str) -> LasData:
+    """LAS 3.0: the first ``~X_Definition`` / ``~X_Data`` pair that names survey curves
+    (Survey before Log), its ``~X_Parameter`` items, ``DLM`` from ~Version."""
+    sections: dict[str, list[tuple[int, str]]] = {}
+    name = ""
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if stripped.startswith("~"):
+            name = stripped[1:].split("|")[0].strip().upper()
+            sections[name] = []
+        elif stripped and not stripped.startswith("#") and name:
+            sections[name].append((number, line))
+
+    def items(section: str) -> list[tuple[str, str, str, str]]:
+        out = []
+        for _, line in sections.get(section, []):
+            match = re.match(r"\s*([^.\s]+)\s*\.(\S*)\s*(.*?):(.*)$", line)
+            if match:
+                mnem, unit, value, descr = (g.strip() for g in match.groups())
+                out.append((mnem, unit, value, re.sub(r"\{.*?\}", "", descr).strip()))
+        return out
+
+    version = {m.upper(): v for m, _, v, _ in items("VERSION INFORMATION") + items("VERSION")}
+    delimiter = _DELIMITERS.get(version.get("DLM", "SPACE").upper(), None)
+    well = {m.upper(): (u, v) for m, u, v, _ in items("WELL INFORMATION") + items("WELL")}
+    null = float(well.get("NULL", ("", "-999.25"))[1] or -999.25)
+    for prefix in ("SURVEY", "LOG", "DEVIATION", "DIRECTIONAL"):
+        definition = next((k for k in sections if k in (f"{prefix}_DEFINITION",)), None)
+        data = next((k for k in sections if k == f"{prefix}_DATA"), None)
+        if definition is None or data is None:
+            continue
+        curves = [Curve(m, u, d) for m, u, _, d in items(definition)]
+        rows, lines = [], []
+        for number, line in sections[data]:
+            cells = line.split(delimiter) if delimiter else line.split()
+            try:
+                rows.append([float(c) for c in cells[: len(curves)]])
+            except ValueError:
+                raise InputError("not a number in the data section", source, number) from None
+            if len(rows[-1]) != len(curves):
+                raise InputError(
+                    f"row has {len(rows[-1])} values, the definition {len(curves)}", source, number
+                )
+            lines.append(number)
+        array = np.array(rows, dtype=float).reshape(-1, len(curves))
+        array[np.isclose(array, null)] = np.nan
+        values = {c.mnemonic: array[:, k] for k, c in enumerate(curves)}
+        params = {m.upper(): v for m, _, v, _ in items(f"{prefix}_PARAMETER")}
+        if any(role_of(c.mnemonic) in ("inc", "azi") for c in curves):
+            return LasData(curves, values, np.array(lines), well, params)
+    raise InputError("no ~Survey_Definition/~Survey_Data (or ~Log_) section pair", source)
 
 
 def _data_lines(text: str, rows: int) -> NDArray:
@@ -40,10 +127,10 @@ def _data_lines(text: str, rows: int) -> NDArray:
     return np.array(data[:rows] if len(data) >= rows else [start + 1] * rows)
 
 
-def _curves(las: lasio.LASFile, overrides: dict[str, str]) -> dict[str, lasio.CurveItem]:
-    found: dict[str, list[lasio.CurveItem]] = {}
+def _curves(las: LasData, overrides: dict[str, str]) -> dict[str, Curve]:
+    found: dict[str, list[Curve]] = {}
     for k, curve in enumerate(las.curves):
-        role = role_of(curve.mnemonic) or role_of(curve.descr or "")
+        role = role_of(curve.mnemonic) or role_of(curve.descr)
         if k == 0 and role is None and curve.mnemonic.upper() in ("DEPT", "DEPTH", "INDEX"):
             role = "md"
         if role is not None:
@@ -52,7 +139,7 @@ def _curves(las: lasio.LASFile, overrides: dict[str, str]) -> dict[str, lasio.Cu
     for role, name in overrides.items():
         match = [c for c in las.curves if c.mnemonic.upper() == name.upper()]
         if not match:
-            raise InputError(f"no curve {name!r} in ~Curve", "--columns")
+            raise InputError(f"no curve {name!r} in the file", "--columns")
         out[role] = match[0]
     for role in ("inc", "azi"):
         if role not in overrides and len(found.get(role, [])) > 1:
@@ -73,10 +160,9 @@ def read_las(
     """A survey from a LAS file's MD, inclination and azimuth curves."""
     source = str(path)
     text = read_text(path)
-    try:
-        las = lasio.read(text, ignore_header_errors=False)
-    except Exception as exc:  # lasio raises many types on malformed files
-        raise InputError(f"not a readable LAS file: {exc}", source) from None
+    version = re.search(r"^\s*VERS\s*\.\s*(\d+(\.\d+)?)", text, flags=re.MULTILINE)
+    las3 = version is not None and version.group(1).startswith("3")
+    las = _las3(text, source) if las3 else _from_lasio(text, source)
     found = _curves(las, overrides)
     missing = [r for r in ("md", "inc", "azi") if r not in found]
     if missing:
@@ -88,17 +174,15 @@ def read_las(
             source,
         )
     md_curve = found["md"]
-    strt = las.well["STRT"].unit if "STRT" in las.well else None
+    strt = las.well["STRT"][0] if "STRT" in las.well else None
     unit = length_unit(md_curve.unit) or length_unit(strt)
     unit = resolve_unit(
         unit, depth_unit, source, None, md_curve.mnemonic, [u for u in (md_curve.unit, strt) if u]
     )
-    rows = len(las[md_curve.mnemonic])
-    lines = _data_lines(text, rows)
+    rows = len(las.values[md_curve.mnemonic])
+    lines = las.lines
     data = {
-        role: np.asarray(las[c.mnemonic], dtype=float)
-        for role, c in found.items()
-        if role not in ("hole", "dip")
+        role: las.values[c.mnemonic] for role, c in found.items() if role not in ("hole", "dip")
     }
     notes: list[str] = []
     keep = np.ones(rows, dtype=bool)
@@ -129,7 +213,7 @@ def read_las(
     }
     stated = None
     if "NREF" in las.params:
-        stated = _WORDS.get(str(las.params["NREF"].value).strip().lower().split(" ")[0])
+        stated = _WORDS.get(las.params["NREF"].strip().lower().split(" ")[0])
     stated = stated or north_of(found["azi"].mnemonic, found["azi"].descr)
     survey = finish(
         source,
@@ -142,7 +226,5 @@ def read_las(
         names,
     )
     positions = {r: data[r][order] * LENGTH_M[unit] for r in ("tvd", "north", "east") if r in data}
-    well = {
-        k: str(las.well[k].value) for k in ("WELL", "UWI") if k in las.well and las.well[k].value
-    }
+    well = {k.lower(): las.well[k][1] for k in ("WELL", "UWI") if las.well.get(k, ("", ""))[1]}
     return Imported(survey, resolve_north(stated, north, source), notes, well, positions, unit)
