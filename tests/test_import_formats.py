@@ -289,3 +289,55 @@ def test_las_30_and_an_upward_las_12_log(tmp_path):
     result = run(["import", gr_only, "-o", out], code=2)
     assert "no survey curves: inc/azi missing (curves: DEPT, GR, RHOB, NPHI" in result.output
     assert "inc: INC, INCL, INCLINATION, DEVI, SDEV" in result.output
+
+
+def test_a_folder_of_holes_desurveys_to_listings_and_one_table(tmp_path):
+    survey = tmp_path / "survey.csv"
+    survey.write_text(MINING)
+    collar = tmp_path / "collar.csv"
+    collar.write_text("HOLEID,X,Y,Z\nDD001,500100,6000200,350\nDD002,500300,6000100,352\n")
+    holes = tmp_path / "holes"
+    run(
+        [
+            "import",
+            survey,
+            "--format",
+            "mining",
+            "--depth-unit",
+            "m",
+            "--north",
+            "grid",
+            "--collar",
+            collar,
+            "-o",
+            holes,
+        ]
+    )
+    out = tmp_path / "listings"
+    result = run(["trajectory", holes, "--survey-north", "true", "-o", out], code=2)
+    assert "--survey-north says true" in result.output
+    run(
+        [
+            "import",
+            survey,
+            "--format",
+            "mining",
+            "--depth-unit",
+            "m",
+            "--collar",
+            collar,
+            "-o",
+            tmp_path / "holes2",
+        ]
+    )
+    result = run(["trajectory", tmp_path / "holes2", "--survey-north", "true", "-o", out])
+    assert "2 holes" in result.output
+    rows = rows_of(out / "desurvey.csv")
+    assert {r["hole"] for r in rows} == {"DD001", "DD002"}
+    first = next(r for r in rows if r["hole"] == "DD001")
+    assert float(first["x_m"]) == pytest.approx(500100) and float(first["z_m"]) == pytest.approx(
+        350
+    )
+    last = [r for r in rows if r["hole"] == "DD001"][-1]
+    assert float(last["z_m"]) < 350 - 80  # 100 m down a hole dipping about 60 deg
+    assert (out / "DD001.csv").exists() and (out / "DD002.csv").exists()

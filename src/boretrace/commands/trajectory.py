@@ -8,6 +8,7 @@ the option, and leaves no output behind.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -22,6 +23,7 @@ from .common import fail_cleanly, out_file_option, parse_pair
 
 if TYPE_CHECKING:
     from ..trajectory.compute import TieOn
+    from ..trajectory.listing import Rows
     from ..trajectory.north import Location
     from ..trajectory.survey import Survey
 
@@ -145,7 +147,7 @@ def _location(
 
 
 @click.command("trajectory")
-@click.argument("survey_file", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("survey_file", type=click.Path(path_type=Path))
 @click.option(
     "--method",
     default="minimum-curvature",
@@ -275,53 +277,115 @@ def trajectory(
     if with_stations and not interpolating:
         raise InputError("--stations adds stations to --step/--at-md/--at-tvd rows", "--stations")
 
-    survey = _stated_north(read_survey_csv(survey_file), survey_north)
-    tie = _tie_on(tie_on, survey)
     location = _location(crs, easting, northing, lat, lon)
     gamma = None if location is None else location.convergence_deg
-    try:
-        frame = compute.frame(survey.north_reference, north_ref, gamma)
-    except ValueError as exc:
-        raise InputError(str(exc), "--north") from None
 
-    stations = compute.station_rows(survey, tie, frame, method)
-    rows = stations
-    if interpolating:
-        md = _requested_mds(survey, tie, step, at_md, at_tvd)
-        if with_stations:
-            md = np.concatenate([md, survey.md_m])
-        rows = compute.interpolated_rows(survey, tie, frame, md)
+    def listing(survey: Survey, source: Path) -> tuple[Rows, dict, dict]:
+        """The listing rows, columns and meta of one survey, with these options."""
+        tie = _tie_on(tie_on, survey)
+        try:
+            frame = compute.frame(survey.north_reference, north_ref, gamma)
+        except ValueError as exc:
+            raise InputError(str(exc), "--north") from None
+        stations = compute.station_rows(survey, tie, frame, method)
+        rows = stations
+        if interpolating:
+            md = _requested_mds(survey, tie, step, at_md, at_tvd)
+            if with_stations:
+                md = np.concatenate([md, survey.md_m])
+            rows = compute.interpolated_rows(survey, tie, frame, md)
+        if vs_azimuth is None:
+            td = stations.pos_ned_m[-1]
+            vs = float(np.mod(np.degrees(np.arctan2(td[1], td[0])), 360.0))
+            vs_source = "closure azimuth at TD"
+        else:
+            vs, vs_source = float(np.mod(vs_azimuth, 360.0)), "--vs-azimuth"
+        table = columns(rows, north_ref, units, vs, datum_elevation)
+        meta = {
+            "units": column_units(list(table)),
+            "north_reference": north_ref,
+            "convergence_deg": gamma if frame.survey_north != frame.listing_north else None,
+            "crs": None if location is None else location.crs,
+            "surface_location": None if location is None else location.as_dict(),
+            "datum_elevation_m": datum_elevation,
+            "vs_azimuth_deg": vs,
+            "vs_azimuth_source": vs_source,
+            "method": method,
+            "tie_on": tie.as_dict(),
+            "source": str(source),
+            "tool": tool,
+            "calibration": calibration,
+            "survey_north_reference": survey.north_reference,
+            "rows": "interpolated on the minimum-curvature arcs" if interpolating else "stations",
+        }
+        return rows, table, meta
 
-    if vs_azimuth is None:
-        td = stations.pos_ned_m[-1]
-        vs = float(np.mod(np.degrees(np.arctan2(td[1], td[0])), 360.0))
-        vs_source = "closure azimuth at TD"
-    else:
-        vs, vs_source = float(np.mod(vs_azimuth, 360.0)), "--vs-azimuth"
-    table = columns(rows, north_ref, units, vs, datum_elevation)
-    meta = {
-        "units": column_units(list(table)),
-        "north_reference": north_ref,
-        "convergence_deg": gamma if frame.survey_north != frame.listing_north else None,
-        "crs": None if location is None else location.crs,
-        "surface_location": None if location is None else location.as_dict(),
-        "datum_elevation_m": datum_elevation,
-        "vs_azimuth_deg": vs,
-        "vs_azimuth_source": vs_source,
-        "method": method,
-        "tie_on": tie.as_dict(),
-        "source": str(survey_file),
-        "tool": tool,
-        "calibration": calibration,
-        "survey_north_reference": survey.north_reference,
-        "rows": "interpolated on the minimum-curvature arcs" if interpolating else "stations",
-    }
+    if survey_file.is_dir():
+        _desurvey_folder(survey_file, out_file, survey_north, listing)
+        return
+    survey = _stated_north(read_survey_csv(survey_file), survey_north)
+    rows, table, meta = listing(survey, survey_file)
     sidecar = write_listing(out_file, table, meta)
     last = rows.pos_ned_m[-1]
     click.echo(
         f"{len(rows.md_m)} rows ({method}, {north_ref} north); last row MD {rows.md_m[-1]:.2f} m "
         f"TVD {last[2]:.2f} m; wrote {out_file} and {sidecar}"
     )
+
+
+def _desurvey_folder(
+    folder: Path,
+    out_dir: Path,
+    survey_north: str | None,
+    listing: Callable[[Survey, Path], tuple[Rows, dict, dict]],
+) -> None:
+    """A folder of surveys (one per hole, as ``boretrace import --format mining`` writes):
+    one listing per hole in ``out_dir``, and ``desurvey.csv`` (hole, md, x, y, z) with the
+    collars of ``collars.csv`` where the folder has one (else relative to each collar)."""
+    from ..trajectory.listing import write_listing
+    from ..tables import write_table
+    from ..trajectory.survey import read_survey_csv
+
+    files = sorted(p for p in folder.glob("*.csv") if p.name != "collars.csv")
+    if not files:
+        raise InputError("the folder holds no survey (*.csv)", str(folder))
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError("for a folder of surveys -o names a folder", "-o")
+    collars = _collars(folder / "collars.csv")
+    cols: dict[str, list[object]] = {"hole": [], "md_m": [], "x_m": [], "y_m": [], "z_m": []}
+    for path in files:
+        rows, table, meta = listing(_stated_north(read_survey_csv(path), survey_north), path)
+        write_listing(out_dir / path.name, table, meta)
+        x0, y0, z0 = collars.get(path.stem, (0.0, 0.0, 0.0))
+        n, e, d = rows.pos_ned_m.T
+        cols["hole"] += [path.stem] * len(n)
+        cols["md_m"] += list(rows.md_m)
+        cols["x_m"] += list(x0 + e)
+        cols["y_m"] += list(y0 + n)
+        cols["z_m"] += list(z0 - d)
+    fmt = {"md_m": ".3f", "x_m": ".3f", "y_m": ".3f", "z_m": ".3f"}
+    write_table(out_dir / "desurvey.csv", cols, fmt)
+    where = "collars.csv" if collars else "each collar (no collars.csv: x, y, z relative)"
+    click.echo(f"{len(files)} holes; wrote {out_dir} (listings and desurvey.csv from {where})")
+
+
+def _collars(path: Path) -> dict[str, tuple[float, float, float]]:
+    if not path.exists():
+        return {}
+    table = read_table(
+        path,
+        (Column("hole", "text"), Column("easting_m"), Column("northing_m"), Column("elevation_m")),
+    )
+    return {
+        str(h): (float(x), float(y), float(z))
+        for h, x, y, z in zip(
+            table["hole"],
+            table["easting_m"],
+            table["northing_m"],
+            table["elevation_m"],
+            strict=True,
+        )
+    }
 
 
 def _requested_mds(
