@@ -342,8 +342,8 @@ def _desurvey_folder(
     """A folder of surveys (one per hole, as ``boretrace import --format mining`` writes):
     one listing per hole in ``out_dir``, and ``desurvey.csv`` (hole, md, x, y, z) with the
     collars of ``collars.csv`` where the folder has one (else relative to each collar)."""
-    from ..trajectory.listing import write_listing
     from ..tables import write_table
+    from ..trajectory.listing import write_listing
     from ..trajectory.survey import read_survey_csv
 
     files = sorted(p for p in folder.glob("*.csv") if p.name != "collars.csv")
