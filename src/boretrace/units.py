@@ -41,9 +41,24 @@ _LENGTH_WORDS = {
     "us survey foot": "usft",
     "survey ft": "usft",
     "survey feet": "usft",
+    "м": "m",
+    "米": "m",
+    "英尺": "ft",
 }
 
-_ANGLE_WORDS = {"deg", "dega", "degree", "degrees", "°", "dd", "decimal degrees"}
+_ANGLE_WORDS = {
+    "deg",
+    "dega",
+    "degree",
+    "degrees",
+    "°",
+    "dd",
+    "decimal degrees",
+    "度",
+    "град",
+    "град.доли",
+}
+_DEG_MIN_WORDS = {"град.мин", "град мин", "deg.min", "deg min", "dd.mm", "dd.mmss", "度分"}
 
 
 def length_unit(text: str | None) -> str | None:
@@ -57,6 +72,11 @@ def length_unit(text: str | None) -> str | None:
 def is_angle_unit(text: str | None) -> bool:
     """True for a degree unit as files write it (``deg``, ``DEGA``, ``°``…)."""
     return (text or "").strip().strip("()[]").strip().lower() in _ANGLE_WORDS
+
+
+def is_degrees_minutes(text: str | None) -> bool:
+    """True for angles written as degrees.minutes (``град.мин``, ``DD.MM``), not decimal."""
+    return (text or "").strip().strip("()[]").strip().lower() in _DEG_MIN_WORDS
 
 
 def to_metres(values: object, unit: str) -> object:

@@ -155,9 +155,10 @@ def import_survey(
     for many holes; write the project's survey table(s) in metres with the north
     reference stated (unknown where the file states none)."""
     from ..importing import import_survey as read_any
-    from ..importing import read_collars, read_mining, write_survey_csv
+    from ..importing import is_mining_table, read_collars, read_mining, write_survey_csv
 
-    if fmt == "mining" or collar is not None or dip_sign is not None or hole is not None:
+    mining = fmt == "mining" or collar is not None or dip_sign is not None or hole is not None
+    if mining or (fmt is None and is_mining_table(survey_file, columns)):
         holes = read_mining(survey_file, _overrides(columns), depth_unit, north, dip_sign, hole)
         collars = read_collars(collar, depth_unit) if collar is not None else {}
         if out_path.exists() and not out_path.is_dir():

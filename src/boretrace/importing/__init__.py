@@ -41,6 +41,7 @@ __all__ = [
     "Imported",
     "detect_format",
     "import_survey",
+    "is_mining_table",
     "read_collars",
     "read_mining",
     "write_survey_csv",
@@ -60,6 +61,17 @@ def detect_format(path: str | Path, fmt: str | None) -> str:
     if ext is None:
         return "txt"
     return ext
+
+
+def is_mining_table(path: str | Path, columns: str | None = None) -> bool:
+    """A table with hole ids and dips (a mining survey table for many holes)."""
+    if detect_format(path, None) not in ("csv", "txt"):
+        return False
+    try:
+        find_table(path, parse_overrides(columns), ("hole", "md", "dip", "azi"), mining=True)
+    except InputError:
+        return False
+    return True
 
 
 def _own_table(path: str | Path) -> bool:

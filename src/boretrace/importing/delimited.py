@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..units import length_unit
+from ..units import is_angle_unit, is_degrees_minutes, length_unit
 from .roles import REQUIRED, Header, north_of
 
 MAX_HEADER_SEARCH = 300  # lines looked at for the header row
@@ -63,21 +63,35 @@ def _number(text: str) -> float:
     return float(text)
 
 
-def read_text(path: str | Path) -> str:
-    """The file as text (UTF-8, UTF-8 with BOM or UTF-16 with BOM); binary is refused."""
+def decodings(path: str | Path) -> list[str]:
+    """The file as text in each encoding it may be in, the likeliest first: UTF-16 with a
+    BOM; UTF-8 (with or without a BOM); else GB18030 (Chinese), Windows-1251 (Cyrillic)
+    and Latin-1 (old printouts). Binary data is refused."""
     source = str(path)
     try:
         data = Path(path).read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read the file: {exc.strerror}", source) from None
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
-        return data.decode("utf-16")
+        return [data.decode("utf-16")]
     if b"\x00" in data[:4096]:
         raise InputError("not a text file (it holds NUL bytes)", source)
     try:
-        return data.decode("utf-8-sig")
+        return [data.decode("utf-8-sig")]
     except UnicodeDecodeError:
-        return data.decode("latin-1")  # old survey printouts: degree signs in Latin-1
+        pass
+    out = []
+    for encoding in ("gb18030", "cp1251", "latin-1"):
+        try:
+            out.append(data.decode(encoding))
+        except UnicodeDecodeError:
+            continue
+    return out
+
+
+def read_text(path: str | Path) -> str:
+    """The file as text, in its likeliest encoding (see :func:`decodings`)."""
+    return decodings(path)[0]
 
 
 def _split(line: str, delimiter: str | None) -> list[str]:
@@ -109,22 +123,12 @@ def find_table(
 ) -> Table:
     """The first table whose header names the ``required`` roles, with its rows."""
     source = str(path)
-    lines = read_text(path).splitlines()
-    labels: dict[str, str] = {}
+    texts = decodings(path)
     seen: list[str] = []
-    for number, line in enumerate(lines[:MAX_HEADER_SEARCH], start=1):
-        if not line.strip():
-            continue
-        delimiter = _delimiter(line)
-        cells = _split(line, delimiter)
-        header = Header(cells, overrides, mining)
-        if header.has(*required):
-            return _rows(source, lines, number, header, delimiter, labels)
-        if len(cells) > 1 and not seen:
-            seen = [c for c in cells if c][:12]
-        label = _label(line)
-        if label is not None:
-            labels.setdefault(*label)
+    for text in texts:
+        table = _search(source, text.splitlines(), overrides, required, mining, seen)
+        if table is not None:
+            return table
     names = "/".join(required)
     saw = f"; the first row of names was: {', '.join(seen)}" if seen else ""
     raise InputError(
@@ -134,11 +138,38 @@ def find_table(
     )
 
 
+def _search(
+    source: str,
+    lines: list[str],
+    overrides: dict[str, str],
+    required: tuple[str, ...],
+    mining: bool,
+    seen: list[str],
+) -> Table | None:
+    labels: dict[str, str] = {}
+    for number, line in enumerate(lines[:MAX_HEADER_SEARCH], start=1):
+        if not line.strip():
+            continue
+        delimiter = _delimiter(line)
+        cells = _split(line, delimiter)
+        header = Header(cells, overrides, mining)
+        if header.has(*required):
+            return _rows(source, lines, number, header, delimiter, labels)
+        if len(cells) > 1 and not seen:
+            seen.extend(c for c in cells[:12] if c)
+        label = _label(line)
+        if label is not None:
+            labels.setdefault(*label)
+    return None
+
+
 def _is_units_row(cells: list[str]) -> bool:
     units = [c.strip().strip("()[]").strip() for c in cells if c.strip()]
     return bool(units) and all(
         length_unit(u)
-        or u.lower() in ("deg", "dega", "°", "degrees", "deg/30m", "deg/100ft")
+        or is_angle_unit(u)
+        or is_degrees_minutes(u)
+        or u.lower() in ("deg/30m", "deg/100ft")
         or re.fullmatch(r"°?/?\d*(m|ft)|-", u.lower())
         for u in units
     )
@@ -184,6 +215,18 @@ def _rows(
         row_lines.append(k)
     if not rows:
         raise InputError("no data rows below the header", source, number)
+    for role in ("inc", "azi", "dip"):
+        k = header.columns.get(role)
+        stated = [header.units[k] if k is not None else None]
+        if k is not None and units_row is not None and k < len(units_row):
+            stated.append(units_row[k])
+        if k is not None and any(is_degrees_minutes(u) for u in stated):
+            raise InputError(
+                "angles in degrees.minutes are not read: convert them to decimal degrees",
+                source,
+                number,
+                header.cells[k].strip(),
+            )
     unit = header.depth_unit()
     if unit is None and units_row is not None and md_col < len(units_row):
         unit = length_unit(units_row[md_col])

@@ -26,6 +26,11 @@ ALIASES: dict[str, tuple[str, ...]] = {
         "M.D.",
         "MD RKB",
         "MD MSL",
+        "斜深",
+        "井深",
+        "测深",
+        "深度",
+        "ГЛУБИНА",
     ),
     "inc": (
         "INC",
@@ -37,6 +42,12 @@ ALIASES: dict[str, tuple[str, ...]] = {
         "DEV",
         "INCL DEG",
         "HOLE INCLINATION",
+        "井斜",
+        "井斜角",
+        "顶角",
+        "УГОЛ",
+        "ЗЕНИТ",
+        "ЗЕНИТНЫЙ УГОЛ",
     ),
     "azi": (
         "AZI",
@@ -54,8 +65,11 @@ ALIASES: dict[str, tuple[str, ...]] = {
         "BEARING",
         "HLAZ",
         "AZIMUTH MAGNETIC",
+        "方位",
+        "方位角",
+        "АЗИМУТ",
     ),
-    "tvd": ("TVD", "TRUE VERTICAL DEPTH", "TVD RKB", "TVDRKB"),
+    "tvd": ("TVD", "TRUE VERTICAL DEPTH", "TVD RKB", "TVDRKB", "垂深"),
     "north": (
         "NS",
         "N/S",
@@ -91,6 +105,8 @@ ALIASES: dict[str, tuple[str, ...]] = {
 """Column names taken for each role, any case (mining names only for mining tables)."""
 
 REQUIRED = ("md", "inc", "azi")
+MINING_MD = ("AT", "DEPTH AT", "FROM")
+"""Depth names mining desurvey tables use (pygslib's AT) that mean nothing elsewhere."""
 
 
 def _key(name: str) -> str:
@@ -147,6 +163,8 @@ class Header:
         taken = {}
         for k, name in enumerate(self.names):
             role = role_of(name)
+            if mining and role is None and _key(name) in MINING_MD:
+                role = "md"
             if role == "dip" and not mining:
                 role = None
             if role is not None:
