@@ -65,7 +65,7 @@ def detect_format(path: str | Path, fmt: str | None) -> str:
 
 def is_mining_table(path: str | Path, columns: str | None = None) -> bool:
     """A table with hole ids and dips (a mining survey table for many holes)."""
-    if detect_format(path, None) not in ("csv", "txt"):
+    if not Path(path).is_file() or detect_format(path, None) not in ("csv", "txt"):
         return False
     try:
         find_table(path, parse_overrides(columns), ("hole", "md", "dip", "azi"), mining=True)
