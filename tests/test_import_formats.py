@@ -341,3 +341,15 @@ def test_a_folder_of_holes_desurveys_to_listings_and_one_table(tmp_path):
     last = [r for r in rows if r["hole"] == "DD001"][-1]
     assert float(last["z_m"]) < 350 - 80  # 100 m down a hole dipping about 60 deg
     assert (out / "DD001.csv").exists() and (out / "DD002.csv").exists()
+
+
+def test_a_hole_with_one_survey_runs_straight_to_its_collar_length(tmp_path):
+    survey = tmp_path / "survey.csv"
+    survey.write_text("BHID,AT,AZ,DIP\nH1,0,90,-60\nH2,0,0,-90\nH2,50,0,-89\n")
+    collar = tmp_path / "collar.csv"
+    collar.write_text("BHID,XCOLLAR,YCOLLAR,ZCOLLAR,LENGTH\nH1,0,0,100,120\nH2,10,0,100,50\n")
+    out = tmp_path / "holes"
+    result = run(["import", survey, "--depth-unit", "m", "--collar", collar, "-o", out])
+    assert "2 holes" in result.output
+    h1 = read_survey_csv(out / "H1.csv")
+    assert h1.md_m == pytest.approx([0, 120]) and h1.inc_deg == pytest.approx([30, 30])

@@ -159,8 +159,11 @@ def import_survey(
 
     mining = fmt == "mining" or collar is not None or dip_sign is not None or hole is not None
     if mining or (fmt is None and is_mining_table(survey_file, columns)):
-        holes = read_mining(survey_file, _overrides(columns), depth_unit, north, dip_sign, hole)
         collars = read_collars(collar, depth_unit) if collar is not None else {}
+        lengths = {h: c[3] for h, c in collars.items() if c[3] is not None}
+        holes = read_mining(
+            survey_file, _overrides(columns), depth_unit, north, dip_sign, hole, lengths
+        )
         if out_path.exists() and not out_path.is_dir():
             raise InputError("for a mining table -o names a folder", "-o")
         names = {name: _file_name(name) for name in holes}
@@ -209,7 +212,9 @@ def _file_name(hole: str) -> str:
     return name
 
 
-def _write_collars(path: Path, collars: dict[str, tuple[float, float, float]]) -> None:
+def _write_collars(
+    path: Path, collars: dict[str, tuple[float, float, float, float | None]]
+) -> None:
     from ..tables import write_table
 
     write_table(

@@ -154,7 +154,7 @@ def _search(
         cells = _split(line, delimiter)
         header = Header(cells, overrides, mining)
         if header.has(*required):
-            return _rows(source, lines, number, header, delimiter, labels)
+            return _rows(source, lines, number, header, delimiter, labels, required)
         if len(cells) > 1 and not seen:
             seen.extend(c for c in cells[:12] if c)
         label = _label(line)
@@ -182,8 +182,11 @@ def _rows(
     header: Header,
     delimiter: str | None,
     labels: dict[str, str],
+    required: tuple[str, ...],
 ) -> Table:
     for role, names in header.ambiguous.items():
+        if role not in required:
+            continue  # an optional column that is not clear is not used
         raise InputError(
             f"several columns could be {role}: {', '.join(names)}: give --columns {role}=NAME",
             source,
@@ -198,7 +201,7 @@ def _rows(
         start += 1
     rows: list[list[str]] = []
     row_lines: list[int] = []
-    md_col = header.columns["md"] if "md" in header.columns else 0
+    md_col = header.columns[required[1] if required[0] == "hole" else required[0]]
     for k, line in enumerate(lines[start:], start=start + 1):
         stripped = line.strip()
         if not stripped or stripped.startswith("#") or _SEPARATOR.fullmatch(stripped):

@@ -10,7 +10,6 @@ signs leave it open and are refused. Sentinels such as 90000 or −999 mean no d
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
@@ -22,12 +21,6 @@ from .delimited import Table, find_table
 from .survey import Imported, finish, resolve_north, resolve_unit
 
 SENTINELS = (90000.0, -90000.0, 9999.0, -999.0, -9999.0, -99999.0, 99999.0, -99.0, 1e30, -1e30)
-COLLAR_ALIASES = {
-    "hole": ("HOLEID", "HOLE ID", "HOLE", "BHID", "HOLE_ID", "DHID"),
-    "east": ("X", "EAST", "EASTING", "XCOLLAR", "X COLLAR", "LOCATIONX"),
-    "north": ("Y", "NORTH", "NORTHING", "YCOLLAR", "Y COLLAR", "LOCATIONY"),
-    "elev": ("Z", "RL", "ELEV", "ELEVATION", "ZCOLLAR", "Z COLLAR", "LOCATIONZ"),
-}
 
 
 def _sentinel(values: NDArray) -> NDArray:
@@ -49,6 +42,7 @@ def read_mining(
     north: str | None = None,
     dip_sign: str | None = None,
     hole: str | None = None,
+    lengths: dict[str, float] | None = None,
 ) -> dict[str, Imported]:
     """Every hole of a mining survey table (or only ``hole``), as surveys in metres."""
     source = str(path)
@@ -91,21 +85,21 @@ def read_mining(
         if hole not in names:
             raise InputError(f"no hole {hole!r} (holes: {', '.join(names[:10])}…)", "--hole")
         names = [hole]
+    lengths = lengths or {}
     for name in names:
-        rows = np.array([h == name for h in holes]) & ~nodata
-        if rows.sum() < 2:
+        rows = np.flatnonzero(np.array([h == name for h in holes]) & ~nodata)
+        h_md, h_inc, h_azi, h_lines = md[rows], inc[rows], azi[rows], lines[rows]
+        end = lengths.get(name)
+        if len(rows) == 1 and end is not None and end / LENGTH_M[unit] > h_md[0]:
+            # one survey: a straight hole to the length the collar table gives
+            h_md = np.append(h_md, end / LENGTH_M[unit])
+            h_inc, h_azi, h_lines = (np.append(a, a[-1]) for a in (h_inc, h_azi, h_lines))
+            notes.append(f"hole {name}: one survey, taken straight to its length {end:g} m")
+        if len(h_md) < 2:
             notes.append(f"hole {name}: fewer than two stations with data, left out")
             continue
-        survey = finish(
-            source,
-            md[rows],
-            unit,
-            inc[rows],
-            azi[rows],
-            lines[rows],
-            {},
-            {"md_m": table.header.cells[table.header.columns["md"]].strip()},
-        )
+        cell = table.header.cells[table.header.columns["md"]].strip()
+        survey = finish(source, h_md, unit, h_inc, h_azi, h_lines, {}, {"md_m": cell})
         out[name] = Imported(
             survey, resolve_north(stated, north, source), list(notes), {"hole": name}, {}, unit
         )
@@ -116,46 +110,24 @@ def read_mining(
 
 def read_collars(
     path: str | Path, depth_unit: str | None = None
-) -> dict[str, tuple[float, float, float]]:
-    """Collar easting, northing, elevation per hole, in metres."""
-    source = str(path)
-    lines = Path(path).read_text(encoding="utf-8-sig", errors="replace").splitlines()
-    for number, line in enumerate(lines, start=1):
-        delim = next((d for d in (",", ";", "\t") if d in line), None)
-        cells = [c.strip().strip('"') for c in (line.split(delim) if delim else line.split())]
-        keys = [
-            re.sub(r"[\s_.]+", " ", re.sub(r"\s*[\[(].*$", "", c)).upper().strip() for c in cells
-        ]
-        cols = {}
-        for role, aliases in COLLAR_ALIASES.items():
-            ks = [
-                k for k, key in enumerate(keys) if key in aliases or key.replace(" ", "") in aliases
-            ]
-            if ks:
-                cols[role] = ks[0]
-        if len(cols) == 4:
-            unit = (
-                next(
-                    (
-                        length_unit(u)
-                        for u in re.findall(r"[\[(]\s*([^\])]+?)\s*[\])]", line)
-                        if length_unit(u)
-                    ),
-                    None,
-                )
-                or depth_unit
-                or "m"
-            )
-            out = {}
-            for k, row in enumerate(lines[number:], start=number + 1):
-                if not row.strip() or row.lstrip().startswith("#"):
-                    continue
-                parts = [c.strip().strip('"') for c in (row.split(delim) if delim else row.split())]
-                try:
-                    out[parts[cols["hole"]]] = tuple(
-                        float(parts[cols[r]]) * LENGTH_M[unit] for r in ("east", "north", "elev")
-                    )
-                except (ValueError, IndexError):
-                    raise InputError("not a number", source, k) from None
-            return out
-    raise InputError("no header naming hole id, easting (X), northing (Y), elevation (Z)", source)
+) -> dict[str, tuple[float, float, float, float | None]]:
+    """Collar easting, northing, elevation (and hole length, where given) per hole, in
+    metres: the coordinates in the unit the header states, else the survey's."""
+    table = find_table(path, {}, ("hole", "east", "north", "elev"), mining=True)
+    header = table.header
+    holes = _hole_ids(table)
+    values = {}
+    for role in ("east", "north", "elev", "length"):
+        if role in header.columns:
+            stated = length_unit(header.unit_of(role)) or depth_unit or table.depth_unit or "m"
+            values[role] = table.column(role) * LENGTH_M[stated]
+    out: dict[str, tuple[float, float, float, float | None]] = {}
+    for k, hole in enumerate(holes):
+        length = float(values["length"][k]) if "length" in values else None
+        out[hole] = (
+            float(values["east"][k]),
+            float(values["north"][k]),
+            float(values["elev"][k]),
+            length,
+        )
+    return out
