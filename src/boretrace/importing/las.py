@@ -5,6 +5,7 @@ azimuth curve's description; a log recorded upward is put in MD order, with a no
 
 from __future__ import annotations
 
+import logging
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -43,10 +44,15 @@ class LasData:
 
 
 def _from_lasio(text: str, source: str) -> LasData:
+    quiet = logging.getLogger("lasio")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # its notes (wrapped files…) are not the user's errors
     try:
         las = lasio.read(text, ignore_header_errors=False)
     except Exception as exc:  # lasio raises many types on malformed files
         raise InputError(f"not a readable LAS file: {exc}", source) from None
+    finally:
+        quiet.setLevel(level)
     curves = [Curve(c.mnemonic, c.unit or "", c.descr or "") for c in las.curves]
     values = {c.mnemonic: np.asarray(las[c.mnemonic], dtype=float) for c in las.curves}
     rows = len(next(iter(values.values()))) if values else 0
@@ -81,31 +87,41 @@ def _las3(text: str, source: str) -> LasData:
     delimiter = _DELIMITERS.get(version.get("DLM", "SPACE").upper(), None)
     well = {m.upper(): (u, v) for m, u, v, _ in items("WELL INFORMATION") + items("WELL")}
     null = float(well.get("NULL", ("", "-999.25"))[1] or -999.25)
-    for prefix in ("SURVEY", "LOG", "DEVIATION", "DIRECTIONAL"):
-        definition = next((k for k in sections if k in (f"{prefix}_DEFINITION",)), None)
-        data = next((k for k in sections if k == f"{prefix}_DATA"), None)
-        if definition is None or data is None:
+    definitions = [k[: -len("_DEFINITION")] for k in sections if k.endswith("_DEFINITION")]
+    for prefix in definitions:
+        data = next((k for k in sections if re.fullmatch(rf"{prefix}_DATA(\[\d+\])?", k)), None)
+        if data is None:
             continue
-        curves = [Curve(m, u, d) for m, u, _, d in items(definition)]
+        curves = []
+        for m, u, v, d in items(f"{prefix}_DEFINITION"):
+            curves.append(Curve(m, u or (v if re.fullmatch(r"[A-Za-z/]+", v) else ""), d))
+        if not any(role_of(c.mnemonic) in ("inc", "azi") for c in curves):
+            continue
         rows, lines = [], []
         for number, line in sections[data]:
             cells = line.split(delimiter) if delimiter else line.split()
-            try:
-                rows.append([float(c) for c in cells[: len(curves)]])
-            except ValueError:
-                raise InputError("not a number in the data section", source, number) from None
-            if len(rows[-1]) != len(curves):
+            if len(cells) < len(curves):
                 raise InputError(
-                    f"row has {len(rows[-1])} values, the definition {len(curves)}", source, number
+                    f"row has {len(cells)} values, the definition {len(curves)}", source, number
                 )
+            rows.append([_cell(c) for c in cells[: len(curves)]])
             lines.append(number)
         array = np.array(rows, dtype=float).reshape(-1, len(curves))
         array[np.isclose(array, null)] = np.nan
         values = {c.mnemonic: array[:, k] for k, c in enumerate(curves)}
         params = {m.upper(): v for m, _, v, _ in items(f"{prefix}_PARAMETER")}
-        if any(role_of(c.mnemonic) in ("inc", "azi") for c in curves):
-            return LasData(curves, values, np.array(lines), well, params)
-    raise InputError("no ~Survey_Definition/~Survey_Data (or ~Log_) section pair", source)
+        return LasData(curves, values, np.array(lines), well, params)
+    raise InputError(
+        "no definition/data section pair with inclination and azimuth curves (LAS 3.0)", source
+    )
+
+
+def _cell(text: str) -> float:
+    """A LAS 3.0 data cell: a number, or NaN for text (lithology, names)."""
+    try:
+        return float(text)
+    except ValueError:
+        return float("nan")
 
 
 def _data_lines(text: str, rows: int) -> NDArray:

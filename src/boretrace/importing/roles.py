@@ -48,6 +48,10 @@ ALIASES: dict[str, tuple[str, ...]] = {
         "УГОЛ",
         "ЗЕНИТ",
         "ЗЕНИТНЫЙ УГОЛ",
+        "ZENIT",
+        "ZEN",
+        "ZENITH",
+        "ZENITH ANGLE",
     ),
     "azi": (
         "AZI",
