@@ -74,6 +74,14 @@ def is_mining_table(path: str | Path, columns: str | None = None) -> bool:
     return True
 
 
+def _is_collar_table(path: str | Path) -> bool:
+    try:
+        find_table(path, {}, ("hole", "east", "north", "elev"), mining=True)
+    except InputError:
+        return False
+    return True
+
+
 def _own_table(path: str | Path) -> bool:
     """boretrace's own survey or listing table (``md_m``/``md_ft`` columns)."""
     first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
@@ -109,7 +117,16 @@ def import_survey(
                 None if own.north_reference == "unknown" else own.north_reference, north, source
             ),
         )
-    table = find_table(path, overrides)
+    try:
+        table = find_table(path, overrides)
+    except InputError:
+        if not overrides and _is_collar_table(path):
+            raise InputError(
+                "a collar table (hole id, easting, northing, elevation), not a survey: give it "
+                "as --collar to the import of its survey table",
+                source,
+            ) from None
+        raise
     header = table.header
     md_name = header.cells[header.columns["md"]].strip()
     unit = resolve_unit(
