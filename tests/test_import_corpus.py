@@ -8,6 +8,7 @@ agrees with them to the file's rounding."""
 
 from __future__ import annotations
 
+import csv
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -119,3 +120,21 @@ def test_positions_agree_with_the_files_own(entry):
     for axis, key in ((0, "north"), (1, "east")):
         want = (np.array([r[key] for r in rows]) - first[key]) * to_m
         assert np.all(np.abs(listing.pos_ned_m[:, axis] - want) <= tol), key
+
+
+def test_the_surface_tie_on_is_the_usual_rule_on_a_report_that_starts_deeper(tmp_path):
+    """wellpathpy's report lists MD 0 at 0,0,0 and then its first survey at 76.29 m with
+    0.59 m north, 0.07 m east: minimum curvature from a vertical station at the surface.
+    The same survey without its MD 0 row, tied on with --tie-on surface, gives those."""
+    entry = BY_NAME["wellpathpy-deviation-md-inc-azi.csv"]
+    survey = tmp_path / "survey.csv"
+    assert run(["import", CORPUS / entry["file"], "--north", "true", "-o", survey]).exit_code == 0
+    listing = tmp_path / "listing.csv"
+    result = run(["trajectory", survey, "--tie-on", "surface", "-o", listing])
+    assert result.exit_code == 0, result.output
+    row = next(r for r in csv.DictReader(listing.open()) if float(r["md_m"]) > 0)
+    assert float(row["md_m"]) == pytest.approx(76.29)
+    assert float(row["north_m"]) == pytest.approx(0.59, abs=0.005)
+    assert float(row["east_m"]) == pytest.approx(0.07, abs=0.005)
+    meta = json.loads(listing.with_name(listing.name + ".meta.json").read_text())
+    assert meta["tie_on"]["rule"].startswith("surface")

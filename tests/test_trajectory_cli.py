@@ -88,7 +88,13 @@ def test_listing_columns_values_and_meta(survey, tmp_path):
     assert meta["north_reference"] == "true" and meta["convergence_deg"] is None
     assert meta["vs_azimuth_deg"] == pytest.approx(azimuth_td)
     assert "closure" in meta["vs_azimuth_source"]
-    assert meta["tie_on"] == {"md_m": 0.0, "tvd_m": 0.0, "north_m": 0.0, "east_m": 0.0}
+    assert meta["tie_on"] == {
+        "md_m": 0.0,
+        "tvd_m": 0.0,
+        "north_m": 0.0,
+        "east_m": 0.0,
+        "rule": "first station at TVD = MD",
+    }
     assert meta["units"]["dls_deg_30m"] == "deg/30m" and meta["units"]["tvd_m"] == "m"
     assert meta["method"] == "minimum-curvature" and meta["tool"] == "FOG-1"
     assert meta["datum_elevation_m"] == 250 and meta["source"] == str(survey)

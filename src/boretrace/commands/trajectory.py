@@ -60,26 +60,62 @@ def _numbers(text: str, option: str, column: str) -> NDArray:
     return values
 
 
-def _tie_on(text: str | None, survey: Survey) -> TieOn:
-    """The tie-on from --tie-on, or the default; InputError naming the option."""
+def _tie_on(text: str | None, survey: Survey) -> tuple[TieOn, Survey, str]:
+    """The tie-on from --tie-on, or the default, the survey it ties (with the tie-on
+    station in front where it is one) and the rule used; InputError naming the option.
+
+    - default: the first station at TVD = MD, north = east = 0 (vertical above it);
+    - ``surface``: a vertical station at MD 0 on the origin, minimum curvature down to the
+      first station (the usual rule when the first station is deeper);
+    - ``MD,INC,AZI,TVD,NORTH,EAST``: a full tie-on station, minimum curvature from it;
+    - ``MD,TVD,NORTH,EAST``: a known point, straight along the first station's direction.
+    """
     from ..trajectory.compute import TieOn, default_tie_on
 
     if text is None:
-        return default_tie_on(survey)
-    expected = "MD,TVD,NORTH,EAST (four numbers, metres)"
+        return default_tie_on(survey), survey, "first station at TVD = MD"
+    if text.strip().lower() == "surface":
+        if survey.md_m[0] <= 0:
+            return TieOn(0.0, 0.0, 0.0, 0.0), survey, "surface (first station at MD 0)"
+        first = _with_station(survey, 0.0, 0.0, float(survey.azi_deg[0]))
+        return TieOn(0.0, 0.0, 0.0, 0.0), first, "surface: vertical from MD 0 at 0,0,0"
+    expected = "MD,TVD,NORTH,EAST or MD,INC,AZI,TVD,NORTH,EAST (metres, degrees) or surface"
     try:
         values = [float(x) for x in text.split(",")]
     except ValueError:
         raise InputError(f"expected {expected}, got {text!r}", "--tie-on") from None
-    if len(values) != 4 or not all(math.isfinite(v) for v in values):
+    if len(values) not in (4, 6) or not all(math.isfinite(v) for v in values):
         raise InputError(f"expected {expected}, got {text!r}", "--tie-on")
-    tie = TieOn(*values)
-    if tie.md_m > survey.md_m[0]:
+    md = values[0]
+    if md > survey.md_m[0]:
         raise InputError(
-            f"tie-on MD {tie.md_m:g} m is below the first station ({survey.md_m[0]:g} m)",
+            f"tie-on MD {md:g} m is below the first station ({survey.md_m[0]:g} m)",
             "--tie-on",
         )
-    return tie
+    if len(values) == 4:
+        return TieOn(*values), survey, "known point, straight to the first station"
+    _, inc, azi, tvd, north, east = values
+    tied = survey if md == survey.md_m[0] else _with_station(survey, md, inc, azi)
+    return TieOn(md, tvd, north, east), tied, "tie-on station, minimum curvature"
+
+
+def _with_station(survey: Survey, md: float, inc: float, azi: float) -> Survey:
+    """The survey with one station in front (its extras padded with empty values)."""
+    from ..trajectory.survey import make_survey
+
+    extras = {
+        name: np.concatenate([np.array(["" if v.dtype == object else np.nan], dtype=v.dtype), v])
+        for name, v in survey.extras.items()
+    }
+    return make_survey(
+        survey.source,
+        np.concatenate([[md], survey.md_m]),
+        np.concatenate([[inc], survey.inc_deg]),
+        np.concatenate([[azi], survey.azi_deg]),
+        np.concatenate([[survey.lines[0]], survey.lines]),
+        extras,
+        survey.north_reference,
+    )
 
 
 def _stated_north(survey: Survey, given: str | None) -> Survey:
@@ -158,9 +194,10 @@ def _location(
 @click.option(
     "--tie-on",
     default=None,
-    help="Known point MD,TVD,NORTH,EAST (m, listing north) at or above the first station; "
-    "straight along the first station's direction down to it. Default: the first station "
-    "at TVD = MD, north = east = 0.",
+    help="'surface' (vertical from MD 0 at 0,0,0, minimum curvature to the first station), "
+    "a tie-on station MD,INC,AZI,TVD,NORTH,EAST, or a known point MD,TVD,NORTH,EAST "
+    "(straight along the first station's direction); m, deg, listing north. Default: the "
+    "first station at TVD = MD, north = east = 0. The listing's meta says which.",
 )
 @click.option(
     "--vs-azimuth",
@@ -282,7 +319,7 @@ def trajectory(
 
     def listing(survey: Survey, source: Path) -> tuple[Rows, dict, dict]:
         """The listing rows, columns and meta of one survey, with these options."""
-        tie = _tie_on(tie_on, survey)
+        tie, survey, tie_rule = _tie_on(tie_on, survey)
         try:
             frame = compute.frame(survey.north_reference, north_ref, gamma)
         except ValueError as exc:
@@ -311,7 +348,7 @@ def trajectory(
             "vs_azimuth_deg": vs,
             "vs_azimuth_source": vs_source,
             "method": method,
-            "tie_on": tie.as_dict(),
+            "tie_on": {**tie.as_dict(), "rule": tie_rule},
             "source": str(source),
             "tool": tool,
             "calibration": calibration,
