@@ -138,3 +138,42 @@ def test_the_surface_tie_on_is_the_usual_rule_on_a_report_that_starts_deeper(tmp
     assert float(row["east_m"]) == pytest.approx(0.07, abs=0.005)
     meta = json.loads(listing.with_name(listing.name + ".meta.json").read_text())
     assert meta["tie_on"]["rule"].startswith("surface")
+
+
+@pytest.mark.parametrize("name", sorted(NOT_LOCAL_OFFSETS))
+def test_grid_coordinates_agree_once_the_scale_factor_is_applied(name, tmp_path):
+    """wellpathpy's well 9 and 10 give Northing/Easting in a projected grid: their offsets
+    are the survey's times the grid scale factor (0.999753 there, the same for every
+    station), which --scale-factor applies to a grid listing."""
+    entry = BY_NAME[name]
+    survey = tmp_path / "survey.csv"
+    assert run(["import", CORPUS / name, "-o", survey]).exit_code == 0
+    listing = tmp_path / "listing.csv"
+    args = ["trajectory", survey, "--north", "grid", "--scale-factor", "0.99975273", "-o", listing]
+    result = run(args)
+    assert result.exit_code == 0, result.output
+    rows = list(csv.DictReader(listing.open()))
+    first = entry["positions"][0]
+    for want in entry["positions"][1:]:
+        md_m = want["md"] * 0.3048
+        row = min(rows, key=lambda r: abs(float(r["md_m"]) - md_m))
+        assert float(row["md_m"]) == pytest.approx(md_m, abs=1e-3)
+        assert float(row["north_m"]) == pytest.approx(want["north"] - first["north"], abs=0.01)
+        assert float(row["east_m"]) == pytest.approx(want["east"] - first["east"], abs=0.01)
+    bad = run(["trajectory", survey, "--scale-factor", "0.9997", "-o", listing])
+    assert bad.exit_code == 2 and "--north grid" in bad.output
+
+
+def test_a_grid_survey_listed_in_true_north_names_every_way_out(tmp_path):
+    survey = tmp_path / "survey.csv"
+    assert (
+        run(["import", CORPUS / "wellpathpy-well9-ft-md-m-grid.csv", "-o", survey]).exit_code == 0
+    )
+    result = run(["trajectory", survey, "-o", tmp_path / "l.csv"])
+    assert result.exit_code == 2
+    assert "--crs" in result.output and "--convergence DEG" in result.output
+    assert "--north grid" in result.output
+    result = run(["trajectory", survey, "--convergence", "1.5", "-o", tmp_path / "l.csv"])
+    assert result.exit_code == 0, result.output
+    first = next(csv.DictReader((tmp_path / "l.csv").open()))
+    assert first["azi_ref"] == "true_north"

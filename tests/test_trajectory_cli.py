@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from pyproj import CRS, Transformer
+from pyproj import CRS, Proj, Transformer
 from welleng.utils import MinCurve
 
 from boretrace.cli import main
@@ -148,7 +148,11 @@ def test_grid_north_against_projected_geodesics(survey, tmp_path):
     d = (num(table, "azi_deg") - (num(true_table, "azi_deg") - gamma) + 180) % 360 - 180
     assert np.abs(d).max() < 1e-9
     assert num(table, "tvd_m") == pytest.approx(num(true_table, "tvd_m"), abs=1e-12)
-    assert num(table, "closure_m") == pytest.approx(num(true_table, "closure_m"), abs=1e-9)
+    # grid distances: the CRS point scale factor at the site (200 km east of 15°E: > 1)
+    k = meta["scale_factor"]
+    factors = Proj(crs).get_factors(lon0, lat0)
+    assert k == pytest.approx(factors.meridional_scale, rel=1e-12) and 1.0 < k < 1.001
+    assert num(table, "closure_m") == pytest.approx(k * num(true_table, "closure_m"), abs=1e-9)
     assert meta["crs"] == "EPSG:32633"
     assert meta["surface_location"]["easting"] == e0
     assert meta["surface_location"]["latitude"] == pytest.approx(lat0)

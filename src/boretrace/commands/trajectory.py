@@ -118,6 +118,22 @@ def _with_station(survey: Survey, md: float, inc: float, azi: float) -> Survey:
     )
 
 
+def _scale(given: float | None, location: Location | None, north_ref: str) -> float:
+    """The grid scale factor applied to horizontal offsets of a grid listing: --scale-factor,
+    else the projection's at the surface location, else 1."""
+    if given is not None:
+        if not (math.isfinite(given) and 0.9 <= given <= 1.1):
+            raise InputError("the grid scale factor must be within 0.9 to 1.1", "--scale-factor")
+        if north_ref != "grid":
+            raise InputError(
+                "a scale factor applies to grid listings: give --north grid", "--scale-factor"
+            )
+        return given
+    if north_ref == "grid" and location is not None and location.scale_factor is not None:
+        return location.scale_factor
+    return 1.0
+
+
 def _stated_north(survey: Survey, given: str | None) -> Survey:
     """The survey with its north reference known: an imported file that stated none
     (azi_ref unknown) needs --survey-north; magnetic azimuths are refused."""
@@ -225,6 +241,19 @@ def _location(
     help="North reference of the listing: true or grid (grid needs --crs and a location).",
 )
 @click.option(
+    "--convergence",
+    type=float,
+    default=None,
+    help="Meridian convergence, deg (the true azimuth of grid north), without a --crs.",
+)
+@click.option(
+    "--scale-factor",
+    type=float,
+    default=None,
+    help="Grid scale factor for the horizontal offsets of a grid listing (default: the "
+    "CRS's at the surface location, else 1).",
+)
+@click.option(
     "--survey-north",
     type=click.Choice(["true", "grid"]),
     default=None,
@@ -274,6 +303,8 @@ def trajectory(
     lat: float | None,
     lon: float | None,
     north_ref: str,
+    convergence: float | None,
+    scale_factor: float | None,
     survey_north: str | None,
     units: str,
     step: float | None,
@@ -316,6 +347,13 @@ def trajectory(
 
     location = _location(crs, easting, northing, lat, lon)
     gamma = None if location is None else location.convergence_deg
+    if convergence is not None:
+        if location is not None:
+            raise InputError(
+                "give --convergence or --crs with a location, not both", "--convergence"
+            )
+        gamma = _finite(convergence, "--convergence")
+    scale = _scale(scale_factor, location, north_ref)
 
     def listing(survey: Survey, source: Path) -> tuple[Rows, dict, dict]:
         """The listing rows, columns and meta of one survey, with these options."""
@@ -331,6 +369,11 @@ def trajectory(
             if with_stations:
                 md = np.concatenate([md, survey.md_m])
             rows = compute.interpolated_rows(survey, tie, frame, md)
+        if scale != 1.0:  # grid distances: horizontal offsets times the scale factor
+            rows = replace(rows, pos_ned_m=rows.pos_ned_m * np.array([scale, scale, 1.0]))
+            stations = replace(
+                stations, pos_ned_m=stations.pos_ned_m * np.array([scale, scale, 1.0])
+            )
         if vs_azimuth is None:
             td = stations.pos_ned_m[-1]
             vs = float(np.mod(np.degrees(np.arctan2(td[1], td[0])), 360.0))
@@ -342,6 +385,7 @@ def trajectory(
             "units": column_units(list(table)),
             "north_reference": north_ref,
             "convergence_deg": gamma if frame.survey_north != frame.listing_north else None,
+            "scale_factor": scale,
             "crs": None if location is None else location.crs,
             "surface_location": None if location is None else location.as_dict(),
             "datum_elevation_m": datum_elevation,

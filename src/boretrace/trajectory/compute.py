@@ -73,7 +73,8 @@ def frame(survey_north: str, listing_north: str, convergence_deg: float | None) 
     if convergence_deg is None:
         raise ValueError(
             f"a {survey_north}-north survey listed in {listing_north} north needs the "
-            "meridian convergence: give --crs and a location"
+            "meridian convergence: give --crs and a location, or --convergence DEG, or "
+            f"--north {survey_north} to list it in {survey_north} north"
         )
     sign = -1.0 if listing_north == "grid" else 1.0
     return Frame(survey_north, listing_north, sign * convergence_deg)

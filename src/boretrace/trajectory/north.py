@@ -32,6 +32,7 @@ class Location:
     easting: float | None = None
     northing: float | None = None
     convergence_deg: float | None = None
+    scale_factor: float | None = None  # the projection's point scale factor there
 
     def as_dict(self) -> dict[str, float | None]:
         """The listing meta's ``surface_location`` block."""
@@ -104,7 +105,9 @@ def _located(
             f"lon {area.west:g} to {area.east:g})"
         )
     gamma = meridian_convergence(crs, latitude, longitude)
-    return Location(latitude, longitude, crs.to_string(), easting, northing, gamma)
+    factors = pyproj.Proj(crs).get_factors(longitude, latitude, errcheck=True)
+    scale = float(factors.meridional_scale)
+    return Location(latitude, longitude, crs.to_string(), easting, northing, gamma, scale)
 
 
 def grid_azimuth(true_azimuth_deg: ArrayLike, convergence_deg: float) -> NDArray:
