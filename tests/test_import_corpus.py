@@ -177,3 +177,22 @@ def test_a_grid_survey_listed_in_true_north_names_every_way_out(tmp_path):
     assert result.exit_code == 0, result.output
     first = next(csv.DictReader((tmp_path / "l.csv").open()))
     assert first["azi_ref"] == "true_north"
+
+
+def test_uncertainty_takes_a_grid_survey_with_its_convergence(tmp_path):
+    survey = tmp_path / "survey.csv"
+    assert (
+        run(["import", CORPUS / "wellpathpy-well9-ft-md-m-grid.csv", "-o", survey]).exit_code == 0
+    )
+    cov = tmp_path / "cov.csv"
+    base = ["uncertainty", survey, "--model", "boretrace-fog", "--latitude", "60"]
+    refused = run([*base, "-o", cov])
+    assert refused.exit_code == 2 and "--convergence DEG" in refused.output and not cov.exists()
+    assert run([*base, "--convergence", "1.2", "-o", cov]).exit_code == 0
+    unknown = tmp_path / "unknown.csv"
+    assert (
+        run(["import", CORPUS / "wellpathpy-deviation-md-inc-azi.csv", "-o", unknown]).exit_code
+        == 0
+    )
+    refused = run(["uncertainty", unknown, "--model", "GYRO-NS", "--latitude", "60", "-o", cov])
+    assert refused.exit_code == 2 and "--survey-north" in refused.output

@@ -134,32 +134,6 @@ def _scale(given: float | None, location: Location | None, north_ref: str) -> fl
     return 1.0
 
 
-def _stated_north(survey: Survey, given: str | None) -> Survey:
-    """The survey with its north reference known: an imported file that stated none
-    (azi_ref unknown) needs --survey-north; magnetic azimuths are refused."""
-    if survey.north_reference == "magnetic":
-        raise InputError(
-            "azimuths are from magnetic north: correct them for the declination first",
-            survey.source,
-            field="azi_ref",
-        )
-    if survey.north_reference == "unknown":
-        if given is None:
-            raise InputError(
-                "the survey's north reference is unknown (the file it came from states none): "
-                "give --survey-north true|grid",
-                survey.source,
-                field="azi_ref",
-            )
-        return replace(survey, north_reference=given)
-    if given is not None and given != survey.north_reference:
-        raise InputError(
-            f"the survey states {survey.north_reference} north, --survey-north says {given}",
-            "--survey-north",
-        )
-    return survey
-
-
 def _location(
     crs_text: str | None,
     easting: float | None,
@@ -320,7 +294,7 @@ def trajectory(
     from ..trajectory import compute
     from ..trajectory.listing import UNITS, column_units, columns, write_listing
     from ..trajectory.methods import DEFAULT_METHOD, METHODS
-    from ..trajectory.survey import read_survey_csv
+    from ..trajectory.survey import read_survey_csv, stated_north
 
     _choice(method, "--method", list(METHODS))
     _choice(north_ref, "--north", ["true", "grid"])
@@ -404,7 +378,7 @@ def trajectory(
     if survey_file.is_dir():
         _desurvey_folder(survey_file, out_file, survey_north, listing)
         return
-    survey = _stated_north(read_survey_csv(survey_file), survey_north)
+    survey = stated_north(read_survey_csv(survey_file), survey_north)
     rows, table, meta = listing(survey, survey_file)
     sidecar = write_listing(out_file, table, meta)
     last = rows.pos_ned_m[-1]
@@ -425,7 +399,7 @@ def _desurvey_folder(
     collars of ``collars.csv`` where the folder has one (else relative to each collar)."""
     from ..tables import write_table
     from ..trajectory.listing import write_listing
-    from ..trajectory.survey import read_survey_csv
+    from ..trajectory.survey import read_survey_csv, stated_north
 
     files = sorted(p for p in folder.glob("*.csv") if p.name != "collars.csv")
     if not files:
@@ -435,7 +409,7 @@ def _desurvey_folder(
     collars = _collars(folder / "collars.csv")
     cols: dict[str, list[object]] = {"hole": [], "md_m": [], "x_m": [], "y_m": [], "z_m": []}
     for path in files:
-        rows, table, meta = listing(_stated_north(read_survey_csv(path), survey_north), path)
+        rows, table, meta = listing(stated_north(read_survey_csv(path), survey_north), path)
         write_listing(out_dir / path.name, table, meta)
         x0, y0, z0 = collars.get(path.stem, (0.0, 0.0, 0.0))
         n, e, d = rows.pos_ned_m.T

@@ -66,6 +66,19 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
     show_default=True,
     help="Confidence of the horizontal ellipse (2-D), strictly between 0 and 1.",
 )
+@click.option(
+    "--survey-north",
+    type=click.Choice(["true", "grid"]),
+    default=None,
+    help="North reference of the survey's azimuths, where its azi_ref says unknown.",
+)
+@click.option(
+    "--convergence",
+    type=float,
+    default=None,
+    help="Meridian convergence, deg (true azimuth of grid north): converts a grid-north "
+    "survey to true north, which the error models need.",
+)
 @out_file_option("Output covariance CSV (one row per station, m²).")
 @click.option(
     "--terms-out",
@@ -84,13 +97,16 @@ def uncertainty(
     declination: float | None,
     total_field: float | None,
     confidence: float,
+    survey_north: str | None,
+    convergence: float | None,
     out_file: Path,
     terms_out: Path | None,
 ) -> None:
     """Position covariance of every station of SURVEY.csv (md_m,inc_deg,azi_deg) under a
     tool error model (ISCWSA framework, SPE 67616): NEV and HLA covariance and the
-    horizontal error ellipse at --confidence. Azimuths are true north."""
-    from ..trajectory.survey import read_survey_csv
+    horizontal error ellipse at --confidence. The models need true north: a grid-north
+    survey is converted with --convergence."""
+    from ..trajectory.survey import read_survey_csv, stated_north, to_true_north
     from ..uncertainty.model import load_model
     from ..uncertainty.propagate import position_covariance
     from ..uncertainty.table import write_covariance, write_terms
@@ -102,7 +118,9 @@ def uncertainty(
     site = make_site(latitude, height, gravity)
     model = load_model(model_name)
     magnetic = _magnetic(model, dip, declination, total_field)
-    survey = read_survey_csv(survey_file)
+    if convergence is not None and not math.isfinite(convergence):
+        raise InputError(f"expected a finite number, got {convergence!r}", "--convergence")
+    survey = to_true_north(stated_north(read_survey_csv(survey_file), survey_north), convergence)
     cov = position_covariance(survey, model, site, magnetic, per_term=terms_out is not None)
     write_covariance(out_file, cov, confidence)
     if terms_out is not None:

@@ -6,7 +6,7 @@ so all forms get the same checks and the same error messages.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -114,4 +114,47 @@ def read_survey_csv(path: str | Path) -> Survey:
         north = NORTH_REFERENCES[str(refs[0])]
     return make_survey(
         table.path, table["md_m"], table["inc_deg"], table["azi_deg"], table.lines, extras, north
+    )
+
+
+def stated_north(survey: Survey, given: str | None) -> Survey:
+    """The survey with its north reference known: an imported file that stated none
+    (azi_ref unknown) needs ``--survey-north`` (``given``); magnetic azimuths are refused."""
+    if survey.north_reference == "magnetic":
+        raise InputError(
+            "azimuths are from magnetic north: correct them for the declination first",
+            survey.source,
+            field="azi_ref",
+        )
+    if survey.north_reference == "unknown":
+        if given is None:
+            raise InputError(
+                "the survey's north reference is unknown (the file it came from states none): "
+                "give --survey-north true|grid",
+                survey.source,
+                field="azi_ref",
+            )
+        return replace(survey, north_reference=given)
+    if given is not None and given != survey.north_reference:
+        raise InputError(
+            f"the survey states {survey.north_reference} north, --survey-north says {given}",
+            "--survey-north",
+        )
+    return survey
+
+
+def to_true_north(survey: Survey, convergence_deg: float | None) -> Survey:
+    """A grid-north survey in true north (true azimuth = grid azimuth + γ); a true-north
+    survey as it is. InputError naming ``--convergence`` when γ is needed and missing."""
+    if survey.north_reference == "true":
+        return survey
+    if convergence_deg is None:
+        raise InputError(
+            "the survey's azimuths are from grid north and the error models need true north: "
+            "give --convergence DEG (the true azimuth of grid north at the site)",
+            survey.source,
+            field="azi_ref",
+        )
+    return replace(
+        survey, azi_deg=np.mod(survey.azi_deg + convergence_deg, 360.0), north_reference="true"
     )

@@ -262,7 +262,7 @@ def _check_finite(
 
 def check_survey(survey: Survey, model: ToolModel) -> None:
     """Refuse grid-north azimuths and stations outside the model's inclination range."""
-    north = getattr(survey, "north_reference", "true")
+    north = survey.north_reference
     if north != "true":
         raise InputError(
             f"azimuths are referenced to {north} north; the error models need true north",
