@@ -122,3 +122,34 @@ def test_in_out_tolerances_per_pair():
     far = compare_legs(seq, md + np.r_[np.zeros(n), np.full(n, 5.0)], inc, azi, legs,
                        np.ones(2 * n, bool), tol)  # fmt: skip
     assert far.status == "not compared" and far.summary()["pairs"] == 0
+
+
+def test_window_stats_against_brute_force_across_changes_of_winch_speed():
+    """Windows that start or end exactly on samples and straddle changes of winch speed
+    between samples: the window mean against a fine numerical integral of the piecewise
+    linear log, speed and gap against the intervals the window overlaps, span against the
+    samples inside plus the interpolated ends."""
+    from boretrace.job.depth import DepthLog, window_stats
+
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.5, 3.0, 60))
+    t -= t[0]
+    d = np.cumsum(rng.choice([0.0, 0.0, 0.5, 2.0, -1.0], 60))  # stops, runs, pulls
+    log = DepthLog("log", t, d, None)
+    slope, dt = np.abs(np.diff(d) / np.diff(t)), np.diff(t)
+    for _ in range(2000):
+        a = t[rng.integers(0, 59)] if rng.random() < 0.3 else rng.uniform(t[0], t[-1])
+        b = min(a + rng.uniform(0.0, 8.0), t[-1])
+        if rng.random() < 0.3 and b < t[-1]:
+            b = t[np.searchsorted(t, b)]
+        stats = window_stats(log, [a], [b])
+        x = np.linspace(a, b, 20001)
+        y = np.interp(x, t, d)
+        mean = np.trapezoid(y, x) / (b - a) if b > a else y[0]
+        assert stats.depth_m[0] == pytest.approx(mean, abs=1e-7)
+        overlap = [i for i in range(59) if min(b, t[i + 1]) - max(a, t[i]) > 0]
+        overlap = overlap or [int(np.clip(np.searchsorted(t, a, "right") - 1, 0, 58))]
+        assert stats.speed_m_s[0] == pytest.approx(slope[overlap].max())
+        assert stats.gap_s[0] == pytest.approx(dt[overlap].max())
+        inside = np.concatenate([d[(t >= a) & (t <= b)], np.interp([a, b], t, d)])
+        assert stats.span_m[0] == pytest.approx(inside.max() - inside.min(), abs=1e-12)
