@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import optimize, stats
 
 from .errors import InputError
+from .inputs import MAX_MAGNITUDE, parse_number
 from .tables import read_csv_rows
 
 BIAS_FACTOR = math.sqrt(2.0 * math.log(2.0) / math.pi)
@@ -235,22 +236,32 @@ class RateLog:
 
 
 def _floats(cells: list[str], name: str, lines: NDArray, source: str) -> NDArray[np.float64]:
-    """A column as floats, or an InputError naming the first bad cell's line."""
-    try:
-        values = np.array(cells, dtype=float)
-    except ValueError:
-        for line, text in zip(lines, cells, strict=True):
-            try:
-                float(text)
-            except ValueError:
-                message = "empty value" if not text else f"not a number: {text!r}"
-                raise InputError(message, source, int(line), name) from None
-        raise
-    bad = np.flatnonzero(~np.isfinite(values))
+    """A column as finite floats of at most MAX_MAGNITUDE, or an InputError naming the first
+    bad cell's line (read strictly: no ``1_000``, ``nan`` or ``inf``)."""
+    values = np.empty(len(cells))
+    for k, text in enumerate(cells):
+        if not text:
+            raise InputError("empty value", source, int(lines[k]), name)
+        try:
+            values[k] = parse_number(text)
+        except ValueError as exc:
+            raise InputError(str(exc), source, int(lines[k]), name) from None
+    bad = np.flatnonzero(np.abs(values) > MAX_MAGNITUDE)
     if bad.size:
         k = int(bad[0])
-        raise InputError(f"not a finite number: {cells[k]!r}", source, int(lines[k]), name)
+        raise InputError(f"{cells[k]} is outside ±{MAX_MAGNITUDE:g}", source, int(lines[k]), name)
     return values
+
+
+def _check_channel(values: NDArray, name: str, lines: NDArray, source: str) -> None:
+    """A rate channel must vary: a constant one has no noise to analyse."""
+    if np.ptp(values) == 0.0:
+        raise InputError(
+            f"the channel is constant ({values[0]:g} in every row): no noise to analyse",
+            source,
+            int(lines[0]),
+            name,
+        )
 
 
 def read_log(path: str | Path, rate_hz: float | None, columns: tuple[str, ...] = ()) -> RateLog:
@@ -294,11 +305,15 @@ def read_log(path: str | Path, rate_hz: float | None, columns: tuple[str, ...] =
     }
     channels = {name: _floats(cells[name], name, lines, source) for name in wanted}
     if rate_hz is not None:
-        return RateLog(1.0 / rate_hz, channels)
-    return RateLog(
-        _sample_interval(_floats(cells[TIME_COLUMN], TIME_COLUMN, lines, source), lines, source),
-        channels,
-    )
+        if not (math.isfinite(rate_hz) and 0.0 < rate_hz <= 1e6):
+            raise InputError(f"must be a positive number of Hz, got {rate_hz!r}", "--rate")
+        tau0 = 1.0 / rate_hz
+    else:
+        t = _floats(cells[TIME_COLUMN], TIME_COLUMN, lines, source)
+        tau0 = _sample_interval(t, lines, source)
+    for name, values in channels.items():
+        _check_channel(values, name, lines, source)
+    return RateLog(tau0, channels)
 
 
 def _sample_interval(t: NDArray[np.float64], lines: NDArray, source: str) -> float:

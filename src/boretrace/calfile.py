@@ -6,7 +6,6 @@ truth file can be compared key by key with a calibration.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import InputError
+from .inputs import read_json as _read_any_json
 from .sensors import SensorModel
 from .thermal import COEFFICIENTS, MAX_ORDER, ThermalModel
 
@@ -74,22 +74,50 @@ def model_from_dict(data: dict[str, Any], source: str = "") -> SensorModel:
             raise InputError("contains a non-finite number", source, field=f"{section}.{key}")
         values.append(arr)
     try:
-        return SensorModel(*values)
+        model = SensorModel(*values)
     except ValueError as exc:
         raise InputError(str(exc), source) from None
+    for section, key, matrix in (
+        ("accelerometer", "scale", model.accel_scale),
+        ("gyro", "scale", model.gyro_scale),
+    ):
+        cond = np.linalg.cond(matrix) if np.all(np.linalg.norm(matrix, axis=1) > 0) else np.inf
+        if not (np.isfinite(cond) and cond <= MAX_SCALE_CONDITION):
+            raise InputError(
+                f"the scale matrix is singular or nearly so (condition number {cond:.3g}, at "
+                f"most {MAX_SCALE_CONDITION:g}): it cannot be inverted",
+                source,
+                field=f"{section}.{key}",
+            )
+    return model
+
+
+MAX_SCALE_CONDITION = 1e6
+"""Largest condition number of a scale matrix read back (a calibration refuses over 100)."""
+
+STATUSES = ("pass", "warn", "fail")
+
+
+def check_status(doc: dict[str, Any], path: str | Path, accept_failed: bool = False) -> str:
+    """The calibration's ``status``; InputError for ``fail`` unless ``accept_failed``."""
+    status = doc.get("status", "pass")
+    if status not in STATUSES:
+        raise InputError(
+            f"expected one of {', '.join(STATUSES)}, got {status!r}", path, field="status"
+        )
+    if status == "fail" and not accept_failed:
+        raise InputError(
+            "the calibration failed its checks (status fail): calibrate again, or give "
+            "--accept-failed-calibration to use it anyway",
+            path,
+            field="status",
+        )
+    return status
 
 
 def read_json(path: str | Path) -> dict[str, Any]:
-    """Load a JSON file with errors that name it."""
-    try:
-        with open(path, encoding="utf-8") as handle:
-            data = json.load(handle)
-    except FileNotFoundError:
-        raise InputError("file not found", path) from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not valid JSON: {exc.msg}", path, exc.lineno) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc}", path) from None
+    """Load a JSON object from a file with errors that name it (bounded, UTF-8, no NaN)."""
+    data = _read_any_json(path)
     if not isinstance(data, dict):
         raise InputError("expected a JSON object at the top level", path)
     return data

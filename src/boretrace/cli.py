@@ -1,11 +1,16 @@
 """The ``boretrace`` command line. Every command has ``--help``.
 
-Bad input exits with status 2 and one line naming the file, line and field; no
-output file is written unless the whole command succeeded.
+Bad input exits with status 2 and one line on stderr, ``error: FILE:LINE: field 'X':
+message`` or ``error: --option: message`` (click's own usage errors too); no output file
+is written unless the whole command succeeded, none replaces an input, and a killed
+command leaves no temporary file behind.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+import warnings
 from pathlib import Path
 
 import click
@@ -13,6 +18,12 @@ import numpy as np
 
 from . import __version__
 from .commands.common import (
+    SEED,
+    Integer,
+    Number,
+    OutputDir,
+    accept_failed_option,
+    check_planned,
     fail_cleanly,
     make_site,
     out_dir_option,
@@ -21,9 +32,97 @@ from .commands.common import (
     quiet_noise_option,
     site_options,
 )
+from .errors import InputError
+from .fileio import signal_cleanup
+from .sim.scenario import MAX_STATIONS
+
+MAX_DURATION_S = 86400.0
+"""Longest simulated dwell or turn, s (a day)."""
+REPORT_FILES = ("calibration_report.md", "residuals.png", "closure.png", "thermal.png")
+"""What `calibrate` writes into its report folder."""
+
+DEBUG_ENV = "BORETRACE_DEBUG"
+"""Set to 1 to see the traceback of an unexpected error instead of its one line."""
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+def _param_label(param: click.Parameter | None) -> str | None:
+    if param is None:
+        return None
+    if isinstance(param, click.Option):
+        longs = [o for o in param.opts if o.startswith("--")]
+        return (longs or param.opts)[0]
+    return (param.metavar or param.name or "").upper() or None
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def usage_line(exc: click.UsageError) -> str:
+    """click's usage error as the project's one line: ``error: --option: message``."""
+    command = exc.ctx.command_path if exc.ctx is not None else "boretrace"
+    hint = f" (see '{command} --help')"
+    if isinstance(exc, click.MissingParameter):
+        label = _param_label(exc.param)
+        kind = exc.param_type or ("option" if isinstance(exc.param, click.Option) else "argument")
+        return f"error: {label}: missing {kind}{hint}" if label else f"error: missing {kind}{hint}"
+    if isinstance(exc, click.BadParameter):
+        label = exc.param_hint if isinstance(exc.param_hint, str) else _param_label(exc.param)
+        if isinstance(exc.param_hint, list | tuple):
+            label = exc.param_hint[-1]
+        message = _one_line(exc.message)
+        return f"error: {label}: {message}" if label else f"error: {message}"
+    if isinstance(exc, click.NoSuchOption):
+        near = f"; did you mean {', '.join(exc.possibilities)}?" if exc.possibilities else ""
+        return f"error: {exc.option_name}: no such option{near}{hint}"
+    if isinstance(exc, click.BadOptionUsage):
+        return f"error: {exc.option_name}: {_one_line(exc.message)}{hint}"
+    return f"error: {command}: {_one_line(exc.format_message())}{hint}"
+
+
+class BoretraceGroup(click.Group):
+    """The top-level group: every error is one line on stderr (``error: …``), usage errors
+    and bad input exit 2, an interrupt 130, SIGTERM 143; numpy's RuntimeWarnings are not
+    printed (results are checked instead); SIGTERM and SIGHUP unwind so that no
+    temporary output file is left."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        if not standalone_mode:
+            return super().main(args, prog_name, complete_var, False, **extra)
+        code = 0
+        try:
+            with signal_cleanup(), warnings.catch_warnings(), np.errstate(all="ignore"):
+                warnings.simplefilter("ignore", RuntimeWarning)
+                rv = super().main(args, prog_name or "boretrace", complete_var, False, **extra)
+            code = rv if isinstance(rv, int) and not isinstance(rv, bool) else 0
+        except click.UsageError as exc:
+            click.echo(usage_line(exc), err=True)
+            code = 2
+        except InputError as exc:
+            click.echo(f"error: {exc}", err=True)
+            code = 2
+        except click.ClickException as exc:
+            click.echo(f"error: {_one_line(exc.format_message())}", err=True)
+            code = exc.exit_code
+        except click.Abort:
+            click.echo("error: interrupted", err=True)
+            code = 130
+        except SystemExit:
+            raise
+        except Exception as exc:
+            if os.environ.get(DEBUG_ENV) == "1":
+                raise
+            click.echo(
+                f"error: internal error ({type(exc).__name__}: {_one_line(str(exc))[:300]}); "
+                f"this is a bug, please report it with the command line ({DEBUG_ENV}=1 "
+                "shows the traceback)",
+                err=True,
+            )
+            code = 70
+        sys.exit(code)
+
+
+@click.group(cls=BoretraceGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="boretrace")
 def main() -> None:
     """boretrace: calibration, survey solution and a virtual instrument for a north-seeking
@@ -37,10 +136,10 @@ def simulate() -> None:
 
 @simulate.command("calibration")
 @site_options
-@click.option("--seed", type=int, default=1, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=1, show_default=True, help="Random seed.")
 @click.option(
     "--duration",
-    type=click.FloatRange(min=1.0),
+    type=Number(1.0, MAX_DURATION_S, unit="s"),
     default=120.0,
     show_default=True,
     help="Dwell at each of the 24 points, s.",
@@ -53,7 +152,7 @@ def simulate() -> None:
 )
 @click.option(
     "--level-error",
-    type=click.FloatRange(min=0.0),
+    type=Number(0.0, 600.0, unit="arcmin"),
     default=None,
     help="Turntable levelling error, arcmin (default: random up to 6).",
 )
@@ -75,11 +174,12 @@ def simulate_calibration(
     from .sim import scenario
 
     site = make_site(latitude, height, gravity)
+    check_planned(out_dir / name for name in ("six_position.csv", "rotation.csv", "truth.json"))
     turns = parse_pair(
         turn_durations,
         "--turn-durations",
-        lambda a, b: min(a, b) > 0,
-        "two positive durations PLUS,MINUS",
+        lambda a, b: 0 < min(a, b) and max(a, b) <= MAX_DURATION_S,
+        f"two durations PLUS,MINUS, each greater than 0 and at most {MAX_DURATION_S:g} s",
     )
     scenario.write_calibration(out_dir, site, seed, duration, turns, level_error, quiet_noise)
     click.echo(f"wrote {out_dir}/six_position.csv, rotation.csv, truth.json")
@@ -94,13 +194,13 @@ def simulate_calibration(
     default=None,
     help="truth.json of `simulate calibration` (default: a new probe).",
 )
-@click.option("--seed", type=int, default=2, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=2, show_default=True, help="Random seed.")
 @click.option(
     "--count",
-    type=click.IntRange(min=1),
+    type=Integer(1, MAX_STATIONS),
     default=50,
     show_default=True,
-    help="Number of random attitudes (ignored with --attitudes).",
+    help=f"Number of random attitudes, at most {MAX_STATIONS} (ignored with --attitudes).",
 )
 @click.option(
     "--attitudes",
@@ -116,14 +216,14 @@ def simulate_calibration(
 )
 @click.option(
     "--duration",
-    type=click.FloatRange(min=1.0),
+    type=Number(1.0, MAX_DURATION_S, unit="s"),
     default=60.0,
     show_default=True,
     help="Averaging time at each station, s.",
 )
 @click.option(
     "--sample-rate",
-    type=click.FloatRange(min=0.0, min_open=True),
+    type=Number(0.0, 1e5, min_open=True, unit="Hz"),
     default=None,
     help="Also write each channel's sample spread at this rate, Hz (for the stationarity check).",
 )
@@ -154,6 +254,7 @@ def simulate_stations(
         lambda a, b: 0 <= a <= b <= 180,
         "MIN,MAX with 0 <= MIN <= MAX <= 180",
     )
+    check_planned(out_dir / name for name in ("stations.csv", "truth.csv"))
     scenario.write_stations(
         out_dir,
         site,
@@ -190,7 +291,7 @@ def simulate_stations(
 )
 @click.option(
     "--order",
-    type=click.IntRange(0, 3),
+    type=Integer(0, 3),
     default=None,
     help="Polynomial order in temperature for every coefficient (default: chosen per "
     "coefficient from the data by BIC).",
@@ -199,7 +300,7 @@ def simulate_stations(
 @click.option(
     "--report",
     "report_dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=OutputDir(),
     default=None,
     help="Report folder (default: OUT's folder / calibration_report).",
 )
@@ -233,6 +334,13 @@ def calibrate(
     from .tables import ROTATION, SIX_POSITION, STATIONS, read_table
 
     site = make_site(latitude, height, gravity)
+    report = report_dir or out_file.parent / "calibration_report"
+    check_planned(
+        [
+            (out_file, "--out"),
+            *((report / name, "--report") for name in REPORT_FILES),
+        ]
+    )
     six_table = read_table(six_position, SIX_POSITION)
     inputs = {"six_position": str(six_position), "rotation": str(rotation)}
     if is_multi_temperature(six_table) or ramps or order is not None:
@@ -249,7 +357,7 @@ def calibrate(
         rot = rotation_data(read_table(rotation, ROTATION))
         cal = calibration.calibrate(six, rot, site, method)
         doc, thermal, status = calibration.document(cal, inputs), None, cal.status
-    page = write_report(cal, report_dir or out_file.parent / "calibration_report", inputs, thermal)
+    page = write_report(cal, report, inputs, thermal)
     write_json(out_file, doc)
     for c in cal.diagnostics.checks:
         if c.status != "pass":
@@ -262,6 +370,14 @@ def calibrate(
             f"({thermal.selection}); highest order per coefficient: {orders}"
         )
     click.echo(f"calibration {status}; wrote {out_file} and {page}")
+    if status == "fail":
+        click.echo(
+            f"error: {out_file}: field 'status': the calibration failed its checks (above); "
+            "it is written, marked fail, and `solve`, `job init` and `process` refuse it "
+            "without --accept-failed-calibration",
+            err=True,
+        )
+        sys.exit(1)
 
 
 @main.command()
@@ -275,6 +391,7 @@ def calibrate(
 )
 @site_options
 @out_file_option("Output survey.csv.")
+@accept_failed_option
 @fail_cleanly
 def solve(
     stations: Path,
@@ -283,15 +400,17 @@ def solve(
     height: float,
     gravity: float | None,
     out_file: Path,
+    accept_failed: bool,
 ) -> None:
     """Solve a station table: inclination, true azimuth, toolface, σ and QC per station."""
-    from .calfile import read_calibration, read_thermal
+    from .calfile import check_status, read_calibration, read_thermal
     from .survey import solve_table
     from .survey.files import noise_from_calibration, write_survey
     from .tables import STATIONS, read_table
 
     site = make_site(latitude, height, gravity)
     model, doc = read_calibration(cal_file)
+    check_status(doc, cal_file, accept_failed)
     noise = noise_from_calibration(doc, str(cal_file))
     thermal = read_thermal(doc, str(cal_file))
     table = read_table(stations, STATIONS)
@@ -316,15 +435,15 @@ def solve(
 @click.option(
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=OutputDir(),
     default=Path("out/demo"),
     show_default=True,
     help="Working folder (cleared first if an earlier demo made it).",
 )
-@click.option("--seed", type=int, default=7, show_default=True, help="Random seed.")
+@click.option("--seed", type=SEED, default=7, show_default=True, help="Random seed.")
 @click.option(
     "--speed",
-    type=click.FloatRange(min=1.0),
+    type=Number(1.0, 1e6),
     default=500.0,
     show_default=True,
     help="Virtual seconds per real second during the run.",

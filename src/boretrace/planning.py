@@ -28,6 +28,7 @@ from scipy.optimize import least_squares
 from .calfile import read_json
 from .errors import InputError
 from .fileio import write_json
+from .inputs import json_number
 from .sim.flask import Flask, flask_temperature
 from .sim.run import RunPlan, depth_at, schedule_s
 from .sim.well import Well, well_at
@@ -39,8 +40,20 @@ DEFAULT_BATTERY_WH = 40.0
 CONTROLLER_W = 0.03
 """The controller's awake power (BT_AWAKE_POWER_MW), counted over the whole run: a bound."""
 STEP_S = 30.0
-PROFILE = (Column("tvd_m"), Column("temp_c"))
-SOAK = (Column("time_s"), Column("outside_c"), Column("inside_c"), Column("powered"))
+TEMPERATURE_C = (-100.0, 400.0)
+"""Bounds of every temperature read, degC."""
+PROFILE = (
+    Column("tvd_m", lo=-20_000.0, hi=20_000.0, unit="m"),
+    Column("temp_c", lo=TEMPERATURE_C[0], hi=TEMPERATURE_C[1], unit="degC"),
+)
+MAX_SOAK_S = 30 * 86400.0
+"""Longest soak log, s (30 days: the fit steps through it every 30 s)."""
+SOAK = (
+    Column("time_s", lo=-1e10, hi=1e10, unit="s"),
+    Column("outside_c", lo=TEMPERATURE_C[0], hi=TEMPERATURE_C[1], unit="degC"),
+    Column("inside_c", lo=TEMPERATURE_C[0], hi=TEMPERATURE_C[1], unit="degC"),
+    Column("powered"),
+)
 MIN_RISE_C = 1.0
 """A soak log whose inside temperature rises less than this cannot give a time constant."""
 NOISE_FLOOR_C = 0.01
@@ -78,7 +91,7 @@ def read_profile(path: Path) -> Profile:
     table = read_table(path, PROFILE)
     tvd = table["tvd_m"]
     if len(tvd) < 2:
-        raise InputError("a profile needs two rows or more", path)
+        raise InputError("a profile needs two rows or more", path, field="tvd_m")
     bad = np.flatnonzero(np.diff(tvd) <= 0)
     if bad.size:
         raise InputError("tvd_m must increase", path, int(table.lines[bad[0] + 1]), "tvd_m")
@@ -222,14 +235,13 @@ def read_flask(path: Path) -> Flask:
     """A ``flask.json`` (``boretrace plan flask``'s output, or the same three keys)."""
     doc = read_json(path)
     values = {}
-    for key in ("heat_capacity_j_k", "conductance_w_k", "module_power_w"):
-        try:
-            values[key] = float(doc[key])
-        except KeyError:
-            raise InputError("missing key", path, field=key) from None
-        except (TypeError, ValueError):
-            raise InputError("not a number", path, field=key) from None
-        if not (math.isfinite(values[key]) and values[key] > 0):
+    for key, hi in (
+        ("heat_capacity_j_k", 1e9),
+        ("conductance_w_k", 1e6),
+        ("module_power_w", 1000.0),
+    ):
+        values[key] = json_number(doc, key, path, hi=hi)
+        if not values[key] > 0:
             raise InputError("must be a finite number greater than zero", path, field=key)
     return Flask(**values)
 
@@ -283,8 +295,14 @@ class Prediction:
 
 
 def _on_time(t: NDArray, start: NDArray, length: float) -> NDArray:
-    """Seconds the module has been on by each time, for windows [start, start + length)."""
-    return np.sum(np.clip(t[:, None] - start[None, :], 0.0, length), axis=1)
+    """Seconds the module has been on by each time, for windows [start, start + length):
+    Σ_k clip(t − start_k, 0, length), in O((n + m) log m) rather than an n × m array."""
+    s = np.sort(np.asarray(start, dtype=float))
+    t = np.asarray(t, dtype=float)
+    started = np.searchsorted(s, t, side="right")
+    done = np.searchsorted(s + length, t, side="right")
+    cum = np.concatenate([[0.0], np.cumsum(s)])
+    return done * length + (started - done) * t - (cum[started] - cum[done])
 
 
 def _grid(t0: float, t1: float) -> NDArray:
@@ -469,6 +487,8 @@ def fit_flask(
     The log needs an inside temperature rise of at least ``MIN_RISE_C`` (for τ) and a
     powered period (to separate C from G); otherwise InputError.
     """
+    if not (math.isfinite(power_w) and 0.0 < power_w <= 1000.0):
+        raise InputError(f"expected 0 to 1000 W, got {power_w!r}", "--power")
     t = np.asarray(t_s, dtype=float)
     outside, inside = np.asarray(outside_c, dtype=float), np.asarray(inside_c, dtype=float)
     on = np.asarray(powered, dtype=float)
@@ -515,10 +535,18 @@ def read_soak(path: Path) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     table = read_table(path, SOAK)
     t = table["time_s"]
     if len(t) < 3:
-        raise InputError("a soak log needs three rows or more", path)
+        raise InputError("a soak log needs three rows or more", path, field="time_s")
     bad = np.flatnonzero(np.diff(t) <= 0)
     if bad.size:
         raise InputError("time_s must increase", path, int(table.lines[bad[0] + 1]), "time_s")
+    bad = np.flatnonzero(t - t[0] > MAX_SOAK_S)
+    if bad.size:
+        raise InputError(
+            f"the soak log spans more than {MAX_SOAK_S / 86400:g} days (the longest fitted)",
+            path,
+            int(table.lines[bad[0]]),
+            "time_s",
+        )
     bad = np.flatnonzero(~np.isin(table["powered"], (0.0, 1.0)))
     if bad.size:
         raise InputError("powered must be 0 or 1", path, int(table.lines[bad[0]]), "powered")

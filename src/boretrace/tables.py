@@ -8,7 +8,7 @@ line and field of the first problem, so bad input never becomes a wrong number.
 from __future__ import annotations
 
 import csv
-import math
+import io
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from .errors import InputError
 from .fileio import atomic_open
+from .inputs import MAX_MAGNITUDE, MAX_MD_M, parse_number, read_text
 
 POSITIONS = ("X+", "Y+", "Z+", "X-", "Y-", "Z-")
 """Six-position labels: the body axis that points up. Order is the paper's F(1..6)."""
@@ -29,13 +30,22 @@ ACCEL_COLUMNS = ("a1", "a2", "a3")
 
 @dataclass(frozen=True)
 class Column:
-    """One column of a table schema."""
+    """One column of a table schema; a float lies in [``lo``, ``hi``] (by default
+    |value| <= MAX_MAGNITUDE) and, with ``positive``, above zero."""
 
     name: str
     kind: str = "float"  # "float", "choice", "text" or "time"
     choices: tuple[str, ...] = ()
     optional: bool = False
     positive: bool = False
+    lo: float = -MAX_MAGNITUDE
+    hi: float = MAX_MAGNITUDE
+    unit: str = ""
+
+
+def md_column(name: str = "md_m", optional: bool = False) -> Column:
+    """A measured-depth column: 0 to MAX_MD_M metres."""
+    return Column(name, optional=optional, lo=0.0, hi=MAX_MD_M, unit="m")
 
 
 def _sensor_columns() -> list[Column]:
@@ -69,7 +79,7 @@ STATIONS = (
 )
 
 SURVEY = (
-    Column("md_m"),
+    md_column(),
     Column("inc_deg"),
     Column("azi_deg"),
     Column("gtf_deg", optional=True),
@@ -106,10 +116,7 @@ def _normalise_sign(text: str) -> str:
 
 
 def _parse_float(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise ValueError(f"not a finite number: {text!r}")
-    return value
+    return parse_number(text)
 
 
 def parse_time(text: str) -> datetime:
@@ -127,14 +134,14 @@ def format_time(stamp: datetime) -> str:
 
 def _parser(col: Column) -> Callable[[str], object]:
     if col.kind == "float":
+        unit = f" {col.unit}" if col.unit else ""
 
         def parse(text: str) -> object:
-            try:
-                value = _parse_float(text)
-            except ValueError:
-                raise ValueError(f"not a number: {text!r}") from None
+            value = parse_number(text)
             if col.positive and value <= 0:
                 raise ValueError(f"must be greater than zero, got {text!r}")
+            if not col.lo <= value <= col.hi:
+                raise ValueError(f"{text} is outside {col.lo:g} to {col.hi:g}{unit}")
             return value
 
         return parse
@@ -164,13 +171,14 @@ def read_csv_rows(path: str | Path) -> tuple[int, list[str], list[tuple[int, lis
     numbers; blank lines and ``#`` lines are skipped. InputError for a missing, unreadable
     or empty file."""
     source = str(path)
+    text = read_text(path)
+    reader = csv.reader(io.StringIO(text, newline=""))
+    physical = []
     try:
-        with open(path, newline="", encoding="utf-8-sig") as handle:
-            physical = list(csv.reader(handle))
-    except FileNotFoundError:
-        raise InputError("file not found", source) from None
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise InputError(f"cannot read the file: {exc}", source) from None
+        for row in reader:
+            physical.append(row)
+    except csv.Error as exc:
+        raise InputError(f"not a CSV table: {exc}", source, reader.line_num) from None
     rows = [
         (n, r)
         for n, r in enumerate(physical, start=1)

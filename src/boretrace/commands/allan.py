@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from ..errors import InputError
-from .common import fail_cleanly, out_dir_option
+from .common import Integer, Number, check_planned, fail_cleanly, out_dir_option
 
 UNITS = {
     # input unit: (N unit, factor), (B unit, factor), (K unit, factor) from rate·√s, rate, rate/√s
@@ -85,7 +85,7 @@ def _figure(name: str, result, units: str, confidence: float):
 @click.option(
     "--rate",
     "rate_hz",
-    type=float,
+    type=Number(0.0, 1e6, min_open=True, unit="Hz"),
     default=None,
     help="Sample rate, Hz (default: from the uniform time_s column).",
 )
@@ -104,14 +104,14 @@ def _figure(name: str, result, units: str, confidence: float):
 )
 @click.option(
     "--per-octave",
-    type=click.IntRange(min=1, max=64),
+    type=Integer(1, 64),
     default=1,
     show_default=True,
     help="Averaging times per octave (1: τ0·2^k).",
 )
 @click.option(
     "--confidence",
-    type=float,
+    type=Number(0.0, 1.0, min_open=True, max_open=True),
     default=0.683,
     show_default=True,
     help="Confidence of the chi-square interval, strictly between 0 and 1.",
@@ -142,6 +142,12 @@ def allan(
     if not 0.0 < confidence < 1.0:
         raise InputError(f"must lie strictly between 0 and 1, got {confidence!r}", "--confidence")
     log = read_log(log_file, rate_hz, columns)
+    check_planned(
+        [
+            *(out_dir / f"allan_{name}.{ext}" for name in log.channels for ext in ("csv", "png")),
+            out_dir / "noise_terms.json",
+        ]
+    )
     results = {
         name: analyse(y, log.tau0, per_octave, confidence) for name, y in log.channels.items()
     }

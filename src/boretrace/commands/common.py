@@ -1,10 +1,24 @@
-"""Pieces shared by every command: clean failure on bad input, site and output options."""
+"""Pieces shared by every command: clean failure on bad input, checked numbers and names,
+input and output paths, and the site options.
+
+- :class:`Number` and :class:`Integer` are the click types of every numeric option:
+  finite decimal numbers only (no ``nan``, ``inf``, ``1_000``), within stated bounds.
+- :class:`OutputFile` and :class:`OutputDir` mark output options; every other
+  ``click.Path`` parameter is an input. :func:`fail_cleanly` checks, before the command
+  runs, that every output can be written as a regular file (or folder) and that no
+  output is also an input (through links too) or another output; a command whose
+  outputs are derived (``OUT.meta.json``, files inside ``-o DIR``) checks those with
+  :func:`check_planned` before it writes.
+- :class:`JobFolder` and :class:`ListingFile` inputs bring their implicit inputs (the
+  job's own files, the listing's meta file) into the same check.
+"""
 
 from __future__ import annotations
 
 import functools
+import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -12,14 +26,235 @@ import click
 
 from ..earth import Site
 from ..errors import InputError
+from ..fileio import check_outputs
+from ..inputs import check_name, name_problem, parse_integer, parse_number
+
+
+def _bounds_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
+    def show(x: float) -> str:
+        return str(x) if isinstance(x, int) else f"{x:g}"
+
+    parts = []
+    if lo is not None:
+        parts.append(f"{'greater than' if lo_open else 'at least'} {show(lo)}")
+    if hi is not None:
+        parts.append(f"{'less than' if hi_open else 'at most'} {show(hi)}")
+    return " and ".join(parts)
+
+
+class Number(click.ParamType):
+    """A finite decimal number within optional bounds (``min_open``/``max_open``: strict)."""
+
+    name = "float"
+
+    def __init__(
+        self,
+        min: float | None = None,
+        max: float | None = None,
+        min_open: bool = False,
+        max_open: bool = False,
+        unit: str = "",
+    ) -> None:
+        self.min, self.max, self.min_open, self.max_open = min, max, min_open, max_open
+        self.unit = unit
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        if isinstance(value, bool):
+            self.fail(f"not a number: {value!r}", param, ctx)
+        if isinstance(value, int | float):
+            number = float(value)
+            if not math.isfinite(number):
+                self.fail(f"not a finite number: {value!r}", param, ctx)
+        else:
+            try:
+                number = parse_number(str(value))
+            except ValueError as exc:
+                self.fail(str(exc), param, ctx)
+        lo, hi = self.min, self.max
+        low = lo is not None and (number <= lo if self.min_open else number < lo)
+        high = hi is not None and (number >= hi if self.max_open else number > hi)
+        if low or high:
+            unit = f" {self.unit}" if self.unit else ""
+            bounds = _bounds_text(lo, hi, self.min_open, self.max_open)
+            self.fail(f"must be {bounds}{unit}, got {value}", param, ctx)
+        return number
+
+    def __repr__(self) -> str:
+        return f"Number({self.min}, {self.max})"
+
+
+class Integer(click.ParamType):
+    """A whole number (decimal digits only) within optional bounds."""
+
+    name = "integer"
+
+    def __init__(self, min: int | None = None, max: int | None = None, unit: str = "") -> None:
+        self.min, self.max, self.unit = min, max, unit
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        if isinstance(value, bool):
+            self.fail(f"not a whole number: {value!r}", param, ctx)
+        if isinstance(value, int):
+            number = value
+        else:
+            try:
+                number = parse_integer(str(value))
+            except ValueError as exc:
+                self.fail(str(exc), param, ctx)
+        if (self.min is not None and number < self.min) or (
+            self.max is not None and number > self.max
+        ):
+            unit = f" {self.unit}" if self.unit else ""
+            bounds = _bounds_text(self.min, self.max, False, False)
+            self.fail(f"must be {bounds}{unit}, got {value}", param, ctx)
+        return number
+
+    def __repr__(self) -> str:
+        return f"Integer({self.min}, {self.max})"
+
+
+class Name(click.ParamType):
+    """A name (well, wellbore, tool, calibration): not empty, no control characters."""
+
+    name = "text"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        problem = name_problem(str(value))
+        if problem:
+            self.fail(f"the name {problem}", param, ctx)
+        return str(value)
+
+
+NAME = Name()
+
+SEED = Integer(0, 2**32 - 1)
+"""Random seeds: what numpy's generators take."""
+
+
+class _NonEmptyPath(click.Path):
+    """A path that may not be empty (click turns ``''`` into ``.``)."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        if isinstance(value, str | Path) and not str(value).strip():
+            self.fail("an empty path: give a name", param, ctx)
+        return super().convert(value, param, ctx)
+
+
+class OutputFile(_NonEmptyPath):
+    """An output file option: checked by :func:`fail_cleanly` before the command runs."""
+
+    def __init__(self) -> None:
+        super().__init__(dir_okay=False, path_type=Path)
+
+
+class OutputDir(_NonEmptyPath):
+    """An output folder option: checked by :func:`fail_cleanly` before the command runs."""
+
+    def __init__(self) -> None:
+        super().__init__(file_okay=False, path_type=Path)
+
+
+JOB_PROTECTED = ("job.json", "cal", "raw", "depth", "audit.log", "runs")
+"""What a job folder owns: an output of another command may not replace any of it."""
+
+
+class JobFolder(click.Path):
+    """A job folder input: its own files count as inputs (no output may replace them)."""
+
+    def __init__(self) -> None:
+        super().__init__(path_type=Path)
+
+    def implicit_inputs(self, value: Path) -> list[tuple[Path, str]]:
+        found = []
+        for name in JOB_PROTECTED:
+            top = value / name
+            if top.is_dir():
+                found += [(p, f"the job's {name}/") for p in top.rglob("*") if p.is_file()]
+            found.append((top, f"the job's {name}"))
+        return found
+
+
+class ListingFile(click.Path):
+    """A trajectory listing input: its ``.meta.json`` beside it is an input too."""
+
+    def __init__(self) -> None:
+        super().__init__(dir_okay=False, path_type=Path)
+
+    def implicit_inputs(self, value: Path) -> list[tuple[Path, str]]:
+        meta = value.with_name(value.name + ".meta.json")
+        return [(meta, f"the meta file of {value}")]
+
+
+def _label(param: click.Parameter) -> str:
+    if isinstance(param, click.Option):
+        longs = [o for o in param.opts if o.startswith("--")]
+        return (longs or param.opts)[0]
+    return (param.metavar or param.name or "argument").upper()
+
+
+def _values(value: Any) -> list[Path]:
+    if value is None:
+        return []
+    if isinstance(value, tuple | list):
+        return [Path(v) for v in value if v is not None]
+    return [Path(value)]
+
+
+def command_paths(
+    ctx: click.Context,
+) -> tuple[list[tuple[Path, str, str]], list[tuple[Path, str]]]:
+    """The outputs ``(path, label, kind)`` and inputs ``(path, label)`` of the command
+    being run, from its parameters' types (and their implicit inputs)."""
+    outputs, inputs = [], []
+    for param in ctx.command.params:
+        if not isinstance(param.type, click.Path):
+            continue
+        values = _values(ctx.params.get(param.name))
+        kind = (
+            "file"
+            if isinstance(param.type, OutputFile)
+            else "dir"
+            if isinstance(param.type, OutputDir)
+            else None
+        )
+        for value in values:
+            if kind is not None:
+                outputs.append((value, _label(param), kind))
+            elif isinstance(param.type, click.Path):
+                inputs.append((value, _label(param)))
+                implicit = getattr(param.type, "implicit_inputs", None)
+                if implicit is not None:
+                    inputs += implicit(value)
+    return outputs, inputs
+
+
+def check_planned(
+    paths: Iterable[Path | tuple[Path, str]],
+    option: str = "--out",
+    inputs: Sequence[tuple[Path, str]] = (),
+) -> None:
+    """Check the files a command will write (derived names, files inside ``-o DIR``)
+    against its inputs and against each other, before it writes any of them."""
+    ctx = click.get_current_context(silent=True)
+    declared, known = command_paths(ctx) if ctx is not None else ([], [])
+    planned = []
+    for item in paths:
+        path, label = item if isinstance(item, tuple) else (item, option)
+        planned.append((Path(path), label, "file"))
+    others = [o for o in declared if o[2] == "file" and not any(o[0] == p[0] for p in planned)]
+    check_outputs([*others, *planned], [*known, *inputs])
 
 
 def fail_cleanly(func: Callable[..., Any]) -> Callable[..., Any]:
-    """Turn InputError into one clear line and exit status 2."""
+    """Check the command's output paths against its inputs, then run it; InputError
+    becomes one line on stderr and exit status 2."""
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
+            ctx = click.get_current_context(silent=True)
+            if ctx is not None:
+                check_outputs(*command_paths(ctx))
             return func(*args, **kwargs)
         except InputError as exc:
             click.echo(f"error: {exc}", err=True)
@@ -45,7 +280,7 @@ def parse_pair(
 ) -> tuple[float, float]:
     """Two comma-separated numbers from an option, or an InputError naming it."""
     try:
-        a, b = (float(x) for x in text.split(","))
+        a, b = (parse_number(x) for x in text.split(","))
     except ValueError:
         raise InputError(f"expected {expected}, got {text!r}", option) from None
     if not valid(a, b):
@@ -57,19 +292,22 @@ def site_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """--latitude, --height and --gravity, shared by every command that needs the site."""
     func = click.option(
         "--gravity",
-        type=float,
+        type=Number(9.7, 9.9, min_open=True, max_open=True, unit="m/s²"),
         default=None,
         help="Measured local gravity, m/s² (default: WGS84 normal gravity).",
     )(func)
     func = click.option(
         "--height",
-        type=float,
+        type=Number(-12000.0, 12000.0, min_open=True, max_open=True, unit="m"),
         default=0.0,
         show_default=True,
         help="Site height above the ellipsoid, m.",
     )(func)
     func = click.option(
-        "--latitude", type=float, required=True, help="Site latitude, degrees (north positive)."
+        "--latitude",
+        type=Number(-90.0, 90.0, min_open=True, max_open=True, unit="deg"),
+        required=True,
+        help="Site latitude, degrees (north positive).",
     )(func)
     return func
 
@@ -78,7 +316,7 @@ out_dir_option = click.option(
     "-o",
     "--out",
     "out_dir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=OutputDir(),
     required=True,
     help="Output folder.",
 )
@@ -90,7 +328,7 @@ def out_file_option(help_text: str) -> Callable[[Callable[..., Any]], Callable[.
         "-o",
         "--out",
         "out_file",
-        type=click.Path(dir_okay=False, path_type=Path),
+        type=OutputFile(),
         required=True,
         help=help_text,
     )
@@ -99,3 +337,32 @@ def out_file_option(help_text: str) -> Callable[[Callable[..., Any]], Callable[.
 quiet_noise_option = click.option(
     "--quiet-noise", is_flag=True, help="White noise only (no bias instability)."
 )
+
+accept_failed_option = click.option(
+    "--accept-failed-calibration",
+    "accept_failed",
+    is_flag=True,
+    help="Use a calibration whose checks failed (status fail in cal.json); refused otherwise.",
+)
+
+__all__ = [
+    "NAME",
+    "SEED",
+    "Integer",
+    "JobFolder",
+    "ListingFile",
+    "Name",
+    "Number",
+    "OutputDir",
+    "OutputFile",
+    "accept_failed_option",
+    "check_name",
+    "check_planned",
+    "fail_cleanly",
+    "make_site",
+    "out_dir_option",
+    "out_file_option",
+    "parse_pair",
+    "quiet_noise_option",
+    "site_options",
+]

@@ -22,7 +22,10 @@ from ..job.download import clock_check, download_to_job
 from ..job.folder import update_job
 from ..job.records import write_records
 from ..tables import format_time, parse_time
-from .common import fail_cleanly
+from .common import Integer, JobFolder, Number, OutputFile, fail_cleanly
+
+BATTERY = Number(0.0, 1e5, min_open=True, unit="Wh")
+UINT32 = Integer(0, 2**32 - 1)
 
 
 def _iso(t: int) -> str:
@@ -73,14 +76,14 @@ def _command(name: str) -> Callable[[Callable[..., Any]], Any]:
 )
 @click.option(
     "--timeout",
-    type=click.FloatRange(min=0.05),
+    type=Number(0.05, 600.0, unit="s"),
     default=1.0,
     show_default=True,
     help="Seconds to wait for each reply.",
 )
 @click.option(
     "--retries",
-    type=click.IntRange(min=0),
+    type=Integer(0, 100),
     default=4,
     show_default=True,
     help="Retries of a request (same sequence number: never run twice).",
@@ -140,7 +143,7 @@ def info() -> None:
 @click.option("--sync", is_flag=True, help="Set the tool's clock to the PC's.")
 @click.option(
     "--job",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=JobFolder(),
     default=None,
     help="Record the clock check in this job's job.json.",
 )
@@ -180,43 +183,55 @@ def _parse_times(text: str) -> tuple[int, ...]:
     help="continuous: first time, interval, count; timed: up to 24 times of day.",
 )
 @click.option("--first", default=None, help="Continuous: first measurement, ISO 8601 (UTC).")
-@click.option("--interval", type=int, default=None, help="Continuous: interval, s.")
-@click.option("--count", type=int, default=None, help="Continuous: number of measurements.")
+@click.option("--interval", type=UINT32, default=None, help="Continuous: interval, s.")
+@click.option("--count", type=UINT32, default=None, help="Continuous: number of measurements.")
 @click.option("--times", default=None, help="Timed: HH:MM,HH:MM,… (UTC), up to 24.")
-@click.option("--latitude", type=float, required=True, help="Site latitude, degrees.")
-@click.option("--longitude", type=float, required=True, help="Site longitude, degrees.")
-@click.option("--altitude", type=float, required=True, help="Site altitude, m.")
-@click.option("--warmup", type=int, default=60, show_default=True, help="Module warm-up, s.")
+@click.option("--latitude", type=Number(-90.0, 90.0), required=True, help="Site latitude, degrees.")
 @click.option(
-    "--averaging", type=int, default=60, show_default=True, help="Module averaging time, s."
+    "--longitude", type=Number(-180.0, 180.0), required=True, help="Site longitude, degrees."
+)
+@click.option("--altitude", type=Number(-12000.0, 12000.0), required=True, help="Site altitude, m.")
+@click.option(
+    "--warmup", type=Integer(1, 3600), default=60, show_default=True, help="Module warm-up, s."
+)
+@click.option(
+    "--averaging",
+    type=Integer(1, 3600),
+    default=60,
+    show_default=True,
+    help="Module averaging time, s.",
 )
 @click.option(
     "--rtd-offset",
-    type=float,
+    type=Number(-1000.0, 1000.0),
     default=0.0,
     show_default=True,
     help="PT100 correction offset, degC.",
 )
 @click.option(
-    "--rtd-gain", type=float, default=1.0, show_default=True, help="PT100 correction gain."
+    "--rtd-gain",
+    type=Number(0.0, 10.0, min_open=True),
+    default=1.0,
+    show_default=True,
+    help="PT100 correction gain.",
 )
 @click.option(
     "--battery-wh",
-    type=float,
+    type=BATTERY,
     default=20.0,
     show_default=True,
     help="Battery energy for the plan, Wh.",
 )
 @click.option(
     "--days",
-    type=click.IntRange(min=1),
+    type=Integer(1, 366),
     default=1,
     show_default=True,
     help="Timed mode: days to plan.",
 )
 @click.option(
     "--job",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=JobFolder(),
     default=None,
     help="Record the settings and a clock check in this job.",
 )
@@ -295,10 +310,31 @@ def configure(
         click.echo(line)
 
 
+def _read_heat(path: Path) -> dict[str, Any]:
+    """The heat plan of `boretrace plan run -o`, checked."""
+    import math
+
+    heat = read_json(path)
+    if heat.get("format") != "boretrace-run-heat":
+        raise InputError("not a heat plan of `boretrace plan run`", path, field="format")
+    for key in ("peak_module_c", "limit_c"):
+        value = heat.get(key)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise InputError(f"expected a number, got {value!r}", path, field=key)
+        if not math.isfinite(value):
+            raise InputError("expected a finite number", path, field=key)
+    warnings = heat.get("warnings", [])
+    if not isinstance(warnings, list) or not all(isinstance(w, str) for w in warnings):
+        raise InputError("expected a list of texts", path, field="warnings")
+    if not isinstance(heat.get("ok"), bool):
+        raise InputError(f"expected true or false, got {heat.get('ok')!r}", path, field="ok")
+    return heat
+
+
 @_command("arm")
 @click.option(
     "--battery-wh",
-    type=float,
+    type=BATTERY,
     default=20.0,
     show_default=True,
     help="Battery energy for the plan, Wh.",
@@ -313,15 +349,13 @@ def configure(
 @click.option("--force", is_flag=True, help="Arm even if the plan has warnings.")
 def arm(battery_wh: float, heat_file: Path | None, force: bool) -> None:
     """Print the plan of the configured schedule (and the run's heat plan), then arm it."""
+    heat = None if heat_file is None else _read_heat(heat_file)
     client = _client()
     cfg, info = client.get_config(), client.info()
     now, _ = client.get_time()
     plan = make_plan(cfg, now, info.capacity, info.records, battery_wh)
     lines = describe(plan, _iso)
-    if heat_file is not None:
-        heat = read_json(heat_file)
-        if heat.get("format") != "boretrace-run-heat":
-            raise InputError("not a heat plan of `boretrace plan run`", heat_file, field="format")
+    if heat is not None:
         lines.append(
             f"heat plan: module peak {heat['peak_module_c']:.1f} degC against a limit "
             f"of {heat['limit_c']:g} degC"
@@ -375,21 +409,21 @@ def measure() -> None:
 @_command("download")
 @click.option(
     "--job",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=JobFolder(),
     required=True,
     help="Job folder (`boretrace job init`): the raw download goes to JOB/raw/ first.",
 )
 @click.option(
     "--txt",
     "txt_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=OutputFile(),
     default=None,
     help="Also export the records in the paper's TXT layout.",
 )
 @click.option(
     "--csv",
     "csv_file",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=OutputFile(),
     default=None,
     help="Also export the records as CSV.",
 )

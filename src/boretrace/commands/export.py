@@ -7,13 +7,17 @@ from pathlib import Path
 
 import click
 
-from .common import fail_cleanly, out_file_option
+from .common import NAME, ListingFile, Number, check_planned, fail_cleanly, out_file_option
 
 EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
 
 
+COORDINATE = Number(-1e8, 1e8)
+"""A projected easting or northing: within ±1e8 CRS units."""
+
+
 @click.command("export")
-@click.argument("listing_file", metavar="LISTING.csv", type=click.Path(path_type=Path))
+@click.argument("listing_file", metavar="LISTING.csv", type=ListingFile())
 @click.option(
     "-f",
     "--format",
@@ -23,8 +27,10 @@ EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
     help="Output format (default: from the extension of -o: .txt .csv .xlsx .las .xml).",
 )
 @out_file_option("Output file (mining: FILE_collar.csv and FILE_survey.csv are written).")
-@click.option("--well", default=None, help="Well name (default: meta file, else file name).")
-@click.option("--wellbore", default=None, help="Wellbore name (default: the well name).")
+@click.option(
+    "--well", type=NAME, default=None, help="Well name (default: meta file, else file name)."
+)
+@click.option("--wellbore", type=NAME, default=None, help="Wellbore name (default: the well name).")
 @click.option(
     "--mining-dip-sign",
     type=click.Choice(["negative-down", "positive-down"]),
@@ -33,14 +39,14 @@ EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
     help="Mining dip from horizontal: inc − 90 (negative down) or 90 − inc (positive down).",
 )
 @click.option(
-    "--collar-easting", type=float, default=None, help="Mining collar easting (CRS unit)."
+    "--collar-easting", type=COORDINATE, default=None, help="Mining collar easting (CRS unit)."
 )
 @click.option(
-    "--collar-northing", type=float, default=None, help="Mining collar northing (CRS unit)."
+    "--collar-northing", type=COORDINATE, default=None, help="Mining collar northing (CRS unit)."
 )
 @click.option(
     "--collar-elevation",
-    type=float,
+    type=Number(-12000.0, 12000.0, unit="m"),
     default=None,
     help="Mining collar elevation, m (default: the meta file's datum_elevation_m).",
 )
@@ -62,11 +68,13 @@ def export(
     calibration where the meta file gives them ("unknown" where it does not).
     """
     from ..export import export_format, export_listing
-    from ..export.listing import read_listing
+    from ..export.listing import meta_path, read_listing
     from ..export.metadata import identity
-    from ..export.mining import collar_of
+    from ..export.mining import collar_of, mining_paths
 
     fmt = export_format(out_file, fmt)
+    planned = {"mining": mining_paths(out_file), "csv": (out_file, meta_path(out_file))}
+    check_planned(planned.get(fmt, (out_file,)))
     listing = read_listing(listing_file)
     ident = identity(listing, well, wellbore)
     collar = collar_of(listing, collar_easting, collar_northing, collar_elevation)

@@ -11,10 +11,18 @@ from pathlib import Path
 
 import click
 
-from .common import fail_cleanly, out_file_option
+from .common import (
+    NAME,
+    Integer,
+    JobFolder,
+    Number,
+    accept_failed_option,
+    fail_cleanly,
+    out_file_option,
+)
 from .temperature import intervals_option, parse_intervals
 
-JOB_ARGUMENT = click.argument("job_dir", metavar="JOB", type=click.Path(path_type=Path))
+JOB_ARGUMENT = click.argument("job_dir", metavar="JOB", type=JobFolder())
 
 
 @click.group("job")
@@ -31,19 +39,40 @@ def job() -> None:
     required=True,
     help="cal.json to use (copied into JOB/cal/).",
 )
-@click.option("--well", required=True, help="Well name.")
-@click.option("--wellbore", default=None, help="Wellbore name (default: the well name).")
-@click.option("--latitude", type=float, required=True, help="Site latitude, degrees north.")
-@click.option("--longitude", type=float, required=True, help="Site longitude, degrees east.")
-@click.option("--height", type=float, required=True, help="Site height above the ellipsoid, m.")
+@click.option("--well", type=NAME, required=True, help="Well name.")
+@click.option("--wellbore", type=NAME, default=None, help="Wellbore name (default: the well name).")
+@click.option(
+    "--latitude",
+    type=Number(-90.0, 90.0, min_open=True, max_open=True, unit="deg"),
+    required=True,
+    help="Site latitude, degrees north.",
+)
+@click.option(
+    "--longitude",
+    type=Number(-180.0, 360.0, unit="deg"),
+    required=True,
+    help="Site longitude, degrees east.",
+)
+@click.option(
+    "--height",
+    type=Number(-12000.0, 12000.0, min_open=True, max_open=True, unit="m"),
+    required=True,
+    help="Site height above the ellipsoid, m.",
+)
 @click.option("--crs", default=None, help="Projected CRS of the site, e.g. EPSG:32649.")
-@click.option("--tool-serial", type=int, default=None, help="Serial number of the tool.")
+@click.option(
+    "--tool-serial",
+    type=Integer(0, 2**32 - 1),
+    default=None,
+    help="Serial number of the tool (0 to 4294967295).",
+)
 @click.option(
     "--datum-elevation",
-    type=float,
+    type=Number(-12000.0, 12000.0, unit="m"),
     default=None,
     help="Elevation of the depth reference above sea level, m (TVDSS = TVD - this; default 0).",
 )
+@accept_failed_option
 @fail_cleanly
 def job_init(
     job_dir: Path,
@@ -56,6 +85,7 @@ def job_init(
     crs: str | None,
     tool_serial: int | None,
     datum_elevation: float | None,
+    accept_failed: bool,
 ) -> None:
     """Create the job folder JOB: job.json and a copy of the calibration."""
     from ..job import init_job
@@ -71,6 +101,7 @@ def job_init(
         tool_serial,
         wellbore,
         datum_elevation,
+        accept_failed_calibration=accept_failed,
     )
     click.echo(f"created job {job_dir} for well {well}; wrote job.json and cal/cal.json")
 
@@ -133,7 +164,7 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
 )
 @click.option(
     "--vs-azimuth",
-    type=float,
+    type=Number(-360.0, 360.0, unit="deg"),
     default=None,
     help="Vertical-section azimuth, deg from true north (default: closure azimuth at TD).",
 )
@@ -152,6 +183,7 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     help="Which leg becomes the survey; the other is compared with it.",
 )
 @intervals_option
+@accept_failed_option
 @fail_cleanly
 def process(
     job_dir: Path,
@@ -161,6 +193,7 @@ def process(
     depth: str,
     leg: str,
     intervals: str,
+    accept_failed: bool,
 ) -> None:
     """Process JOB into JOB/runs/<run-id>/: survey from the raw records, trajectory,
     uncertainty, in/out comparison, report (HTML + PNG) and exports."""
@@ -174,6 +207,7 @@ def process(
         depth,
         leg,
         temperature_intervals_m=parse_intervals(intervals),
+        accept_failed_calibration=accept_failed,
     )
     for note in result.notes:
         click.echo(f"note: {note}")

@@ -6,11 +6,21 @@ from pathlib import Path
 
 import click
 
-from .common import fail_cleanly, out_dir_option
+from .common import NAME, Integer, ListingFile, Number, check_planned, fail_cleanly, out_dir_option
+
+PLOT_FILES = (
+    "plan.png",
+    "section.png",
+    "view3d.png",
+    "profiles.png",
+    "uncertainty.png",
+    "index.html",
+)
+"""What `plot` writes into its folder."""
 
 
 @click.command("plot")
-@click.argument("listing_file", metavar="LISTING.csv", type=click.Path(path_type=Path))
+@click.argument("listing_file", metavar="LISTING.csv", type=ListingFile())
 @click.option(
     "--cov",
     "cov_file",
@@ -20,19 +30,21 @@ from .common import fail_cleanly, out_dir_option
 )
 @click.option(
     "--ellipse-every",
-    type=click.IntRange(min=1),
+    type=Integer(1, 1_000_000),
     default=None,
     help="Draw the ellipse at every Nth covariance row (default: at most 25 ellipses).",
 )
 @click.option(
     "--ellipse-scale",
-    type=click.FloatRange(min=0.0, min_open=True),
+    type=Number(0.0, 1e6, min_open=True),
     default=1.0,
     show_default=True,
     help="Enlarge the ellipses on the plan view by this factor (stated on the plot).",
 )
-@click.option("--well", default=None, help="Well name (default: meta file, else file name).")
-@click.option("--wellbore", default=None, help="Wellbore name (default: the well name).")
+@click.option(
+    "--well", type=NAME, default=None, help="Well name (default: meta file, else file name)."
+)
+@click.option("--wellbore", type=NAME, default=None, help="Wellbore name (default: the well name).")
 @out_dir_option
 @fail_cleanly
 def plot(
@@ -51,6 +63,7 @@ def plot(
     from ..plot import write_plots
     from ..plot.covariance import read_covariance
 
+    check_planned(out_dir / name for name in PLOT_FILES)
     listing = read_listing(listing_file)
     ellipses = None if cov_file is None else read_covariance(cov_file, listing)
     ident = identity(listing, well, wellbore)

@@ -9,66 +9,84 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .common import fail_cleanly, out_dir_option
+from .common import SEED, Integer, Number, check_planned, fail_cleanly, out_dir_option
+
+JOB_FILES = (
+    "well.csv",
+    "well.json",
+    "run.json",
+    "depth_log.csv",
+    "six_position.csv",
+    "rotation.csv",
+    "truth.json",
+    "truth_stations.csv",
+    "job_truth.json",
+    "cal.json",
+)
+"""What `simulate job` writes into its folder (and its calibration report folder)."""
 
 _file = click.Path(dir_okay=False, path_type=Path)
 
 
 @click.command("job")
 @click.option(
-    "--seed", type=int, default=1, show_default=True, help="Random seed: one seed, one job."
+    "--seed", type=SEED, default=1, show_default=True, help="Random seed: one seed, one job."
 )
 @click.option(
     "--warmup",
-    type=click.IntRange(1, 3600),
+    type=Integer(1, 3600, unit="s"),
     default=60,
     show_default=True,
     help="Module warm-up the tool will be configured with, s.",
 )
 @click.option(
     "--averaging",
-    type=click.IntRange(1, 3600),
+    type=Integer(1, 3600, unit="s"),
     default=60,
     show_default=True,
     help="Averaging time at each station, s.",
 )
 @click.option(
     "--margin",
-    type=click.FloatRange(min=0.0),
+    type=Number(0.0, 3600.0, unit="s"),
     default=15.0,
     show_default=True,
     help="Extra standstill before the warm-up and after the averaging, s.",
 )
 @click.option(
     "--td",
-    type=click.FloatRange(min=500.0, max=12000.0),
+    type=Number(500.0, 12000.0, unit="m"),
     default=3000.0,
     show_default=True,
     help="Total depth of the well, m MD.",
 )
 @click.option(
     "--spacing",
-    type=click.FloatRange(min=10.0),
+    type=Number(10.0, 12000.0, unit="m"),
     default=100.0,
     show_default=True,
     help="In-run station spacing, m.",
 )
 @click.option(
     "--out-spacing",
-    type=click.FloatRange(min=10.0),
+    type=Number(10.0, 12000.0, unit="m"),
     default=200.0,
     show_default=True,
     help="Out-run station spacing, m (a multiple of --spacing).",
 )
 @click.option(
     "--speed",
-    type=click.FloatRange(min=0.01, max=5.0),
+    type=Number(0.01, 5.0, unit="m/s"),
     default=1.0,
     show_default=True,
     help="Winch speed between stations, m/s.",
 )
 @click.option(
-    "--latitude", type=float, default=34.0, show_default=True, help="Wellhead latitude, deg."
+    "--latitude",
+    type=Number(-90.0, 90.0, min_open=True, max_open=True, unit="deg"),
+    default=34.0,
+    show_default=True,
+    help="Wellhead latitude, deg.",
 )
 @click.option(
     "--start-time",
@@ -108,6 +126,7 @@ def job(
     ratio = out_spacing / spacing
     if abs(ratio - round(ratio)) > 1e-9 or ratio < 1:
         raise InputError("must be a multiple of --spacing", "--out-spacing")
+    check_planned(out_dir / name for name in JOB_FILES)
     inputs = make_job_inputs(
         out_dir,
         seed,
@@ -143,7 +162,7 @@ def job(
 @click.option(
     "--cal", "cal_json", type=_file, required=True, help="The module's calibration, cal.json."
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the sensor noise.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the sensor noise.")
 @fail_cleanly
 def module(
     tty: str,

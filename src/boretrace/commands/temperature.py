@@ -11,7 +11,7 @@ from pathlib import Path
 import click
 import numpy as np
 
-from .common import fail_cleanly, out_file_option
+from .common import Number, OutputFile, fail_cleanly, out_file_option
 
 POINTS_FORMAT = "boretrace-rtd-cal"
 IN_FILE = click.Path(dir_okay=False, path_type=Path)
@@ -23,14 +23,18 @@ def parse_intervals(text: str | None, option: str = "--intervals") -> list[float
 
     if text is None or text.strip().lower() == "auto":
         return None
+    from ..inputs import MAX_MD_M, parse_numbers
+
     try:
-        values = [float(x) for x in text.split(",")]
+        values = parse_numbers(text)
     except ValueError:
         raise InputError(
             f"expected auto or TVDs in m like 1000,2000, got {text!r}", option
         ) from None
-    if not all(math.isfinite(v) for v in values) or np.any(np.diff(values) <= 0):
-        raise InputError(f"expected increasing finite TVDs, got {text!r}", option)
+    if not all(math.isfinite(v) and abs(v) <= MAX_MD_M for v in values) or np.any(
+        np.diff(values) <= 0
+    ):
+        raise InputError(f"expected increasing TVDs within ±{MAX_MD_M:g} m, got {text!r}", option)
     return values
 
 
@@ -52,7 +56,7 @@ def rtd() -> None:
 @click.option("--cvd", is_flag=True, help="Also fit the probe's CVD R0, A, B (3+ points).")
 @click.option(
     "--r-ref",
-    type=float,
+    type=Number(0.0, 1e6, min_open=True, unit="ohm"),
     default=430.0,
     show_default=True,
     help="Nominal reference resistor the firmware assumes, ohm (for `code` points).",
@@ -145,14 +149,22 @@ def rtd_calibrate(points: Path, cvd: bool, r_ref: float, out_file: Path) -> None
 @click.option("--run", "run_json", type=IN_FILE, required=True, help="run.json (the plan).")
 @click.option("--flask", "flask_json", type=IN_FILE, required=True, help="flask.json.")
 @click.option(
-    "--limit", type=float, default=85.0, show_default=True, help="Electronics limit, degC."
+    "--limit",
+    type=Number(-50.0, 300.0, unit="degC"),
+    default=85.0,
+    show_default=True,
+    help="Electronics limit, degC.",
 )
 @click.option(
-    "--battery-wh", type=float, default=40.0, show_default=True, help="Battery energy, Wh."
+    "--battery-wh",
+    type=Number(0.0, 1e5, min_open=True, unit="Wh"),
+    default=40.0,
+    show_default=True,
+    help="Battery energy, Wh.",
 )
 @click.option(
     "--start-temp",
-    type=float,
+    type=Number(-100.0, 400.0, unit="degC"),
     default=None,
     help="Module temperature at the start, degC (default: the surface temperature).",
 )
@@ -160,7 +172,7 @@ def rtd_calibrate(points: Path, cvd: bool, r_ref: float, out_file: Path) -> None
     "-o",
     "--out",
     "out_file",
-    type=IN_FILE,
+    type=OutputFile(),
     default=None,
     help="Also write the prediction (JSON, the module temperature every minute).",
 )
@@ -220,7 +232,7 @@ def plan_run(
 @click.argument("soak", type=IN_FILE)
 @click.option(
     "--power",
-    type=click.FloatRange(min=0.0, min_open=True),
+    type=Number(0.0, 1000.0, min_open=True, unit="W"),
     default=6.0,
     show_default=True,
     help="Module power while on (powered = 1), W.",

@@ -5,25 +5,32 @@ from __future__ import annotations
 import click
 
 from ..calibration.design import DESIGNS, d_criterion, design_steps, schedule
-from .common import fail_cleanly
+from .common import Integer, Number, fail_cleanly
+
+TEMPERATURE = Number(-100.0, 300.0, unit="degC")
+DAY_S = 86400.0
 
 # one 24-point table (120 s per point + 60 s handling) and six turns (60 s + 30 s)
 MEASURE_S = 24 * (120.0 + 60.0) + 6 * (60.0 + 30.0)
 
 
 @click.command("chamber")
-@click.option("--min", "lo", type=float, default=-10.0, show_default=True, help="Lowest, degC.")
-@click.option("--max", "hi", type=float, default=85.0, show_default=True, help="Highest, degC.")
+@click.option(
+    "--min", "lo", type=TEMPERATURE, default=-10.0, show_default=True, help="Lowest, degC."
+)
+@click.option(
+    "--max", "hi", type=TEMPERATURE, default=85.0, show_default=True, help="Highest, degC."
+)
 @click.option(
     "--steps",
-    type=click.IntRange(min=3),
+    type=Integer(3, 100),
     default=7,
     show_default=True,
     help="Number of chamber temperatures.",
 )
 @click.option(
     "--dwell",
-    type=click.FloatRange(min=0.0),
+    type=Number(0.0, 7 * DAY_S, unit="s"),
     default=3600.0,
     show_default=True,
     help="Soak at each step before measuring, s.",
@@ -37,28 +44,28 @@ MEASURE_S = 24 * (120.0 + 60.0) + 6 * (60.0 + 30.0)
 )
 @click.option(
     "--order",
-    type=click.IntRange(0, 3),
+    type=Integer(0, 3),
     default=2,
     show_default=True,
     help="Polynomial order expected, for the D-efficiency report.",
 )
 @click.option(
     "--ramp-rate",
-    type=click.FloatRange(min=0.0, min_open=True),
+    type=Number(0.0, 100.0, min_open=True, unit="degC/min"),
     default=1.0,
     show_default=True,
     help="Chamber ramp rate between steps, degC/min.",
 )
 @click.option(
     "--measure",
-    type=click.FloatRange(min=0.0),
+    type=Number(0.0, 7 * DAY_S, unit="s"),
     default=MEASURE_S,
     show_default=True,
     help="Measuring time per step (24 points and six turns), s.",
 )
 @click.option(
     "--start",
-    type=float,
+    type=TEMPERATURE,
     default=25.0,
     show_default=True,
     help="Chamber temperature at the start, degC.",

@@ -16,16 +16,21 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..tables import Column, read_table
-from .common import fail_cleanly, out_file_option, parse_pair
+from ..inputs import MAX_MD_M, MAX_ROWS, parse_numbers
+from ..tables import Column, md_column, read_table
+from .common import NAME, Number, check_planned, fail_cleanly, out_file_option, parse_pair
 
 if TYPE_CHECKING:
     from ..trajectory.compute import TieOn
     from ..trajectory.north import Location
     from ..trajectory.survey import Survey
 
-MAX_ROWS = 10_000_000
-"""Most rows an interpolated listing may have (a guard against a typo in --step)."""
+MAX_TURN_DEG = 90.0
+"""Largest dogleg between two consecutive positions of `positions-to-survey`: more means
+rows out of order or positions of something else."""
+
+COORDINATE = Number(-1e8, 1e8)
+LENGTH = Number(-MAX_MD_M, MAX_MD_M, unit="m")
 
 
 def _finite(value: float | None, option: str) -> float | None:
@@ -45,7 +50,7 @@ def _numbers(text: str, option: str, column: str) -> NDArray:
     if Path(text).is_file():
         return read_table(text, (Column(column),))[column]
     try:
-        values = np.array([float(x) for x in text.split(",")])
+        values = np.array(parse_numbers(text))
     except ValueError:
         raise InputError(
             f"expected a CSV file with a {column} column or a comma-separated list of numbers, "
@@ -65,7 +70,7 @@ def _tie_on(text: str | None, survey: Survey) -> TieOn:
         return default_tie_on(survey)
     expected = "MD,TVD,NORTH,EAST (four numbers, metres)"
     try:
-        values = [float(x) for x in text.split(",")]
+        values = parse_numbers(text)
     except ValueError:
         raise InputError(f"expected {expected}, got {text!r}", "--tie-on") from None
     if len(values) != 4 or not all(math.isfinite(v) for v in values):
@@ -135,22 +140,22 @@ def _location(
 )
 @click.option(
     "--vs-azimuth",
-    type=float,
+    type=Number(-360.0, 360.0, unit="deg"),
     default=None,
     help="Vertical-section azimuth, deg in the listing's north (default: closure azimuth at TD).",
 )
 @click.option(
     "--datum-elevation",
-    type=float,
+    type=Number(-12000.0, 12000.0, unit="m"),
     default=0.0,
     show_default=True,
     help="Elevation of the depth reference above sea level, m (TVDSS = TVD - this).",
 )
 @click.option("--crs", default=None, help="Projected CRS of the location, e.g. EPSG:32633.")
-@click.option("--easting", type=float, default=None, help="Surface easting in --crs.")
-@click.option("--northing", type=float, default=None, help="Surface northing in --crs.")
-@click.option("--lat", type=float, default=None, help="Surface latitude, deg (with --lon).")
-@click.option("--lon", type=float, default=None, help="Surface longitude, deg (with --lat).")
+@click.option("--easting", type=COORDINATE, default=None, help="Surface easting in --crs.")
+@click.option("--northing", type=COORDINATE, default=None, help="Surface northing in --crs.")
+@click.option("--lat", type=Number(), default=None, help="Surface latitude, deg (with --lon).")
+@click.option("--lon", type=Number(), default=None, help="Surface longitude, deg (with --lat).")
 @click.option(
     "--north",
     "north_ref",
@@ -166,9 +171,10 @@ def _location(
 )
 @click.option(
     "--step",
-    type=float,
+    type=Number(0.0, MAX_MD_M, min_open=True, unit="m"),
     default=None,
-    help="List every STEP m of MD on the minimum-curvature arcs (with the first and last MD).",
+    help="List every STEP m of MD on the minimum-curvature arcs (with the first and last MD); "
+    f"at most {MAX_ROWS} rows.",
 )
 @click.option(
     "--at-md",
@@ -186,8 +192,10 @@ def _location(
     is_flag=True,
     help="Add the survey stations to the rows of --step/--at-md/--at-tvd.",
 )
-@click.option("--tool", default=None, help="Tool name, recorded in the meta file.")
-@click.option("--calibration", default=None, help="Calibration used, recorded in the meta file.")
+@click.option("--tool", type=NAME, default=None, help="Tool name, recorded in the meta file.")
+@click.option(
+    "--calibration", type=NAME, default=None, help="Calibration used, recorded in the meta file."
+)
 @out_file_option("Output listing CSV; its meta goes beside it as OUT.meta.json.")
 @fail_cleanly
 def trajectory(
@@ -240,6 +248,7 @@ def trajectory(
         )
     if with_stations and not interpolating:
         raise InputError("--stations adds stations to --step/--at-md/--at-tvd rows", "--stations")
+    check_planned([out_file, out_file.with_name(out_file.name + ".meta.json")])
 
     survey = read_survey_csv(survey_file)
     tie = _tie_on(tie_on, survey)
@@ -302,7 +311,12 @@ def _requested_mds(
         if step <= 0:
             raise InputError(f"expected a step greater than zero, got {step:g}", "--step")
         if (td - md0) / step > MAX_ROWS:
-            raise InputError(f"a step of {step:g} m gives more than {MAX_ROWS} rows", "--step")
+            raise InputError(
+                f"a step of {step:g} m over {td - md0:g} m of MD gives more than {MAX_ROWS} "
+                f"rows (the most a listing may have): use a step of at least "
+                f"{(td - md0) / MAX_ROWS:.3g} m",
+                "--step",
+            )
         parts.append(compute.step_mds(survey, step))
     if at_md is not None:
         md = _numbers(at_md, "--at-md", "md_m")
@@ -320,7 +334,9 @@ def _requested_mds(
             parts.append(crossings)
     md = np.concatenate(parts)
     if md.size > MAX_ROWS:
-        raise InputError(f"more than {MAX_ROWS} rows requested", "--at-md")
+        raise InputError(
+            f"more than {MAX_ROWS} rows requested (the most a listing may have)", "--at-md"
+        )
     return md
 
 
@@ -334,7 +350,7 @@ def _requested_mds(
 )
 @click.option(
     "--md0",
-    type=float,
+    type=Number(0.0, MAX_MD_M, unit="m"),
     default=None,
     help="MD of the first position, m (default: its md_m if the file has one, else 0).",
 )
@@ -349,10 +365,8 @@ def positions_to_survey(
     from ..trajectory.inverse import CoincidentPositions, survey_from_positions
 
     schema = (
-        Column("north_m"),
-        Column("east_m"),
-        Column("tvd_m"),
-        Column("md_m", optional=True),
+        *(Column(c, lo=-MAX_MD_M, hi=MAX_MD_M, unit="m") for c in ("north_m", "east_m", "tvd_m")),
+        md_column(optional=True),
         Column("azi_ref", "choice", ("true_north", "grid_north"), optional=True),
     )
     table = read_table(positions_file, schema)
@@ -367,6 +381,9 @@ def positions_to_survey(
     if len(table) < 2:
         raise InputError("at least two positions are needed", positions_file, field="north_m")
     pos = table.stack(["north_m", "east_m", "tvd_m"])
+    given = table["md_m"] if table.has("md_m") else None
+    if given is not None:
+        _check_positions_md(pos, given, table.lines, positions_file)
     try:
         md, inc, azi = survey_from_positions(pos, inc0, azi0, start)
     except CoincidentPositions as exc:
@@ -374,11 +391,64 @@ def positions_to_survey(
         raise InputError(
             "the position is the same as the one before it", positions_file, line, "north_m"
         ) from None
+    _check_turns(inc, azi, table.lines, positions_file)
+    if md[-1] > MAX_MD_M:
+        raise InputError(
+            f"the survey through these positions ends at MD {md[-1]:.0f} m, deeper than "
+            f"{MAX_MD_M:g} m",
+            positions_file,
+            int(table.lines[-1]),
+            "tvd_m",
+        )
     columns = {"md_m": md, "inc_deg": inc, "azi_deg": azi}
     if table.has("azi_ref"):
         columns["azi_ref"] = table["azi_ref"]
     write_table(out_file, columns)
     click.echo(f"{len(md)} stations, MD {md[0]:.2f} to {md[-1]:.2f} m; wrote {out_file}")
+
+
+def _check_positions_md(pos: NDArray, md: NDArray, lines: NDArray, source: Path) -> None:
+    """MD must increase, and no chord may be longer than its MD step (an arc is never
+    shorter than its chord): otherwise the rows are out of order or not of one well."""
+    step = np.diff(md)
+    bad = np.flatnonzero(step <= 0)
+    if bad.size:
+        k = bad[0] + 1
+        raise InputError(
+            f"measured depth must increase: {md[k]:g} follows {md[k - 1]:g}",
+            source,
+            int(lines[k]),
+            "md_m",
+        )
+    chord = np.linalg.norm(np.diff(pos, axis=0), axis=1)
+    bad = np.flatnonzero(chord > step * (1 + 1e-6) + 1e-3)
+    if bad.size:
+        k = bad[0] + 1
+        raise InputError(
+            f"the position is {chord[k - 1]:.3f} m from the one before, but the MD only "
+            f"{step[k - 1]:.3f} m: rows out of order or positions of another well",
+            source,
+            int(lines[k]),
+            "north_m",
+        )
+
+
+def _check_turns(inc: NDArray, azi: NDArray, lines: NDArray, source: Path) -> None:
+    """Refuse a dogleg over MAX_TURN_DEG between consecutive positions."""
+    from ..trajectory.mincurve import unit_tangent
+
+    t = unit_tangent(inc, azi)
+    dogleg = np.degrees(np.arccos(np.clip(np.sum(t[1:] * t[:-1], axis=1), -1.0, 1.0)))
+    bad = np.flatnonzero(dogleg > MAX_TURN_DEG)
+    if bad.size:
+        k = bad[0] + 1
+        raise InputError(
+            f"the well would turn {dogleg[k - 1]:.0f} deg between this position and the one "
+            f"before (at most {MAX_TURN_DEG:g}): rows out of order or positions of another well",
+            source,
+            int(lines[k]),
+            "north_m",
+        )
 
 
 COMMANDS = [trajectory, positions_to_survey]

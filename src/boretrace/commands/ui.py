@@ -7,13 +7,13 @@ from pathlib import Path
 
 import click
 
-from .common import fail_cleanly
+from .common import Integer, OutputDir, fail_cleanly
 
 
 @click.command()
 @click.option(
     "--port",
-    type=click.IntRange(0, 65535),
+    type=Integer(0, 65535),
     default=8765,
     show_default=True,
     help="TCP port (0: a free one).",
@@ -26,7 +26,7 @@ from .common import fail_cleanly
 )
 @click.option(
     "--workdir",
-    type=click.Path(file_okay=False, path_type=Path),
+    type=OutputDir(),
     default=Path("boretrace-ui"),
     show_default=True,
     help="Folder for jobs, uploads, the calibration and the demo.",

@@ -8,7 +8,14 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .common import fail_cleanly, make_site, out_file_option, site_options
+from .common import (
+    Number,
+    OutputFile,
+    fail_cleanly,
+    make_site,
+    out_file_option,
+    site_options,
+)
 
 
 def _magnetic(model, dip: float | None, declination: float | None, total_field: float | None):
@@ -49,19 +56,27 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
     "tool-model file (YAML or JSON, see docs/uncertainty.md).",
 )
 @site_options
-@click.option("--dip", type=float, default=None, help="Magnetic dip, degrees (magnetic models).")
+@click.option(
+    "--dip",
+    type=Number(-90.0, 90.0, min_open=True, max_open=True, unit="deg"),
+    default=None,
+    help="Magnetic dip, degrees (magnetic models).",
+)
 @click.option(
     "--declination",
-    type=float,
+    type=Number(-180.0, 180.0, unit="deg"),
     default=None,
     help="Magnetic declination, degrees east of true north (magnetic models).",
 )
 @click.option(
-    "--total-field", type=float, default=None, help="Total magnetic field, nT (magnetic models)."
+    "--total-field",
+    type=Number(0.0, 1e6, min_open=True, max_open=True, unit="nT"),
+    default=None,
+    help="Total magnetic field, nT (magnetic models).",
 )
 @click.option(
     "--confidence",
-    type=float,
+    type=Number(0.0, 1.0, min_open=True, max_open=True),
     default=0.95,
     show_default=True,
     help="Confidence of the horizontal ellipse (2-D), strictly between 0 and 1.",
@@ -69,7 +84,7 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
 @out_file_option("Output covariance CSV (one row per station, m²).")
 @click.option(
     "--terms-out",
-    type=click.Path(dir_okay=False, path_type=Path),
+    type=OutputFile(),
     default=None,
     help="Also write each term's NEV covariance per station to this CSV.",
 )

@@ -10,8 +10,9 @@ else is "unknown".
 from __future__ import annotations
 
 import csv
-import json
+import io
 import math
+import unicodedata
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
+from ..inputs import MAX_MD_M, name_problem, read_json, read_text
 from ..tables import Column, read_table
 
 FOOT_M = 0.3048
@@ -131,15 +133,13 @@ def meta_path(path: str | Path) -> Path:
 
 def _header(path: str | Path) -> tuple[int, list[str]]:
     source = str(path)
+    reader = csv.reader(io.StringIO(read_text(path), newline=""))
     try:
-        with open(path, newline="", encoding="utf-8-sig") as handle:
-            for number, row in enumerate(csv.reader(handle), start=1):
-                if row and not row[0].startswith("#") and any(c.strip() for c in row):
-                    return number, [c.strip() for c in row]
-    except FileNotFoundError:
-        raise InputError("file not found", source) from None
-    except (OSError, UnicodeDecodeError, csv.Error) as exc:
-        raise InputError(f"cannot read the file: {exc}", source) from None
+        for number, row in enumerate(reader, start=1):
+            if row and not row[0].startswith("#") and any(c.strip() for c in row):
+                return number, [c.strip() for c in row]
+    except csv.Error as exc:
+        raise InputError(f"not a CSV table: {exc}", source, reader.line_num) from None
     raise InputError("the file is empty: expected a header row", source)
 
 
@@ -154,12 +154,30 @@ def listing_unit(path: str | Path) -> str:
     return units[0]
 
 
-def _schema(fields: tuple[Field, ...]) -> tuple[Column, ...]:
+RANGES = {"inc": (0.0, 180.0), "azi": (0.0, 360.0), "closure_azi": (0.0, 360.0)}
+"""Bounds of the angle columns, degrees (the trajectory's survey checks)."""
+
+
+def _limits(f: Field, unit: str) -> tuple[float, float]:
+    if f.role in RANGES:
+        return RANGES[f.role]
+    if f.role == "md":
+        return 0.0, MAX_MD_M / (1.0 if unit == "m" else FOOT_M)
+    if f.unit == unit:  # a length: within the deepest MD either way
+        deepest = MAX_MD_M / (1.0 if unit == "m" else FOOT_M)
+        return -deepest, deepest
+    return -1e6, 1e6  # rates, toolface: far beyond any real value
+
+
+def _schema(fields: tuple[Field, ...], unit: str = "m") -> tuple[Column, ...]:
     def column(f: Field) -> Column:
         optional = f.role not in REQUIRED_ROLES
         if f.kind == "choice":
             return Column(f.name, "choice", tuple(AZI_REFS), optional=optional)
-        return Column(f.name, f.kind, optional=optional)
+        if f.kind != "float":
+            return Column(f.name, f.kind, optional=optional)
+        lo, hi = _limits(f, unit)
+        return Column(f.name, f.kind, optional=optional, lo=lo, hi=hi, unit=f.unit)
 
     return tuple(column(f) for f in fields)
 
@@ -168,7 +186,7 @@ def read_listing(path: str | Path) -> Listing:
     """Read and check a listing and its meta file; raise InputError naming file, line, field."""
     source = str(path)
     unit = listing_unit(path)
-    table = read_table(path, _schema(fields_for(unit)))
+    table = read_table(path, _schema(fields_for(unit), unit))
     present = tuple(f for f in fields_for(unit) if table.has(f.name))
     values = {f.role: table[f.name] for f in present}
     meta = read_meta(meta_path(path))
@@ -221,8 +239,17 @@ def _number(doc: dict[str, Any], key: str, source: str) -> float | None:
 def _text(doc: dict[str, Any], key: str, source: str) -> str | None:
     value = doc.get(key)
     if value is None or isinstance(value, str):
+        problem = name_problem(value) if value and key in NAME_KEYS else None
+        if value and not problem and any(unicodedata.category(c) == "Cc" for c in value):
+            problem = "contains a control character"
+        if problem:
+            raise InputError(f"the text {problem}", source, field=key)
         return value or None
     raise InputError(f"expected a string or null, got {value!r}", source, field=key)
+
+
+NAME_KEYS = ("well", "wellbore", "tool", "calibration", "crs", "method")
+"""Meta keys that end up in export headers: no control characters there."""
 
 
 def _numbers(doc: dict[str, Any], key: str, keys: tuple[str, ...], source: str) -> Any:
@@ -239,12 +266,7 @@ def read_meta(path: str | Path) -> Meta:
     source = str(path)
     if not Path(path).exists():
         return Meta(None, "unknown", *([None] * 12))
-    try:
-        doc = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the file: {exc}", source) from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not valid JSON: {exc.msg}", source, exc.lineno) from None
+    doc = read_json(path)
     if not isinstance(doc, dict):
         raise InputError("expected a JSON object", source)
     north = doc.get("north_reference")

@@ -12,6 +12,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from .. import __version__
+from ..errors import InputError
+from ..inputs import name_problem
 from ..tables import format_time
 from .listing import Listing
 
@@ -34,6 +36,12 @@ def identity(
     """Names from the options, else the meta file, else the listing's file name."""
     name = well or listing.meta.well or Path(listing.source).stem
     bore = wellbore or listing.meta.wellbore or name
+    if name_problem(name) or name_problem(bore):
+        raise InputError(
+            f"the well name taken from the file name {name_problem(name) or name_problem(bore)}:"
+            " give --well and --wellbore",
+            listing.source,
+        )
     return Identity(name, bore, created or datetime.now(UTC))
 
 

@@ -16,17 +16,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
-from ..tables import Column, parse_time, read_table
+from ..inputs import MAX_MD_M
+from ..tables import Column, md_column, parse_time, read_table
 from .audit import append_audit
 from .folder import DEPTH_LOG_FILE, MANUAL_FILE, copy_in, read_job
 
 DEPTH_LOG = (
     Column("time", "time"),
-    Column("depth_m"),
-    Column("tension_kn", optional=True),
-    Column("speed_m_s", optional=True),
+    Column("depth_m", lo=-100.0, hi=MAX_MD_M, unit="m"),
+    Column("tension_kn", optional=True, lo=-1e4, hi=1e4, unit="kN"),
+    Column("speed_m_s", optional=True, lo=-100.0, hi=100.0, unit="m/s"),
 )
-MANUAL = (Column("record"), Column("md_m"))
+"""The winch log: a depth from 100 m above the depth reference (rigging up) to the deepest."""
+MANUAL = (Column("record", lo=0.0, hi=2.0**32), md_column())
 
 
 @dataclass(frozen=True)

@@ -19,10 +19,11 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..calfile import read_calibration, read_json
+from ..calfile import check_status, read_calibration, read_json
 from ..earth import Site
 from ..errors import InputError
 from ..fileio import atomic_open, write_json
+from ..inputs import check_name, name_problem
 from ..tables import format_time, parse_time
 from .audit import append_audit
 
@@ -39,6 +40,9 @@ DOWNLOAD_FILE = Path("raw") / "download.json"
 DEPTH_LOG_FILE = Path("depth") / "depth_log.csv"
 MANUAL_FILE = Path("depth") / "manual.csv"
 RUNS_DIR = "runs"
+
+MAX_SERIAL = 2**32 - 1
+"""Largest tool serial number (the controller reports it as 32 bits)."""
 
 REQUIRED_KEYS = ("format", "version", "well", "latitude_deg", "longitude_deg", "height_m")
 """Keys job.json must have; ``clock_checks`` and the rest may be absent or null."""
@@ -94,6 +98,8 @@ def _number(doc: dict[str, Any], key: str, source: Path, lo: float, hi: float) -
 
 def _optional_text(doc: dict[str, Any], key: str, source: Path) -> str | None:
     value = doc.get(key)
+    if isinstance(value, str) and value.strip() and name_problem(value):
+        raise InputError(f"the text {name_problem(value)}", source, field=key)
     if value is None or (isinstance(value, str) and value.strip()):
         return value
     raise InputError(f"expected a non-empty string or null, got {value!r}", source, field=key)
@@ -147,9 +153,13 @@ def read_job(job_dir: str | Path) -> Job:
     longitude = _number(doc, "longitude_deg", source, -180.0, 360.0)
     height = _number(doc, "height_m", source, -11999.0, 11999.0)
     serial = doc.get("tool_serial")
-    if serial is not None and (isinstance(serial, bool) or not isinstance(serial, int)):
+    if serial is not None and (
+        isinstance(serial, bool) or not isinstance(serial, int) or not 0 <= serial <= MAX_SERIAL
+    ):
         raise InputError(
-            f"expected an integer or null, got {serial!r}", source, field="tool_serial"
+            f"expected an integer 0 to {MAX_SERIAL} or null, got {serial!r}",
+            source,
+            field="tool_serial",
         )
     settings = doc.get("settings")
     if settings is not None and not isinstance(settings, dict):
@@ -236,6 +246,7 @@ def init_job(
     wellbore: str | None = None,
     datum_elevation_m: float | None = None,
     now: datetime | None = None,
+    accept_failed_calibration: bool = False,
 ) -> Job:
     """Create a job folder: ``job.json`` and a copy of the calibration; audit it.
 
@@ -248,8 +259,19 @@ def init_job(
         raise InputError("exists and is not a folder", job_dir)
     if not well.strip():
         raise InputError("the well needs a name", "--well")
+    check_name(well, "--well")
+    check_name(wellbore, "--wellbore")
+    if tool_serial is not None and not 0 <= tool_serial <= MAX_SERIAL:
+        raise InputError(f"a tool serial is 0 to {MAX_SERIAL}, got {tool_serial}", "--tool-serial")
+    if datum_elevation_m is not None and not (
+        math.isfinite(datum_elevation_m) and abs(datum_elevation_m) <= 12000.0
+    ):
+        raise InputError(
+            f"expected -12000 to 12000 m, got {datum_elevation_m!r}", "--datum-elevation"
+        )
     check_location(latitude_deg, longitude_deg, height_m, crs)
-    read_calibration(cal)
+    _, cal_doc = read_calibration(cal)
+    check_status(cal_doc, cal, accept_failed_calibration)
     created = format_time(now or datetime.now(UTC))
     job = Job(
         job_dir,

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import __version__
-from ..calfile import read_calibration, read_thermal
+from ..calfile import check_status, read_calibration, read_thermal
 from ..device.messages import Record, fault_names
 from ..errors import InputError
 from ..fileio import write_json
@@ -190,6 +190,7 @@ def process_job(
     tolerances: InOutTolerances = DEFAULT_TOLERANCES,
     now: datetime | None = None,
     temperature_intervals_m: Sequence[float] | None = None,
+    accept_failed_calibration: bool = False,
 ) -> JobResult:
     """Process a job folder into ``JOB/runs/<run-id>/`` and append the run to the audit log.
 
@@ -210,6 +211,7 @@ def process_job(
     tool_model = load_model(model)
     cal_path = Path(cal) if cal is not None else job.file(CAL_FILE)
     sensor, cal_doc = read_calibration(cal_path)
+    check_status(cal_doc, cal_path, accept_failed_calibration)
     noise = noise_from_calibration(cal_doc, str(cal_path))
     download = read_download(job.file(RECORDS_FILE), job.file(DOWNLOAD_FILE), job.tool_serial)
     clock = fit_clock(job.clock_checks, str(job.file(JOB_FILE)))

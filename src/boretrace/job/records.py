@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import binascii
 import csv
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +22,7 @@ from ..calfile import read_json
 from ..device.messages import RECORD_SIZE, Record, fault_names
 from ..errors import InputError
 from ..fileio import atomic_open, write_text
+from ..inputs import read_bytes
 from ..tables import format_time
 from .audit import append_audit
 from .folder import DOWNLOAD_FILE, RECORDS_FILE, read_job
@@ -95,15 +97,9 @@ def parse_records(data: bytes, source: str | Path) -> list[Record]:
 
 def read_records(path: str | Path) -> list[Record]:
     """The records of a ``records.bin`` file, checked (without ``download.json``)."""
-    try:
-        data = Path(path).read_bytes()
-    except FileNotFoundError:
-        raise InputError(
-            "no download: the file is missing (run `boretrace device download`)", path
-        ) from None
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc}", path) from None
-    return parse_records(data, path)
+    if not os.path.lexists(path):
+        raise InputError("no download: the file is missing (run `boretrace device download`)", path)
+    return parse_records(read_bytes(path), path)
 
 
 def _integer(doc: dict[str, Any], key: str, source: Path) -> int:
@@ -126,7 +122,7 @@ def read_download(records_path: Path, info_path: Path, tool_serial: int | None) 
             info_path,
             field="records",
         )
-    crc = binascii.crc32(records_path.read_bytes())
+    crc = binascii.crc32(read_bytes(records_path))
     if crc != log_crc:
         raise InputError(
             f"the records' CRC-32 is {crc:#010x}, not {log_crc:#010x}: the download is corrupt",

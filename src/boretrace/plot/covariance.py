@@ -28,7 +28,10 @@ SCHEMA = (
     Column("major_azi_deg"),
     Column("sigma_vertical_m", optional=True),
     Column("confidence"),
+    *(Column(f"{c}_m2", optional=True) for c in ("nn", "ee", "vv", "hh", "ll", "aa")),
 )
+VARIANCES = tuple(f"{c}_m2" for c in ("nn", "ee", "vv", "hh", "ll", "aa"))
+"""The variance columns of the covariance file: never negative."""
 
 
 @dataclass(frozen=True)
@@ -83,6 +86,13 @@ def read_covariance(path: str | Path, listing: Listing) -> Ellipses:
     table = read_table(path, SCHEMA)
     source, lines = table.path, table.lines
     major, minor = table["semi_major_m"], table["semi_minor_m"]
+    for name in VARIANCES:
+        if table.has(name):
+            _check(table[name] >= 0, "a variance must not be negative", source, lines, name)
+    if len(table) > 1:
+        md = table["md_m"]
+        bad = np.concatenate([[True], np.diff(md) > 0])
+        _check(bad, "MD must increase from row to row", source, lines, "md_m")
     _check(minor >= 0, "must not be negative", source, lines, "semi_minor_m")
     _check(major >= minor, "smaller than semi_minor_m", source, lines, "semi_major_m")
     conf = table["confidence"]

@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..calfile import read_json
 from ..errors import InputError
 from ..fileio import write_json
+from ..inputs import MAX_MD_M, json_number
 from ..tables import format_time, parse_time
 
 RUN_FORMAT = "boretrace-run-plan"
@@ -233,16 +234,21 @@ def write_run(path: Path, run: RunPlan) -> None:
     write_json(path, run_document(run))
 
 
-def _number(doc: dict, key: str, source: Path, where: str | None = None) -> float:
-    try:
-        value = float(doc[key])
-    except KeyError:
-        raise InputError("missing key", source, field=where or key) from None
-    except (TypeError, ValueError):
-        raise InputError("not a number", source, field=where or key) from None
-    if not math.isfinite(value):
-        raise InputError("not a finite number", source, field=where or key)
-    return value
+MAX_RUN_S = 30 * 86400.0
+"""Longest run plan, s (30 days): the heat plan steps through it every 30 s."""
+MAX_MEASUREMENTS = 100_000
+"""Most measurements of a schedule."""
+
+
+def _number(
+    doc: dict,
+    key: str,
+    source: Path,
+    where: str | None = None,
+    lo: float | None = None,
+    hi: float | None = None,
+) -> float:
+    return json_number(doc, key, source, where, lo, hi)
 
 
 def read_run(path: Path) -> RunPlan:
@@ -267,7 +273,8 @@ def read_run(path: Path) -> RunPlan:
         if not isinstance(st, dict):
             raise InputError("a station must be an object", path, field=f"stations[{k}]")
         for key in ("md_m", "arrive_s", "leave_s"):
-            cols[key].append(_number(st, key, path, f"stations[{k}].{key}"))
+            hi = MAX_MD_M if key == "md_m" else MAX_RUN_S
+            cols[key].append(_number(st, key, path, f"stations[{k}].{key}", 0.0, hi))
         if st.get("leg") not in LEGS:
             raise InputError("leg must be 'in' or 'out'", path, field=f"stations[{k}].leg")
         cols["leg"].append(st["leg"])
@@ -278,11 +285,18 @@ def read_run(path: Path) -> RunPlan:
             path,
             field="stations",
         )
-    values = {k: _number(doc, k, path) for k in ("speed_m_s", "warmup_s", "averaging_s")}
+    values = {
+        k: _number(doc, k, path, lo=lo, hi=hi)
+        for k, lo, hi in (
+            ("speed_m_s", 0.001, 100.0),
+            ("warmup_s", 0.0, 3600.0),
+            ("averaging_s", 0.0, 3600.0),
+        )
+    }
     if values["speed_m_s"] <= 0 or values["warmup_s"] < 1 or values["averaging_s"] < 1:
         raise InputError("speed, warm-up and averaging must be positive", path, field="speed_m_s")
-    interval = _number(sched, "interval_s", path, "schedule.interval_s")
-    count = _number(sched, "count", path, "schedule.count")
+    interval = _number(sched, "interval_s", path, "schedule.interval_s", 0.0, MAX_RUN_S)
+    count = _number(sched, "count", path, "schedule.count", 0.0, MAX_MEASUREMENTS)
     if interval < 1 or count < 1:
         raise InputError("interval and count must be at least 1", path, field="schedule")
     return RunPlan(
@@ -292,12 +306,12 @@ def read_run(path: Path) -> RunPlan:
         leave,
         np.array(cols["leg"], dtype=object),
         values["speed_m_s"],
-        _number(doc, "wire_rotation_deg_min", path),
-        _number(doc, "toolface0_deg", path) % 360.0,
+        _number(doc, "wire_rotation_deg_min", path, lo=-1e4, hi=1e4),
+        _number(doc, "toolface0_deg", path, lo=-1e4, hi=1e4) % 360.0,
         int(values["warmup_s"]),
         int(values["averaging_s"]),
-        _number(doc, "margin_s", path),
-        int(_number(sched, "first_s", path, "schedule.first_s")),
+        _number(doc, "margin_s", path, lo=0.0, hi=3600.0),
+        int(_number(sched, "first_s", path, "schedule.first_s", 0.0, MAX_RUN_S)),
         int(interval),
         int(count),
     )

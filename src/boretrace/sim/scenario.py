@@ -12,6 +12,7 @@ from ..calfile import model_from_dict, model_to_dict, read_json
 from ..earth import Site
 from ..errors import InputError
 from ..fileio import write_json
+from ..inputs import json_number
 from ..sensors import SensorModel
 from ..tables import Column, read_table, write_table
 from .probe import NoiseSpec, random_probe
@@ -19,7 +20,13 @@ from .stations import random_attitudes, station_table
 from .turntable import Turntable, rotation_table, six_position_table
 
 TRUTH_FORMAT = "boretrace-sim-truth"
-ATTITUDES = (Column("inc_deg"), Column("azi_deg"), Column("gtf_deg"))
+ATTITUDES = (
+    Column("inc_deg", lo=0.0, hi=180.0, unit="deg"),
+    Column("azi_deg", lo=-360.0, hi=720.0, unit="deg"),
+    Column("gtf_deg", lo=-360.0, hi=720.0, unit="deg"),
+)
+MAX_STATIONS = 100_000
+"""Most stations `simulate stations` makes (about 40 s; a million takes minutes)."""
 
 
 def make_probe(seed: int, quiet: bool) -> tuple[SensorModel, NoiseSpec, np.random.Generator]:
@@ -71,10 +78,15 @@ def read_truth(path: Path) -> tuple[SensorModel, NoiseSpec]:
         )
     names = {f.name for f in fields(NoiseSpec)}
     noise_data = data.get("noise", {})
-    try:
-        noise = NoiseSpec(**{k: float(v) for k, v in noise_data.items() if k in names})
-    except (TypeError, ValueError):
-        raise InputError("bad noise block", path, field="noise") from None
+    if not isinstance(noise_data, dict):
+        raise InputError("expected an object", path, field="noise")
+    noise = NoiseSpec(
+        **{
+            k: json_number(noise_data, k, path, f"noise.{k}", 0.0, 1e6)
+            for k in noise_data
+            if k in names
+        }
+    )
     return model_from_dict(data, str(path)), noise
 
 
@@ -98,6 +110,12 @@ def write_stations(
             noise = NoiseSpec(**{**noise.to_dict(), "gyro_bi_deg_h": 0.0, "accel_bi_ug": 0.0})
     if attitudes is not None:
         t = read_table(attitudes, ATTITUDES)
+        if len(t) > MAX_STATIONS:
+            raise InputError(
+                f"{len(t)} attitudes; at most {MAX_STATIONS} stations are simulated",
+                attitudes,
+                int(t.lines[MAX_STATIONS]),
+            )
         inc, azi, tf = t["inc_deg"], t["azi_deg"], t["gtf_deg"]
     else:
         inc, azi, tf = random_attitudes(rng, count, inc_range)

@@ -24,6 +24,7 @@ from ..calfile import read_json
 from ..earth import Site
 from ..errors import InputError
 from ..fileio import write_json
+from ..inputs import MAX_MD_M, json_number
 from ..tables import write_table
 from ..trajectory.interpolate import Arcs, arcs, at_md
 from ..trajectory.survey import read_survey_csv
@@ -41,6 +42,14 @@ META_KEYS = (
     "gradient_c_per_km",
     "td_m",
 )
+META_BOUNDS = {
+    "latitude_deg": (-90.0, 90.0),
+    "longitude_deg": (-180.0, 360.0),
+    "height_m": (-12000.0, 12000.0),
+    "surface_temp_c": (-100.0, 400.0),
+    "gradient_c_per_km": (-200.0, 500.0),
+    "td_m": (0.0, MAX_MD_M),
+}
 DERIVED_KEYS = ("tvd_td_m", "bottom_hole_temp_c", "units")
 """Keys of ``well.json`` computed from the rest (written for people, not read back)."""
 
@@ -229,14 +238,8 @@ def read_well(csv_path: Path, json_path: Path) -> Well:
     doc = read_json(json_path)
     values = {}
     for key in META_KEYS[1:]:
-        try:
-            values[key] = float(doc[key])
-        except KeyError:
-            raise InputError("missing key", json_path, field=key) from None
-        except (TypeError, ValueError):
-            raise InputError("not a number", json_path, field=key) from None
-        if not np.isfinite(values[key]):
-            raise InputError("not a finite number", json_path, field=key)
+        lo, hi = META_BOUNDS[key]
+        values[key] = json_number(doc, key, json_path, lo=lo, hi=hi)
     try:
         Site(values["latitude_deg"], values["height_m"])
     except ValueError as exc:

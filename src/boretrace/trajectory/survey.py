@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
+from ..inputs import MAX_MD_M
 from ..tables import SURVEY, Column, read_table
 
 EXTRA_COLUMNS = ("gtf_deg", "time", "temp_c")
@@ -58,6 +59,12 @@ def make_survey(
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             raise InputError("not a finite number", source, int(lines[bad[0]]), name)
+    bad = np.flatnonzero((md < 0) | (md > MAX_MD_M))
+    if bad.size:
+        k = bad[0]
+        raise InputError(
+            f"MD {md[k]:g} m is outside 0 to {MAX_MD_M:g} m", source, int(lines[k]), "md_m"
+        )
     if len(md) < 2:
         raise InputError("a survey needs at least two stations", source, field="md_m")
     bad = np.flatnonzero(np.diff(md) <= 0)
