@@ -484,3 +484,7 @@ def _register_commands() -> None:
 
 _register_commands()
 main.add_command(simulate, name="sim")  # `boretrace sim module …` reads as the issue writes it
+
+
+if __name__ == "__main__":
+    main()

@@ -69,7 +69,7 @@ def output_problem(path: str | Path, kind: str = "file") -> str | None:
         return "the path contains a NUL character"
     try:
         info = os.stat(text)
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         info = None
     except OSError as exc:
         return f"cannot use this path: {exc.strerror}"

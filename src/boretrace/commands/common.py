@@ -26,7 +26,7 @@ import click
 
 from ..earth import Site
 from ..errors import InputError
-from ..fileio import check_outputs
+from ..fileio import check_outputs, output_problem
 from ..inputs import check_name, name_problem, parse_integer, parse_number
 
 
@@ -131,24 +131,33 @@ SEED = Integer(0, 2**32 - 1)
 """Random seeds: what numpy's generators take."""
 
 
-class _NonEmptyPath(click.Path):
-    """A path that may not be empty (click turns ``''`` into ``.``)."""
+class _OutputPath(click.Path):
+    """An output path, checked as it is read (:func:`~boretrace.fileio.output_problem`:
+    not empty, which click would turn into ``.``; the right kind; a writable folder)."""
+
+    kind = "file"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
-        if isinstance(value, str | Path) and not str(value).strip():
-            self.fail("an empty path: give a name", param, ctx)
+        if isinstance(value, str | Path):
+            problem = output_problem(value, self.kind)
+            if problem:
+                self.fail(
+                    f"{str(value)!r} {problem}" if str(value).strip() else problem, param, ctx
+                )
         return super().convert(value, param, ctx)
 
 
-class OutputFile(_NonEmptyPath):
+class OutputFile(_OutputPath):
     """An output file option: checked by :func:`fail_cleanly` before the command runs."""
 
     def __init__(self) -> None:
         super().__init__(dir_okay=False, path_type=Path)
 
 
-class OutputDir(_NonEmptyPath):
+class OutputDir(_OutputPath):
     """An output folder option: checked by :func:`fail_cleanly` before the command runs."""
+
+    kind = "dir"
 
     def __init__(self) -> None:
         super().__init__(file_okay=False, path_type=Path)
