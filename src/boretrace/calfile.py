@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .errors import InputError
+from .inputs import json_array
 from .inputs import read_json as _read_any_json
 from .sensors import SensorModel
 from .thermal import COEFFICIENTS, MAX_ORDER, ThermalModel
@@ -51,27 +52,33 @@ def model_to_dict(model: SensorModel) -> dict[str, dict[str, Any]]:
     }
 
 
+COEFFICIENT_BOUNDS = (
+    ("accelerometer", "bias", 1e9),
+    ("accelerometer", "scale", 1e9),
+    ("gyro", "scale", 1e9),
+    ("gyro", "bias_deg_h", 1e5),
+    ("gyro", "g_sensitivity_deg_h_per_g", 1e5),
+)
+"""The coefficient block's keys and the largest |value| of each (in cal.json units): far
+beyond any real sensor, far below where the solution overflows."""
+
+
 def model_from_dict(data: dict[str, Any], source: str = "") -> SensorModel:
     """Read the coefficient block; raise InputError naming the missing or bad key."""
-    keys = (
-        ("accelerometer", "bias"),
-        ("accelerometer", "scale"),
-        ("gyro", "scale"),
-        ("gyro", "bias_deg_h"),
-        ("gyro", "g_sensitivity_deg_h_per_g"),
-    )
     values = []
-    for section, key in keys:
+    for section, key, bound in COEFFICIENT_BOUNDS:
         try:
             raw = data[section][key]
         except (KeyError, TypeError):
             raise InputError("missing key", source, field=f"{section}.{key}") from None
-        try:
-            arr = np.asarray(raw, dtype=float)
-        except (TypeError, ValueError):
-            raise InputError("not numeric", source, field=f"{section}.{key}") from None
-        if not np.all(np.isfinite(arr)):
-            raise InputError("contains a non-finite number", source, field=f"{section}.{key}")
+        arr = json_array(raw, source, f"{section}.{key}")
+        if np.any(np.abs(arr) > bound):
+            raise InputError(
+                f"a value {arr.flat[int(np.argmax(np.abs(arr)))]:g} is beyond ±{bound:g}: "
+                "not a coefficient of a real sensor",
+                source,
+                field=f"{section}.{key}",
+            )
         values.append(arr)
     try:
         model = SensorModel(*values)
@@ -176,9 +183,9 @@ def _padded(raw: Any, shape: tuple[int, ...], source: str, where: str) -> NDArra
         try:
             for i in idx:
                 leaf = leaf[i]
-            terms = np.asarray(leaf, dtype=float)
         except (IndexError, KeyError, TypeError, ValueError):
             raise InputError("bad polynomial list", source, field=where) from None
+        terms = json_array(leaf, source, where)
         if terms.ndim != 1 or not 1 <= terms.size <= MAX_ORDER + 1:
             raise InputError(
                 f"each polynomial needs 1 … {MAX_ORDER + 1} terms", source, field=where
@@ -195,8 +202,8 @@ def thermal_from_dict(block: dict[str, Any], source: str = "") -> ThermalModel:
         reference = float(block["reference_temp_c"])
         lo, hi = (float(x) for x in block["calibrated_range_c"])
         coefficients = block["coefficients"]
-        rate = np.asarray(block["rate"]["gyro_bias_deg_h_per_c_min"], dtype=float)
-        rate_sigma = np.asarray(block["rate"]["sigma"], dtype=float)
+        rate = json_array(block["rate"]["gyro_bias_deg_h_per_c_min"], source, "thermal.rate")
+        rate_sigma = json_array(block["rate"]["sigma"], source, "thermal.rate")
     except (KeyError, TypeError, ValueError):
         raise InputError(
             "missing or bad key in the thermal block", source, field="thermal"

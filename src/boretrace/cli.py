@@ -122,7 +122,9 @@ class BoretraceGroup(click.Group):
         sys.exit(code)
 
 
-@click.group(cls=BoretraceGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(
+    "boretrace", cls=BoretraceGroup, context_settings={"help_option_names": ["-h", "--help"]}
+)
 @click.version_option(__version__, prog_name="boretrace")
 def main() -> None:
     """boretrace: calibration, survey solution and a virtual instrument for a north-seeking

@@ -102,12 +102,14 @@ def check_name(text: str | None, source: str | Path, field: str | None = None) -
     return text
 
 
-def read_bytes(path: str | Path, limit: int = MAX_INPUT_BYTES) -> bytes:
-    """The bytes of a regular file of at most ``limit`` bytes; InputError otherwise.
+def read_bytes(path: str | Path, limit: int | None = None) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes (default
+    :data:`MAX_INPUT_BYTES`); InputError otherwise.
 
     The file is opened without blocking (a FIFO does not hang) and checked on the open
     descriptor, so what is checked is what is read."""
     source = str(path)
+    limit = MAX_INPUT_BYTES if limit is None else limit
     if source == "":
         raise InputError("an empty file name", "''")
     try:
@@ -167,7 +169,7 @@ def decode_text(data: bytes, source: str) -> str:
     return text
 
 
-def read_text(path: str | Path, limit: int = MAX_INPUT_BYTES) -> str:
+def read_text(path: str | Path, limit: int | None = None) -> str:
     """A UTF-8 text file, bounded and checked (see :func:`read_bytes`, :func:`decode_text`)."""
     return decode_text(read_bytes(path, limit), str(path))
 
@@ -216,9 +218,10 @@ class _BadNumber(ValueError):
         self.token, self.message = token, message
 
 
-def read_json(path: str | Path, limit: int = MAX_JSON_BYTES) -> Any:
-    """A JSON file, bounded and checked (any top-level value)."""
-    return parse_json(read_text(path, limit), str(path))
+def read_json(path: str | Path, limit: int | None = None) -> Any:
+    """A JSON file, bounded (default :data:`MAX_JSON_BYTES`) and checked (any top-level
+    value)."""
+    return parse_json(read_text(path, MAX_JSON_BYTES if limit is None else limit), str(path))
 
 
 def json_number(
@@ -248,6 +251,31 @@ def json_number(
     number = float(value)
     if not math.isfinite(number):
         raise InputError("not a finite number", source, field=field)
-    if (lo is not None and number < lo) or (hi is not None and number > hi):
-        raise InputError(f"{number:g} is outside {lo:g} to {hi:g}", source, field=field)
+    if lo is not None and number < lo:
+        bound = f"{lo:g} to {hi:g}" if hi is not None else f"at least {lo:g}"
+        raise InputError(f"{number:g} is outside {bound}", source, field=field)
+    if hi is not None and number > hi:
+        bound = f"{lo:g} to {hi:g}" if lo is not None else f"at most {hi:g}"
+        raise InputError(f"{number:g} is outside {bound}", source, field=field)
     return number
+
+
+def json_array(raw: Any, source: str | Path, field: str) -> Any:
+    """A JSON number or nested list of numbers as a float array; InputError for a text,
+    a true/false, a null, a ragged list or a non-finite number."""
+    import numpy as np
+
+    def numbers_only(value: Any) -> bool:
+        if isinstance(value, list):
+            return all(numbers_only(v) for v in value)
+        return isinstance(value, int | float) and not isinstance(value, bool)
+
+    if not numbers_only(raw):
+        raise InputError("not numeric (numbers or lists of numbers only)", source, field=field)
+    try:
+        array = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("not numeric: a ragged list", source, field=field) from None
+    if not np.all(np.isfinite(array)):
+        raise InputError("contains a non-finite number", source, field=field)
+    return array

@@ -244,17 +244,26 @@ def write_table(
     if len(count) > 1:
         raise ValueError(f"columns of unequal length: {count}")
 
-    def cell(name: str, value: object) -> str:
+    def cell(name: str, value: object, row: int) -> str:
         if isinstance(value, float | np.floating):
+            number = float(value)
+            if abs(number) > MAX_MAGNITUDE:  # inf too; NaN (no value) passes
+                raise InputError(
+                    f"the result {number:g} is out of range (at most ±{MAX_MAGNITUDE:g}): "
+                    "the inputs are outside what this computes; nothing was written",
+                    path,
+                    row + 2,
+                    name,
+                )
             fmt = formats.get(name)
-            return format(float(value), fmt) if fmt else repr(float(value))
+            return format(number, fmt) if fmt else repr(number)
         return str(value)
 
     with atomic_open(path) as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(names)
         for k in range(count.pop() if count else 0):
-            writer.writerow([cell(n, columns[n][k]) for n in names])
+            writer.writerow([cell(n, columns[n][k], k) for n in names])
 
 
 def table_from_columns(columns: Mapping[str, Sequence[object]], source: str = "<memory>") -> Table:

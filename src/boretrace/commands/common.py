@@ -173,6 +173,11 @@ class JobFolder(click.Path):
     def __init__(self) -> None:
         super().__init__(path_type=Path)
 
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None):
+        if isinstance(value, str | Path) and not str(value).strip():
+            self.fail("an empty path: give the job folder", param, ctx)
+        return super().convert(value, param, ctx)
+
     def implicit_inputs(self, value: Path) -> list[tuple[Path, str]]:
         found = []
         for name in JOB_PROTECTED:

@@ -47,7 +47,11 @@ def _choice(value: str, option: str, choices: list[str]) -> str:
 
 def _numbers(text: str, option: str, column: str) -> NDArray:
     """Numbers from a comma-separated list, or from the ``column`` of a CSV file."""
-    if Path(text).is_file():
+    try:
+        is_file = Path(text).is_file()
+    except (OSError, ValueError):  # a name too long (or with a NUL) is a list, not a file
+        is_file = False
+    if is_file:
         return read_table(text, (Column(column),))[column]
     try:
         values = np.array(parse_numbers(text))
@@ -391,7 +395,7 @@ def positions_to_survey(
         raise InputError(
             "the position is the same as the one before it", positions_file, line, "north_m"
         ) from None
-    _check_turns(inc, azi, table.lines, positions_file)
+    _check_turns(pos, inc, azi, table.lines, positions_file)
     if md[-1] > MAX_MD_M:
         raise InputError(
             f"the survey through these positions ends at MD {md[-1]:.0f} m, deeper than "
@@ -433,12 +437,16 @@ def _check_positions_md(pos: NDArray, md: NDArray, lines: NDArray, source: Path)
         )
 
 
-def _check_turns(inc: NDArray, azi: NDArray, lines: NDArray, source: Path) -> None:
-    """Refuse a dogleg over MAX_TURN_DEG between consecutive positions."""
+def _check_turns(pos: NDArray, inc: NDArray, azi: NDArray, lines: NDArray, source: Path) -> None:
+    """Refuse a dogleg over MAX_TURN_DEG between consecutive positions: on a
+    minimum-curvature arc it is twice the angle between the upper tangent and the chord
+    (a chord pointing back up the hole is a turn of nearly 360 deg)."""
     from ..trajectory.mincurve import unit_tangent
 
-    t = unit_tangent(inc, azi)
-    dogleg = np.degrees(np.arccos(np.clip(np.sum(t[1:] * t[:-1], axis=1), -1.0, 1.0)))
+    t = unit_tangent(inc, azi)[:-1]
+    chord = np.diff(pos, axis=0)
+    chord /= np.linalg.norm(chord, axis=1)[:, None]
+    dogleg = 2.0 * np.degrees(np.arccos(np.clip(np.sum(t * chord, axis=1), -1.0, 1.0)))
     bad = np.flatnonzero(dogleg > MAX_TURN_DEG)
     if bad.size:
         k = bad[0] + 1

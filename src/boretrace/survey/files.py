@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..inputs import json_array
 from ..tables import write_table
 from .solve import NoiseDensity
 
@@ -32,12 +33,14 @@ def noise_from_calibration(doc: dict[str, Any], source: str) -> NoiseDensity:
     """The white-noise densities that a calibration estimated from its residuals."""
     try:
         block = doc["noise"]
-        gyro = np.asarray(block["gyro_density_deg_h_rts"], dtype=float)
-        accel = np.asarray(block["accel_density_ms2_rts"], dtype=float)
-    except (KeyError, TypeError, ValueError):
+        gyro = json_array(block["gyro_density_deg_h_rts"], source, "noise.gyro_density_deg_h_rts")
+        accel = json_array(block["accel_density_ms2_rts"], source, "noise.accel_density_ms2_rts")
+    except (KeyError, TypeError):
         raise InputError("missing or bad noise densities", source, field="noise") from None
     if gyro.shape != (3,) or accel.shape != (3,) or not np.all(np.isfinite([*gyro, *accel])):
         raise InputError("noise densities must be three finite numbers each", source, field="noise")
+    if np.any(gyro < 0) or np.any(accel < 0) or max(*gyro, *accel) > 1e6:
+        raise InputError("noise densities lie between 0 and 1e6", source, field="noise")
     return NoiseDensity(gyro, accel)
 
 
