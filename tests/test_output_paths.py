@@ -230,3 +230,18 @@ def test_a_killed_command_leaves_no_temporary_file(tmp_path, signum):
     assert proc.returncode == (143 if signum == signal.SIGTERM else 130), err
     assert b"Traceback" not in err
     assert list(out.iterdir()) == [], list(out.iterdir())
+
+
+def test_an_output_over_a_file_named_by_a_text_option_is_refused(survey, tmp_path):
+    """--model FILE and --at-md FILE name inputs too."""
+    model = tmp_path / "model.yaml"
+    model.write_bytes(
+        (SRC / "boretrace" / "uncertainty" / "models" / "boretrace-fog.yaml").read_bytes()
+    )
+    at_md = tmp_path / "at.csv"
+    at_md.write_text("md_m\n150\n")
+    before = snapshot(tmp_path)
+    refused(["uncertainty", survey, "--model", model, "--latitude", 34, "-o", model],
+            "--out", "the input --model")  # fmt: skip
+    refused(["trajectory", survey, "--at-md", at_md, "-o", at_md], "--out", "the input --at-md")
+    assert snapshot(tmp_path) == before

@@ -66,6 +66,18 @@ def _numbers(text: str, option: str, column: str) -> NDArray:
     return values
 
 
+def _option_files(*options: tuple[str | None, str]) -> list[tuple[Path, str]]:
+    """The options that name an input file (a list of numbers names none)."""
+    found = []
+    for text, option in options:
+        try:
+            if text is not None and Path(text).is_file():
+                found.append((Path(text), option))
+        except (OSError, ValueError):
+            pass
+    return found
+
+
 def _tie_on(text: str | None, survey: Survey) -> TieOn:
     """The tie-on from --tie-on, or the default; InputError naming the option."""
     from ..trajectory.compute import TieOn, default_tie_on
@@ -252,7 +264,10 @@ def trajectory(
         )
     if with_stations and not interpolating:
         raise InputError("--stations adds stations to --step/--at-md/--at-tvd rows", "--stations")
-    check_planned([out_file, out_file.with_name(out_file.name + ".meta.json")])
+    check_planned(
+        [out_file, out_file.with_name(out_file.name + ".meta.json")],
+        inputs=_option_files((at_md, "--at-md"), (at_tvd, "--at-tvd")),
+    )
 
     survey = read_survey_csv(survey_file)
     tie = _tie_on(tie_on, survey)

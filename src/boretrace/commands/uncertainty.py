@@ -11,6 +11,7 @@ from ..errors import InputError
 from .common import (
     Number,
     OutputFile,
+    check_planned,
     fail_cleanly,
     make_site,
     out_file_option,
@@ -114,6 +115,9 @@ def uncertainty(
         raise InputError(
             f"confidence must lie strictly between 0 and 1, got {confidence:g}", "--confidence"
         )
+    if Path(model_name).is_file():
+        check_planned([out_file, *([terms_out] if terms_out else [])],
+                      inputs=[(Path(model_name), "--model")])  # fmt: skip
     site = make_site(latitude, height, gravity)
     model = load_model(model_name)
     magnetic = _magnetic(model, dip, declination, total_field)
