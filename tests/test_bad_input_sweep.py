@@ -653,17 +653,19 @@ def run_case(case: Case, ws: dict[str, Path], root: Path, rng: random.Random) ->
 
 REPORT = os.environ.get("BORETRACE_SWEEP_REPORT")
 """A file to append each case's exit status and first stderr line to (for a look)."""
-SWEEP_SEED = int(os.environ.get("BORETRACE_SWEEP_SEED", "11"))
-"""The seed of the generated cases (another seed explores other cells and samples)."""
-SWEEP_BUDGET_S = 90.0
+SWEEP_SEEDS = tuple(int(x) for x in os.environ.get("BORETRACE_SWEEP_SEEDS", "11,12").split(","))
+"""The seeds of the generated cases: each picks other cells, mutations and values."""
+SWEEP_BUDGET_S = 45.0
+"""Wall time one seed's cases may take (about 15 s on two cores)."""
 
 
-def test_sweep(ws, tmp_path):
+@pytest.mark.parametrize("seed", SWEEP_SEEDS)
+def test_sweep(ws, tmp_path, seed):
     """Every generated case answers as the project's standard says; the sweep reports
     every failing case at once, with its arguments, rather than stopping at the first."""
-    cases = generate_cases(SWEEP_SEED)
-    assert len(cases) > 250
-    rng = random.Random(SWEEP_SEED)
+    cases = generate_cases(seed)
+    assert len(cases) > 600
+    rng = random.Random(seed)
     failures = []
     start = time.monotonic()
     for case in cases:
