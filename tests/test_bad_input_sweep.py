@@ -354,12 +354,39 @@ def test_usage_errors_are_one_project_line(ws):
         assert start in one_error_line(result), result.stderr
 
 
-def test_no_numpy_warning_leaks_before_an_error(ws, tmp_path):
-    six = edit_csv(ws["six"], tmp_path / "six.csv", lambda r: set_cell(r, 1, 7, "1e11"))
-    result = invoke(["calibrate", six, ws["rot"], *SITE, "-o", tmp_path / "c.json"])
-    assert result.exit_code in (1, 2) and "Warning" not in result.output
-    if result.exit_code == 2:
-        one_error_line(result)
+NOISY = """
+import numpy as np
+from boretrace.commands import thermal
+real = thermal.design_steps
+def noisy(*args, **kwargs):
+    np.log(np.zeros(1))  # RuntimeWarning: divide by zero
+    np.exp(np.full(1, 1e6))  # RuntimeWarning: overflow
+    return real(*args, **kwargs)
+thermal.design_steps = noisy
+from boretrace.cli import main
+main(ARGS)
+"""
+
+
+def test_no_numpy_warning_leaks_before_an_error():
+    """A RuntimeWarning inside a command (numpy's overflow, divide or invalid) is never
+    printed before its result or its one error line. (A subprocess: pytest would catch
+    the warning itself.)"""
+    import subprocess
+    import sys
+
+    src = Path(__file__).resolve().parents[1] / "src"
+    env = {**os.environ, "PYTHONPATH": f"{src}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    env.pop("PYTHONWARNINGS", None)
+    for args, code in ((["plan", "chamber"], 0), (["plan", "chamber", "--max", "-20"], 2)):
+        script = NOISY.replace("ARGS", repr(args))
+        proc = subprocess.run(
+            [sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=120
+        )
+        assert proc.returncode == code, proc.stderr
+        assert "Warning" not in proc.stderr, proc.stderr
+        if code == 2:
+            assert ERROR_LINE.fullmatch(proc.stderr.strip()) and "--max" in proc.stderr
 
 
 # --- the sweep ---------------------------------------------------------------------------

@@ -80,6 +80,10 @@ def usage_line(exc: click.UsageError) -> str:
     return f"error: {command}: {_one_line(exc.format_message())}{hint}"
 
 
+NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+"""click 8.2+: a group run without a command raises this with its help as the message."""
+
+
 class BoretraceGroup(click.Group):
     """The top-level group: every error is one line on stderr (``error: …``), usage errors
     and bad input exit 2, an interrupt 130, SIGTERM 143; numpy's RuntimeWarnings are not
@@ -95,6 +99,9 @@ class BoretraceGroup(click.Group):
                 warnings.simplefilter("ignore", RuntimeWarning)
                 rv = super().main(args, prog_name or "boretrace", complete_var, False, **extra)
             code = rv if isinstance(rv, int) and not isinstance(rv, bool) else 0
+        except NO_ARGS_IS_HELP as exc:  # a group given no command: its help, as --help
+            click.echo(exc.ctx.get_help() if exc.ctx is not None else exc.format_message())
+            code = 0
         except click.UsageError as exc:
             click.echo(usage_line(exc), err=True)
             code = 2
