@@ -10,14 +10,18 @@ from pathlib import Path
 import click
 
 from ..errors import InputError
-from .common import fail_cleanly, out_file_option
+from .common import NAME, ListingFile, Number, check_planned, fail_cleanly, out_file_option
 
 EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
 IMPORT_FORMATS = ("csv", "txt", "las", "witsml", "mining")
 
 
+COORDINATE = Number(-1e8, 1e8)
+"""A projected easting or northing: within ±1e8 CRS units."""
+
+
 @click.command("export")
-@click.argument("listing_file", metavar="LISTING.csv", type=click.Path(path_type=Path))
+@click.argument("listing_file", metavar="LISTING.csv", type=ListingFile())
 @click.option(
     "-f",
     "--format",
@@ -27,8 +31,10 @@ IMPORT_FORMATS = ("csv", "txt", "las", "witsml", "mining")
     help="Output format (default: from the extension of -o: .txt .csv .xlsx .las .xml).",
 )
 @out_file_option("Output file (mining: FILE_collar.csv and FILE_survey.csv are written).")
-@click.option("--well", default=None, help="Well name (default: meta file, else file name).")
-@click.option("--wellbore", default=None, help="Wellbore name (default: the well name).")
+@click.option(
+    "--well", type=NAME, default=None, help="Well name (default: meta file, else file name)."
+)
+@click.option("--wellbore", type=NAME, default=None, help="Wellbore name (default: the well name).")
 @click.option(
     "--mining-dip-sign",
     type=click.Choice(["negative-down", "positive-down"]),
@@ -37,14 +43,14 @@ IMPORT_FORMATS = ("csv", "txt", "las", "witsml", "mining")
     help="Mining dip from horizontal: inc − 90 (negative down) or 90 − inc (positive down).",
 )
 @click.option(
-    "--collar-easting", type=float, default=None, help="Mining collar easting (CRS unit)."
+    "--collar-easting", type=COORDINATE, default=None, help="Mining collar easting (CRS unit)."
 )
 @click.option(
-    "--collar-northing", type=float, default=None, help="Mining collar northing (CRS unit)."
+    "--collar-northing", type=COORDINATE, default=None, help="Mining collar northing (CRS unit)."
 )
 @click.option(
     "--collar-elevation",
-    type=float,
+    type=Number(-12000.0, 12000.0, unit="m"),
     default=None,
     help="Mining collar elevation, m (default: the meta file's datum_elevation_m).",
 )
@@ -66,11 +72,13 @@ def export(
     calibration where the meta file gives them ("unknown" where it does not).
     """
     from ..export import export_format, export_listing
-    from ..export.listing import read_listing
+    from ..export.listing import meta_path, read_listing
     from ..export.metadata import identity
-    from ..export.mining import collar_of
+    from ..export.mining import collar_of, mining_paths
 
     fmt = export_format(out_file, fmt)
+    planned = {"mining": mining_paths(out_file), "csv": (out_file, meta_path(out_file))}
+    check_planned(planned.get(fmt, (out_file,)))
     listing = read_listing(listing_file)
     ident = identity(listing, well, wellbore)
     collar = collar_of(listing, collar_easting, collar_northing, collar_elevation)
@@ -84,6 +92,18 @@ def export(
         )
     names = ", ".join(str(p) for p in written)
     click.echo(f"{len(listing)} stations exported as {fmt}; wrote {names}")
+
+
+class _ImportTarget(click.ParamType):
+    """``-o`` of import: a survey file, or for a mining table a folder; checked against the
+    inputs once the command knows which (check_planned)."""
+
+    name = "path"
+
+    def convert(self, value: object, param: click.Parameter | None, ctx: click.Context | None):
+        if not str(value).strip():
+            self.fail("an empty path: give the output file or folder", param, ctx)
+        return Path(str(value))
 
 
 @click.command("import")
@@ -133,7 +153,7 @@ def export(
     "--out",
     "out_path",
     required=True,
-    type=click.Path(path_type=Path),
+    type=_ImportTarget(),
     help="survey.csv (md_m,inc_deg,azi_deg,… azi_ref); mining: a folder with one "
     "survey per hole and collars.csv.",
 )
@@ -169,6 +189,8 @@ def import_survey(
         names = {name: _file_name(name) for name in holes}
         if len(set(names.values())) != len(names):
             raise InputError("two hole ids map to one file name", str(survey_file), field="hole")
+        planned = [out_path / f"{n}.csv" for n in names.values()]
+        check_planned([*planned, *([out_path / "collars.csv"] if collars else [])], "-o")
         for name, imported in holes.items():
             write_survey_csv(out_path / f"{names[name]}.csv", imported)
         if collars:
@@ -184,6 +206,7 @@ def import_survey(
         )
         return
     imported = read_any(survey_file, fmt, depth_unit, columns, north)
+    check_planned([out_path], "-o")
     write_survey_csv(out_path, imported)
     for note in imported.notes:
         click.echo(f"note: {note}", err=True)
