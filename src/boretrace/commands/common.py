@@ -380,3 +380,12 @@ __all__ = [
     "quiet_noise_option",
     "site_options",
 ]
+
+
+SURVEY_NORTH_OPTION = click.option(
+    "--survey-north",
+    type=click.Choice(["true", "grid"]),
+    default=None,
+    help="North reference of the survey's azimuths, where its azi_ref says unknown.",
+)
+"""``--survey-north``: what an imported survey that stated no north reference uses."""

@@ -20,7 +20,15 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..inputs import MAX_MD_M, MAX_ROWS, parse_numbers
 from ..tables import Column, md_column, read_table
-from .common import NAME, Number, check_planned, fail_cleanly, out_file_option, parse_pair
+from .common import (
+    NAME,
+    SURVEY_NORTH_OPTION,
+    Number,
+    check_planned,
+    fail_cleanly,
+    out_file_option,
+    parse_pair,
+)
 
 if TYPE_CHECKING:
     from ..trajectory.compute import TieOn
@@ -248,12 +256,7 @@ def _location(
     help="Grid scale factor for the horizontal offsets of a grid listing (default: the "
     "CRS's at the surface location, else 1).",
 )
-@click.option(
-    "--survey-north",
-    type=click.Choice(["true", "grid"]),
-    default=None,
-    help="North reference of the survey's azimuths, where its azi_ref says unknown.",
-)
+@SURVEY_NORTH_OPTION
 @click.option(
     "--units",
     default="m",

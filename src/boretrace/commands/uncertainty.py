@@ -9,6 +9,7 @@ import click
 
 from ..errors import InputError
 from .common import (
+    SURVEY_NORTH_OPTION,
     Number,
     OutputFile,
     check_planned,
@@ -82,12 +83,7 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
     show_default=True,
     help="Confidence of the horizontal ellipse (2-D), strictly between 0 and 1.",
 )
-@click.option(
-    "--survey-north",
-    type=click.Choice(["true", "grid"]),
-    default=None,
-    help="North reference of the survey's azimuths, where its azi_ref says unknown.",
-)
+@SURVEY_NORTH_OPTION
 @click.option(
     "--convergence",
     type=float,
