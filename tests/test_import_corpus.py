@@ -196,3 +196,23 @@ def test_uncertainty_takes_a_grid_survey_with_its_convergence(tmp_path):
     )
     refused = run(["uncertainty", unknown, "--model", "GYRO-NS", "--latitude", "60", "-o", cov])
     assert refused.exit_code == 2 and "--survey-north" in refused.output
+
+
+@pytest.mark.parametrize(
+    "name", ["wellpathpy-deviation-md-inc-azi.csv", "wellpathpy-well9-ft-md-m-grid.csv"]
+)
+def test_a_peer_reading_the_same_file_gets_the_same_positions(name):
+    """wellpathpy reads these files itself (its read_csv takes the first three columns):
+    its minimum-curvature positions from the first station equal ours from the import."""
+    wellpathpy = pytest.importorskip("wellpathpy")
+    md, inc, azi = wellpathpy.read_csv(str(CORPUS / name))
+    peer = wellpathpy.deviation(md=md, inc=inc, azi=azi).minimum_curvature()
+    imported = import_survey(CORPUS / name)
+    scale = imported.survey.md_m[-1] / md[-1]  # the file's unit in metres (ft: 0.3048)
+    north = "grid" if imported.north_reference == "grid" else "true"
+    survey = replace(imported.survey, north_reference=north)
+    tie = compute.TieOn(float(survey.md_m[0]), 0.0, 0.0, 0.0)
+    ours = compute.station_rows(survey, tie, compute.frame(north, north, None)).pos_ned_m
+    assert ours[:, 0] == pytest.approx(np.asarray(peer.northing) * scale, abs=1e-6)
+    assert ours[:, 1] == pytest.approx(np.asarray(peer.easting) * scale, abs=1e-6)
+    assert ours[:, 2] == pytest.approx(np.asarray(peer.depth) * scale, abs=1e-6)

@@ -23,9 +23,7 @@ from numpy.typing import NDArray
 from ..errors import InputError
 from ..inputs import MAX_MD_M, name_problem, read_json, read_text
 from ..tables import Column, read_table
-
-FOOT_M = 0.3048
-"""One international foot in metres."""
+from ..units import FOOT_M
 
 LENGTH_UNITS = ("m", "ft")
 AZI_REFS = {"true_north": "true", "grid_north": "grid"}

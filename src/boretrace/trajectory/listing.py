@@ -23,11 +23,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..fileio import atomic_open
 from ..tables import write_table
+from ..units import FOOT_M
 from .methods import wrap_180
 from .mincurve import dogleg, unit_tangent
-
-FOOT_M = 0.3048
-"""The international foot, m."""
 
 UNITS = {"m": (1.0, 30.0, "m", "30m"), "ft": (FOOT_M, 100 * FOOT_M, "ft", "100ft")}
 """Units → (length unit in m, course length in m, length suffix, rate suffix)."""
