@@ -220,3 +220,19 @@ def test_bad_set_up_and_depth_files_are_refused(case, tmp_path, job):
 def test_every_job_command_has_help():
     for args in (["job"], ["job", "init"], ["job", "add-depth"], ["job", "records"], ["process"]):
         assert "Usage" in run([*args, "--help"]).output
+
+
+def test_times_without_a_zone_are_refused_unless_the_zone_is_given(tmp_path, job):
+    """A winch log written in local time without an offset is never taken as UTC: it is
+    refused naming the line and --timezone; with --timezone the job keeps it in UTC."""
+    log = tmp_path / "local.csv"
+    log.write_text("time,depth_m\n2026-03-01 08:00:00,10\n2026-03-01 08:00:10,11\n")
+    bad = run(["job", "add-depth", job, log, "--replace"], code=2)
+    assert f"{log}:2: field 'time': a time without a zone offset" in bad.output
+    assert "--timezone" in bad.output
+    bad = run(["job", "add-depth", job, log, "--replace", "--timezone", "Mars/Olympus"], code=2)
+    assert "--timezone" in bad.output and "not a time zone" in bad.output
+    run(["job", "add-depth", job, log, "--replace", "--timezone", "+08:00"])
+    kept = (job / "depth" / "depth_log.csv").read_text()
+    assert "2026-03-01T00:00:00.000Z" in kept and "2026-03-01T00:00:10.000Z" in kept
+    run(["job", "add-depth", job, log, "--replace", "--timezone", "Asia/Shanghai"])

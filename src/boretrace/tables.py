@@ -9,10 +9,14 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Callable, Mapping, Sequence
+import re
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta, timezone, tzinfo
 from pathlib import Path
+from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
 
 import numpy as np
 from numpy.typing import NDArray
@@ -119,11 +123,52 @@ def _parse_float(text: str) -> float:
     return parse_number(text)
 
 
+_ZONE: ContextVar[tzinfo | None] = ContextVar("boretrace_assumed_zone", default=None)
+
+
+@contextmanager
+def assume_zone(zone: tzinfo | None) -> Iterator[None]:
+    """Within this block, a time without a zone offset is in ``zone`` (``--timezone``)."""
+    token = _ZONE.set(zone)
+    try:
+        yield
+    finally:
+        _ZONE.reset(token)
+
+
+def zone_of(text: str) -> tzinfo:
+    """A zone as the user gives it: ``UTC``, ``Z``, ``+08:00``, ``-0330`` or an IANA name
+    (``Asia/Shanghai``); ValueError otherwise."""
+    name = text.strip()
+    if name.upper() in ("UTC", "Z", "GMT"):
+        return UTC
+    match = re.fullmatch(r"([+-])(\d{2}):?(\d{2})", name)
+    if match:
+        sign = 1 if match.group(1) == "+" else -1
+        return timezone(sign * timedelta(hours=int(match.group(2)), minutes=int(match.group(3))))
+    try:
+        return ZoneInfo(name)
+    except (ZoneInfoNotFoundError, ValueError):
+        raise ValueError(
+            f"not a time zone: {text!r} (UTC, +08:00 or a name like Asia/Shanghai)"
+        ) from None
+
+
+class NoZoneError(ValueError):
+    """A time without a zone offset where none is assumed."""
+
+
 def parse_time(text: str) -> datetime:
-    """ISO 8601 time as an aware UTC datetime; a time without offset is taken as UTC."""
+    """ISO 8601 time as an aware UTC datetime. A time without a zone offset takes the zone
+    of :func:`assume_zone`; with none assumed it is refused (never silently UTC)."""
     stamp = datetime.fromisoformat(text)
     if stamp.tzinfo is None:
-        return stamp.replace(tzinfo=UTC)
+        zone = _ZONE.get()
+        if zone is None:
+            raise NoZoneError(
+                f"a time without a zone offset: {text!r} (write Z or +hh:mm, or give --timezone)"
+            )
+        stamp = stamp.replace(tzinfo=zone)
     return stamp.astimezone(UTC)
 
 
@@ -159,6 +204,8 @@ def _parser(col: Column) -> Callable[[str], object]:
         def parse(text: str) -> object:
             try:
                 return format_time(parse_time(text))
+            except NoZoneError:
+                raise
             except ValueError:
                 raise ValueError(f"not an ISO 8601 time: {text!r}") from None
 

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import click
 
+from ..errors import InputError
 from .common import (
     NAME,
     Integer,
@@ -116,12 +117,25 @@ def job_init(
     "(time,depth_m[,tension_kn,speed_m_s]).",
 )
 @click.option("--replace", is_flag=True, help="Replace the job's existing file.")
+@click.option(
+    "--timezone",
+    default=None,
+    help="Zone of times written without an offset (UTC, +08:00, Asia/Shanghai); the job "
+    "keeps the log in UTC. Without it such times are refused, never taken as UTC.",
+)
 @fail_cleanly
-def job_add_depth(job_dir: Path, depth_file: Path, manual: bool, replace: bool) -> None:
+def job_add_depth(
+    job_dir: Path, depth_file: Path, manual: bool, replace: bool, timezone: str | None
+) -> None:
     """Check a depth log (or manual depth table) and copy it into JOB/depth/."""
     from ..job import add_depth
+    from ..tables import zone_of
 
-    target = add_depth(job_dir, depth_file, manual, replace)
+    try:
+        zone = None if timezone is None else zone_of(timezone)
+    except ValueError as exc:
+        raise InputError(str(exc), "--timezone") from None
+    target = add_depth(job_dir, depth_file, manual, replace, zone)
     click.echo(f"wrote {target}")
 
 

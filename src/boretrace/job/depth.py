@@ -10,6 +10,7 @@ The manual table ``record,md_m`` gives the MD of a record by its sequence number
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import tzinfo
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
 from ..inputs import MAX_MD_M
-from ..tables import Column, md_column, parse_time, read_table
+from ..tables import Column, assume_zone, md_column, parse_time, read_table, write_table
 from .audit import append_audit
 from .folder import DEPTH_LOG_FILE, MANUAL_FILE, copy_in, read_job
 
@@ -149,11 +150,17 @@ def window_stats(log: DepthLog, start_s: ArrayLike, end_s: ArrayLike) -> WindowS
 
 
 def add_depth(
-    job_dir: str | Path, source: str | Path, manual: bool = False, replace: bool = False
+    job_dir: str | Path,
+    source: str | Path,
+    manual: bool = False,
+    replace: bool = False,
+    zone: tzinfo | None = None,
 ) -> Path:
     """Check a depth log (or, with ``manual``, a manual depth table) and copy it into the job.
 
-    An existing one is kept unless ``replace``; the audit log records the copy.
+    An existing one is kept unless ``replace``; the audit log records the copy. A log whose
+    times carry no zone offset needs ``zone`` (``--timezone``); the job then keeps it with
+    every time in UTC, so that nothing downstream has to guess.
     """
     job = read_job(job_dir)
     target = job.file(MANUAL_FILE if manual else DEPTH_LOG_FILE)
@@ -163,15 +170,21 @@ def add_depth(
         )
     if manual:
         read_manual(source)
-    else:
+        copy_in(source, target)
+    elif zone is None:
         read_depth_log(source)
-    copy_in(source, target)
+        copy_in(source, target)
+    else:
+        with assume_zone(zone):
+            read_depth_log(source)
+            table = read_table(source, DEPTH_LOG)
+        write_table(target, dict(table.columns))
     append_audit(
         job.path,
         "job add-depth",
         [source],
         [target],
-        {"manual": manual, "replace": replace},
+        {"manual": manual, "replace": replace, "timezone": None if zone is None else str(zone)},
         extra={"copied": {target.relative_to(job.path).as_posix(): str(Path(source).resolve())}},
     )
     return target
