@@ -216,3 +216,17 @@ def test_a_peer_reading_the_same_file_gets_the_same_positions(name):
     assert ours[:, 0] == pytest.approx(np.asarray(peer.northing) * scale, abs=1e-6)
     assert ours[:, 1] == pytest.approx(np.asarray(peer.easting) * scale, abs=1e-6)
     assert ours[:, 2] == pytest.approx(np.asarray(peer.depth) * scale, abs=1e-6)
+
+
+def test_trajectory_and_uncertainty_read_the_files_import_reads(tmp_path):
+    """Every command that reads a survey takes what `boretrace import` takes."""
+    las = CORPUS / "incline3d-gir1-las2.0-cp1251-zenit.las"
+    listing = tmp_path / "l.csv"
+    result = run(["trajectory", las, "--survey-north", "true", "-o", listing])
+    assert result.exit_code == 0, result.output
+    cov = tmp_path / "cov.csv"
+    args = ["uncertainty", las, "--survey-north", "true", "--model", "boretrace-fog"]
+    result = run([*args, "--latitude", "55", "-o", cov])
+    assert result.exit_code == 0, result.output
+    refused = run(["trajectory", las, "-o", listing])
+    assert refused.exit_code == 2 and "--survey-north" in refused.output

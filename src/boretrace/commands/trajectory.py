@@ -318,10 +318,11 @@ def trajectory(
 ) -> None:
     """Compute the trajectory listing of a survey (md_m,inc_deg,azi_deg): TVD, TVDSS,
     north/east, DLS/build/turn, vertical section and closure, in true or grid north."""
+    from ..importing import read_any_survey
     from ..trajectory import compute
     from ..trajectory.listing import UNITS, column_units, columns, write_listing
     from ..trajectory.methods import DEFAULT_METHOD, METHODS
-    from ..trajectory.survey import read_survey_csv, stated_north
+    from ..trajectory.survey import stated_north
 
     _choice(method, "--method", list(METHODS))
     _choice(north_ref, "--north", ["true", "grid"])
@@ -409,7 +410,7 @@ def trajectory(
     if survey_file.is_dir():
         _desurvey_folder(survey_file, out_file, survey_north, listing)
         return
-    survey = stated_north(read_survey_csv(survey_file), survey_north)
+    survey = stated_north(read_any_survey(survey_file), survey_north)
     rows, table, meta = listing(survey, survey_file)
     sidecar = write_listing(out_file, table, meta)
     last = rows.pos_ned_m[-1]
@@ -428,9 +429,10 @@ def _desurvey_folder(
     """A folder of surveys (one per hole, as ``boretrace import --format mining`` writes):
     one listing per hole in ``out_dir``, and ``desurvey.csv`` (hole, md, x, y, z) with the
     collars of ``collars.csv`` where the folder has one (else relative to each collar)."""
+    from ..importing import read_any_survey
     from ..tables import write_table
     from ..trajectory.listing import write_listing
-    from ..trajectory.survey import read_survey_csv, stated_north
+    from ..trajectory.survey import stated_north
 
     files = sorted(p for p in folder.glob("*.csv") if p.name != "collars.csv")
     if not files:
@@ -440,7 +442,7 @@ def _desurvey_folder(
     collars = _collars(folder / "collars.csv")
     cols: dict[str, list[object]] = {"hole": [], "md_m": [], "x_m": [], "y_m": [], "z_m": []}
     for path in files:
-        rows, table, meta = listing(stated_north(read_survey_csv(path), survey_north), path)
+        rows, table, meta = listing(stated_north(read_any_survey(path), survey_north), path)
         write_listing(out_dir / path.name, table, meta)
         x0, y0, z0 = collars.get(path.stem, (0.0, 0.0, 0.0))
         n, e, d = rows.pos_ned_m.T

@@ -118,7 +118,8 @@ def uncertainty(
     tool error model (ISCWSA framework, SPE 67616): NEV and HLA covariance and the
     horizontal error ellipse at --confidence. The models need true north: a grid-north
     survey is converted with --convergence."""
-    from ..trajectory.survey import read_survey_csv, stated_north, to_true_north
+    from ..importing import read_any_survey
+    from ..trajectory.survey import stated_north, to_true_north
     from ..uncertainty.model import load_model
     from ..uncertainty.propagate import position_covariance
     from ..uncertainty.table import write_covariance, write_terms
@@ -135,7 +136,7 @@ def uncertainty(
     magnetic = _magnetic(model, dip, declination, total_field)
     if convergence is not None and not math.isfinite(convergence):
         raise InputError(f"expected a finite number, got {convergence!r}", "--convergence")
-    survey = to_true_north(stated_north(read_survey_csv(survey_file), survey_north), convergence)
+    survey = to_true_north(stated_north(read_any_survey(survey_file), survey_north), convergence)
     cov = position_covariance(survey, model, site, magnetic, per_term=terms_out is not None)
     write_covariance(out_file, cov, confidence)
     if terms_out is not None:

@@ -9,12 +9,16 @@ own checks.
 
 from __future__ import annotations
 
+import os
+import stat
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputError
 from ..tables import format_time, parse_time
+from ..trajectory.survey import Survey
 from ..units import LENGTH_M, length_unit
 from .delimited import Table, find_table, read_text
 from .las import read_las
@@ -99,8 +103,12 @@ def import_survey(
     """Read one survey from ``path``; ``depth_unit`` and ``north`` are used only where the
     file states none (and refused where it states another)."""
     source = str(path)
-    if not Path(path).is_file():
+    if not Path(path).exists():
         raise InputError("file not found", source)
+    if Path(path).is_dir():
+        raise InputError("is a folder, not a file", source)
+    if not stat.S_ISREG(os.stat(path).st_mode):
+        raise InputError("is a device or special file, not a regular file", source)
     overrides = parse_overrides(columns)
     kind = detect_format(path, fmt)
     if kind == "las":
@@ -183,3 +191,20 @@ def _extras(table: Table) -> dict[str, np.ndarray]:
                 ) from None
         extras["time"] = np.asarray(times, dtype=object)
     return extras
+
+
+def read_any_survey(path: str | Path) -> Survey:
+    """The survey a command reads: the project's survey table as it is, or any file
+    ``boretrace import`` reads (its north reference as the file states it, else unknown)."""
+    from ..trajectory.survey import read_survey_csv
+
+    if Path(path).is_file() and _is_survey_table(path):  # else import names the problem
+        return read_survey_csv(path)
+    imported = import_survey(path)
+    return replace(imported.survey, north_reference=imported.north_reference)
+
+
+def _is_survey_table(path: str | Path) -> bool:
+    """The project's own survey table (``md_m,inc_deg,azi_deg`` first)."""
+    first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
+    return [c.strip() for c in first.split(",")][:3] == ["md_m", "inc_deg", "azi_deg"]

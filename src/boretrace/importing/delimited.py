@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
+from ..inputs import read_bytes
 from ..units import is_angle_unit, is_degrees_minutes, length_unit
 from .roles import REQUIRED, Header, north_of
 
@@ -68,10 +69,7 @@ def decodings(path: str | Path) -> list[str]:
     BOM; UTF-8 (with or without a BOM); else GB18030 (Chinese), Windows-1251 (Cyrillic)
     and Latin-1 (old printouts). Binary data is refused."""
     source = str(path)
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read the file: {exc.strerror}", source) from None
+    data = read_bytes(path)  # regular files only, and bounded
     if data.startswith((b"\xff\xfe", b"\xfe\xff")):
         return [data.decode("utf-16")]
     if b"\x00" in data[:4096]:
