@@ -353,3 +353,18 @@ def test_a_hole_with_one_survey_runs_straight_to_its_collar_length(tmp_path):
     assert "2 holes" in result.output
     h1 = read_survey_csv(out / "H1.csv")
     assert h1.md_m == pytest.approx([0, 120]) and h1.inc_deg == pytest.approx([30, 30])
+
+
+def test_times_without_a_zone_need_the_global_timezone_option(tmp_path):
+    path = tmp_path / "naive.csv"
+    path.write_text(
+        "md_m,inc_deg,azi_deg,time\n0,0,0,2026-03-01 08:00:00\n100,1,10,2026-03-01 08:10:00\n"
+    )
+    out = tmp_path / "s.csv"
+    bad = run(["import", path, "-o", out], code=2)
+    assert "naive.csv:2: field 'time': a time without a zone offset" in bad.output
+    assert not out.exists()
+    run(["--timezone", "Asia/Shanghai", "import", path, "-o", out])
+    assert rows_of(out)[0]["time"] == "2026-03-01T00:00:00.000Z"
+    bad = run(["--timezone", "+25:99x", "import", path, "-o", out], code=2)
+    assert "--timezone" in bad.output

@@ -133,9 +133,25 @@ class BoretraceGroup(click.Group):
     "boretrace", cls=BoretraceGroup, context_settings={"help_option_names": ["-h", "--help"]}
 )
 @click.version_option(__version__, prog_name="boretrace")
-def main() -> None:
+@click.option(
+    "--timezone",
+    default=None,
+    metavar="ZONE",
+    help="Zone of times written without an offset, in every file this command reads "
+    "(UTC, +08:00, Asia/Shanghai); without it such times are refused, never taken as UTC.",
+)
+@click.pass_context
+def main(ctx: click.Context, timezone: str | None) -> None:
     """boretrace: calibration, survey solution and a virtual instrument for a north-seeking
     FOG borehole survey tool. Angles in degrees, azimuths from true north."""
+    from .tables import assume_zone, zone_of
+
+    if timezone is not None:
+        try:
+            zone = zone_of(timezone)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--timezone") from None
+        ctx.with_resource(assume_zone(zone))
 
 
 @main.group()
