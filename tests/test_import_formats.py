@@ -5,29 +5,15 @@ tables for many holes with either dip sign."""
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
+from test_import import rows_of, run
 
-from boretrace.cli import main
 from boretrace.importing import import_survey
 from boretrace.trajectory.survey import read_survey_csv
 from boretrace.units import FOOT_M, US_SURVEY_FOOT_M, length_unit, split_header
-
-
-def run(args: list[object], code: int = 0):
-    result = CliRunner().invoke(main, [str(a) for a in args])
-    assert result.exit_code == code, result.output + str(result.exception)
-    assert "Traceback" not in result.output
-    return result
-
-
-def rows_of(path: Path) -> list[dict[str, str]]:
-    with open(path, newline="") as handle:
-        return list(csv.DictReader(handle))
 
 
 def test_units_as_files_spell_them():

@@ -176,13 +176,14 @@ def import_survey(
     reference stated (unknown where the file states none)."""
     from ..importing import import_survey as read_any
     from ..importing import is_mining_table, read_collars, read_mining, write_survey_csv
+    from ..importing.roles import parse_overrides
 
     mining = fmt == "mining" or collar is not None or dip_sign is not None or hole is not None
     if mining or (fmt is None and is_mining_table(survey_file, columns)):
         collars = read_collars(collar, depth_unit) if collar is not None else {}
         lengths = {h: c[3] for h, c in collars.items() if c[3] is not None}
         holes = read_mining(
-            survey_file, _overrides(columns), depth_unit, north, dip_sign, hole, lengths
+            survey_file, parse_overrides(columns), depth_unit, north, dip_sign, hole, lengths
         )
         if out_path.exists() and not out_path.is_dir():
             raise InputError("for a mining table -o names a folder", "-o")
@@ -221,12 +222,6 @@ def import_survey(
         f"{len(imported.survey)} stations, depths in {imported.depth_unit}, azimuths from "
         f"{imported.north_reference} north, extra columns: {extras}; wrote {out_path}"
     )
-
-
-def _overrides(columns: str | None) -> dict[str, str]:
-    from ..importing.roles import parse_overrides
-
-    return parse_overrides(columns)
 
 
 def _file_name(hole: str) -> str:

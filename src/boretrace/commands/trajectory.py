@@ -587,16 +587,10 @@ def positions_to_survey(
 def _check_positions_md(pos: NDArray, md: NDArray, lines: NDArray, source: Path) -> None:
     """MD must increase, and no chord may be longer than its MD step (an arc is never
     shorter than its chord): otherwise the rows are out of order or not of one well."""
+    from ..trajectory.survey import check_md_increases
+
+    check_md_increases(md, lines, source)
     step = np.diff(md)
-    bad = np.flatnonzero(step <= 0)
-    if bad.size:
-        k = bad[0] + 1
-        raise InputError(
-            f"measured depth must increase: {md[k]:g} follows {md[k - 1]:g}",
-            source,
-            int(lines[k]),
-            "md_m",
-        )
     chord = np.linalg.norm(np.diff(pos, axis=0), axis=1)
     bad = np.flatnonzero(chord > step * (1 + 1e-6) + 1e-3)
     if bad.size:

@@ -86,10 +86,15 @@ def _is_collar_table(path: str | Path) -> bool:
     return True
 
 
+def _first_cells(path: str | Path) -> list[str]:
+    """The cells of the first non-blank line, split on commas."""
+    first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
+    return [c.strip() for c in first.split(",")]
+
+
 def _own_table(path: str | Path) -> bool:
     """boretrace's own survey or listing table (``md_m``/``md_ft`` columns)."""
-    first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
-    cells = [c.strip() for c in first.split(",")]
+    cells = _first_cells(path)
     return "md_m" in cells or "md_ft" in cells
 
 
@@ -206,5 +211,4 @@ def read_any_survey(path: str | Path) -> Survey:
 
 def _is_survey_table(path: str | Path) -> bool:
     """The project's own survey table (``md_m,inc_deg,azi_deg`` first)."""
-    first = next((ln for ln in read_text(path).splitlines() if ln.strip()), "")
-    return [c.strip() for c in first.split(",")][:3] == ["md_m", "inc_deg", "azi_deg"]
+    return _first_cells(path)[:3] == ["md_m", "inc_deg", "azi_deg"]

@@ -48,6 +48,19 @@ class Survey:
         return len(self.md_m)
 
 
+def check_md_increases(md: NDArray, lines: NDArray, source: str | Path) -> None:
+    """InputError naming the first row whose MD does not exceed the one before."""
+    bad = np.flatnonzero(np.diff(md) <= 0)
+    if bad.size:
+        k = bad[0] + 1
+        raise InputError(
+            f"measured depth must increase: {md[k]:g} follows {md[k - 1]:g}",
+            source,
+            int(lines[k]),
+            "md_m",
+        )
+
+
 def make_survey(
     source: str,
     md_m: NDArray,
@@ -75,15 +88,7 @@ def make_survey(
         )
     if len(md) < 2:
         raise InputError("a survey needs at least two stations", source, field="md_m")
-    bad = np.flatnonzero(np.diff(md) <= 0)
-    if bad.size:
-        k = bad[0] + 1
-        raise InputError(
-            f"measured depth must increase: {md[k]:g} follows {md[k - 1]:g}",
-            source,
-            int(lines[k]),
-            "md_m",
-        )
+    check_md_increases(md, lines, source)
     bad = np.flatnonzero((inc < 0) | (inc > 180))
     if bad.size:
         k = bad[0]
