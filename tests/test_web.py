@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -81,6 +82,11 @@ def dead_port() -> Iterator[str]:
 @pytest.fixture
 def tool(tmp_path: Path) -> Iterator[Simulator]:
     """A simulated tool on its own pseudo-terminal (the firmware simulator, no demo)."""
+    yield from simulated_tool(tmp_path)
+
+
+def simulated_tool(tmp_path: Path) -> Iterator[Simulator]:
+    """The firmware simulator on a pseudo-terminal, stopped after the test."""
     state = tmp_path / "tool"
     state.mkdir()
     sim = Simulator.start(state, int(time.time()), 1.0)
@@ -176,7 +182,9 @@ def test_paths_stay_in_the_folder(server: UiServer, tmp_path: Path) -> None:
         assert status == 400, path
         assert "job" in data["error"]
     status, data = request(server, "/job/report.html")
-    assert status == 400 and "no job is open" in data["error"]
+    assert status == 400 and "there is no job 'report.html'" in data["error"]
+    status, data = request(server, "/job/nojob/report.html")
+    assert status == 400 and "there is no job 'nojob'" in data["error"]
     root = tmp_path / "root"
     root.mkdir()
     (root / "out").symlink_to(tmp_path)
@@ -438,7 +446,8 @@ def test_calibration_over_temperature_on_the_page(server: UiServer, tmp_path: Pa
     assert view["temperatures_c"] == [-10.0, 10.0, 35.0, 60.0, 85.0]
     assert "report/thermal.png" in view["plots"]
     assert view["units"]["gyro.bias_deg_h"] == "deg/h"
-    report = (server.session.calibration_dir / "report" / "calibration_report.md").read_text()
+    (report_file,) = (server.session.workdir / "calibration").glob("*/report/*_report.md")
+    report = report_file.read_text()
     assert "## Over temperature" in report
 
 
@@ -464,6 +473,60 @@ def test_well_name_is_bounded(server: UiServer) -> None:
                                                          "altitude": "0"})  # fmt: skip
         assert status == 400 and words in data["error"] and data["error"].startswith("Well:")
     assert not (server.session.jobs_dir / "j").exists()
+
+
+def in_tab(srv: UiServer, tab: str, path: str, body: dict | None = None) -> tuple[int, dict]:
+    """A request from one browser tab (the page's tab id header)."""
+    headers = {"X-Boretrace-Tab": tab} | ({"X-CSRF-Token": srv.session.token} if body else {})
+    return request(srv, path, body, headers)
+
+
+def test_each_tab_acts_on_its_own_job(server: UiServer, db_jobs, monkeypatch) -> None:
+    """Tab 1 opens rig-job-1, tab 2 opens second-job; tab 1 (still showing rig-job-1)
+    exports into rig-job-1, and a request naming another job than its tab's is refused."""
+    jobs = server.session.jobs_dir
+    for name in ("rig-job-1", "second-job"):
+        shutil.copytree(db_jobs.job, jobs / name)
+    assert in_tab(server, "t1", "/api/job/open", {"name": "rig-job-1"})[0] == 200
+    assert in_tab(server, "t2", "/api/job/open", {"name": "second-job"})[0] == 200
+    code, d = in_tab(server, "t1", "/api/export", {"format": "csv", "job": "rig-job-1"})
+    assert code == 200 and d["path"] == "rig-job-1/exports/records.csv", d
+    assert (jobs / "rig-job-1" / "exports" / "records.csv").is_file()
+    assert not (jobs / "second-job" / "exports").exists()
+    code, d = in_tab(server, "t1", "/api/export", {"format": "csv", "job": "second-job"})
+    assert code == 409
+    assert d["error"] == "this tab has job rig-job-1 open, not second-job: reload the page"
+    assert not (jobs / "second-job" / "exports").exists()
+    assert in_tab(server, "t1", "/api/job?job=second-job")[0] == 409
+    assert in_tab(server, "t1", "/api/job?job=rig-job-1")[1]["name"] == "rig-job-1"
+    assert in_tab(server, "t2", "/api/job?job=second-job")[1]["name"] == "second-job"
+    assert in_tab(server, "t1", "/api/state")[1]["job"] == "rig-job-1"
+    assert in_tab(server, "t2", "/api/state")[1]["job"] == "second-job"
+    code, d = in_tab(server, "t3", "/api/job?job=rig-job-1")  # a tab that opened nothing
+    assert code == 400 and "no job is open" in d["error"]
+    with urllib.request.urlopen(server.url + "job/rig-job-1/exports/records.csv") as r:
+        assert r.status == 200 and b"," in r.read()
+
+    release = threading.Event()
+    processed: list[Path] = []
+
+    def process_job(folder, **_):
+        processed.append(folder)
+        release.wait(30)
+        raise InputError("stopped by the test")
+
+    monkeypatch.setattr(api, "process_job", process_job)
+    try:
+        code, task = in_tab(server, "t1", "/api/process", {"job": "rig-job-1"})
+        assert code == 200 and task["job"] == "rig-job-1"
+        code, d = in_tab(server, "t2", "/api/process", {"job": "second-job"})
+        assert code == 409 and "a process of job rig-job-1 is running" in d["error"]
+        again = in_tab(server, "t1", "/api/process", {"job": "rig-job-1"})[1]  # a double click
+        assert again["started"] == task["started"]
+    finally:
+        release.set()
+    assert wait_task(server, "process")["state"] == "failed"
+    assert processed == [jobs / "rig-job-1"]
 
 
 def test_plan_view_keeps_its_axis_titles() -> None:
@@ -779,5 +842,5 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
                 print(f"  {step:<52} {seconds:6.1f} s")
         finally:
             browser.close()
-    runs = list((server.session.job_dir() / "runs").glob("*/report/index.html"))
+    runs = list((server.session.jobs_dir / "demo-job" / "runs").glob("*/report/index.html"))
     assert len(runs) == 1  # the double click processed once

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 from db_jobs import WELL
-from test_web import CHROMIUM, SHOTS, _browser, _watch
+from test_web import CHROMIUM, SHOTS, _browser, _watch, serial_ports, simulated_tool
 
 from boretrace.db import workflow
 from boretrace.db.engine import open_database
@@ -85,6 +85,12 @@ def field_db(field_template, tmp_path) -> Path:
 
 
 @pytest.fixture
+def tool(tmp_path):
+    """A simulated tool on its own pseudo-terminal."""
+    yield from simulated_tool(tmp_path)
+
+
+@pytest.fixture
 def clock() -> Clock:
     return Clock()
 
@@ -106,14 +112,16 @@ def local(field_db, tmp_path, monkeypatch) -> Iterator[UiServer]:
 class Client:
     """A browser-like client: keeps the session cookie and the page's CSRF token."""
 
-    def __init__(self, srv: UiServer) -> None:
+    def __init__(self, srv: UiServer, tab: str = "tab-1") -> None:
         self.srv = srv
+        self.tab = tab
         self.cookie: str | None = None
         self.token = srv.session.token
         self.set_cookie: list[str] = []
 
     def request(self, path: str, body: dict | None = None) -> tuple[int, dict]:
         headers = {"X-CSRF-Token": self.token} if body is not None else {}
+        headers["X-Boretrace-Tab"] = self.tab
         if self.cookie:
             headers["Cookie"] = f"{auth.COOKIE}={self.cookie}"
         data = None if body is None else json.dumps(body).encode()
@@ -307,6 +315,45 @@ def test_the_cookie_and_the_csrf_token_belong_to_the_session(team: UiServer) -> 
     assert c.request("/api/wells")[0] == 401
 
 
+def test_the_tool_and_the_job_belong_to_the_user(team, tool, monkeypatch, db_jobs) -> None:
+    """On a team server ann's requests act on her tab's job, never on the job cid opened;
+    the tool is locked to ann who connected it (cid sees who has it and cannot drive,
+    erase or take it) until she disconnects; cid's sign-out frees it again."""
+    serial_ports(monkeypatch, tool.pc)
+    ann, cid = Client(team), Client(team)
+    assert ann.sign_in("ann")[0] == 200 and cid.sign_in("cid")[0] == 200
+    for name in ("cid-job", "ann-job"):
+        shutil.copytree(db_jobs.job, team.session.jobs_dir / name)
+    assert cid.request("/api/job/open", {"name": "cid-job"})[0] == 200
+    code, d = ann.request("/api/job?job=cid-job")
+    assert code == 400 and "no job is open" in d["error"]
+    assert ann.request("/api/state")[1]["job"] is None
+    assert ann.request("/api/job/open", {"name": "ann-job"})[0] == 200
+    code, d = ann.request("/api/db/add-run", {"run": db_jobs.run_in, "job": "cid-job"})
+    assert code == 409 and "this tab has job ann-job open, not cid-job" in d["error"]
+    assert cid.request("/api/state")[1]["job"] == "cid-job"
+
+    assert ann.request("/api/ports", {})[0] == 200
+    code, d = ann.request("/api/connect", {"port": tool.pc})
+    assert code == 200 and d["owner"] == "ann"
+    assert cid.request("/api/state")[1]["link"] == {"port": tool.pc, "owner": "ann", "mine": False}
+    assert ann.request("/api/state")[1]["link"]["mine"] is True
+    held = f"the tool on {tool.pc} is connected by ann"
+    for path, body in (("/api/erase", {"confirm": "erase"}), ("/api/disarm", {}),
+                       ("/api/status", {}), ("/api/connect", {"port": tool.pc}),
+                       ("/api/disconnect", {}), ("/api/download", {"job": "cid-job"})):  # fmt: skip
+        code, d = cid.request(path, body)
+        assert code == 409 and held in d["error"], (path, d)
+    assert ann.request("/api/status", {})[0] == 200
+    assert ann.request("/api/disconnect", {})[0] == 200
+    assert cid.request("/api/connect", {"port": tool.pc})[0] == 200
+    code, d = ann.request("/api/erase", {"confirm": "erase"})
+    assert code == 409 and "connected by cid" in d["error"]
+    assert cid.request("/api/signout", {})[0] == 200
+    assert team.session.link is None
+    assert ann.request("/api/connect", {"port": tool.pc})[0] == 200
+
+
 def test_the_command_line_adds_users(field_db) -> None:
     from click.testing import CliRunner
 
@@ -440,10 +487,10 @@ def test_the_job_page_adds_its_run_to_the_default_database(db_jobs, tmp_path, mo
         c = Client(srv)
         assert c.request("/api/job/open", {"name": "gt7"})[0] == 200
         assert not (work / "boretrace.db").exists()
-        code, d = c.request("/api/db/add-run", {"run": db_jobs.run_in})
+        code, d = c.request("/api/db/add-run", {"run": db_jobs.run_in, "job": "gt7"})
         assert code == 200 and d["message"] == f"added run 1 (draft) from {db_jobs.run_in}"
         assert (work / "boretrace.db").is_file()
-        code, d = c.request("/api/db/add-run", {"run": db_jobs.run_in})
+        code, d = c.request("/api/db/add-run", {"run": db_jobs.run_in, "job": "gt7"})
         assert code == 400 and "already in the database as run 1" in d["error"]
         (site,) = c.request("/api/wells")[1]["sites"]
         run = site["wells"][0]["wellbores"][0]["runs"][0]

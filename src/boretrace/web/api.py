@@ -36,10 +36,10 @@ from ..uncertainty.model import builtin_models
 from .forms import config_from_form, number, optional_number, text, upload
 from .paths import confined, safe_name
 from .plots import run_view
-from .session import Session, iso
+from .session import Caller, Session, iso
 from .tasks import Task
 
-Handler = Callable[[Session, dict[str, Any]], dict[str, Any]]
+Handler = Callable[[Session, dict[str, Any], Caller], dict[str, Any]]
 NOMINAL_CAPACITY = 1024  # records of the paper's 64 KiB memory, until a tool is connected
 MAX_RAMPS = 8
 HEAT_PLAN_FILES = {
@@ -53,15 +53,15 @@ HEAT_PLAN_FILES = {
 # ---- the page's state and the demo ----
 
 
-def state(s: Session, _: dict[str, Any]) -> dict[str, Any]:
-    return s.state()
+def state(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
+    return s.state(c)
 
 
-def tasks(s: Session, _: dict[str, Any]) -> dict[str, Any]:
-    return s.tasks.view()
+def tasks(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
+    return s.tasks.view(c.sid)
 
 
-def demo(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def demo(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Switch the demo instrument on (a task of some 15 s: its state is the answer) or off
     (the page's state is the answer)."""
     if body.get("on"):
@@ -71,11 +71,13 @@ def demo(s: Session, body: dict[str, Any]) -> dict[str, Any]:
             s.scan(_port_names(s))
             return {"message": "demo instrument running: its port is in the list"}
 
-        return s.tasks.start("demo", work).as_dict()
-    if s.tasks.running("demo"):
+        return s.tasks.start(c.sid, "demo", work).as_dict()
+    if s.tasks.running(None, "demo"):
         raise InputError("the demo instrument is starting: switch it off when it has started")
+    if s.demo is not None and s.link is not None and s.link.port == s.demo.port:
+        s.check_holder(c)
     s.set_demo(False)
-    return s.state()
+    return s.state(c)
 
 
 # ---- the tool ----
@@ -88,24 +90,30 @@ def _port_names(s: Session) -> list[str]:
     return names
 
 
-def ports(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def ports(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Ask every serial port (and the simulator's) for INFO; only those that answer can be
     connected."""
     found = s.scan(_port_names(s))
     return {"ports": [{"port": p, "tool": d} for p, d in found.items()]}
 
 
-def connect(s: Session, body: dict[str, Any]) -> dict[str, Any]:
-    view = s.connect(text(body, "port"))
+def connect(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
+    view = s.connect(c, text(body, "port"))
     return view | {"message": f"connected to {view['port']}"}
 
 
-def info(s: Session, _: dict[str, Any]) -> dict[str, Any]:
-    with s.device() as link:
+def disconnect(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
+    """Close the caller's link: the tool is free for other users."""
+    s.disconnect(c)
+    return s.state(c) | {"message": "disconnected"}
+
+
+def info(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
+    with s.device(c) as link:
         return s.remember(link)
 
 
-def defaults(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def defaults(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The forms' starting values: the demo's schedule, or a short continuous one; the
     processing choices."""
     now = s.pc_now()
@@ -154,7 +162,7 @@ def _plan(s: Session, cfg: Config, now: int, battery_wh: float) -> dict[str, Any
     }
 
 
-def check(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def check(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The firmware's verdict on the form (Config.problem), the plan and what Arm will do."""
     cfg = config_from_form(body)
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
@@ -171,7 +179,7 @@ def check(s: Session, body: dict[str, Any]) -> dict[str, Any]:
     return {"verdict": verdict, "reason": "", "plan": plan}
 
 
-def save(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def save(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Send the PC's time, then the configuration; record both in the open job."""
     cfg = config_from_form(body)
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
@@ -179,12 +187,13 @@ def save(s: Session, body: dict[str, Any]) -> dict[str, Any]:
     reason = cfg.problem(now)
     if reason:
         raise InputError(f"the tool would refuse this: {CONFIG_REASON[reason]}", field="mode")
-    with s.device() as link:
+    with s.device(c) as link:
         link.client.set_time(now)
         link.client.set_config(cfg)
-        if s.job_name is not None:
-            clock_check(link.client, s.job_dir(), s.pc_now)
-            update_job(s.job_dir(), settings=dataclasses.asdict(cfg))
+        if body.get("job") is not None:
+            job = s.job_dir(c, body.get("job"))
+            clock_check(link.client, job, s.pc_now)
+            update_job(job, settings=dataclasses.asdict(cfg))
         view = s.remember(link)
     return view | {
         "message": f"saved; the tool clock was set to {iso(now)}",
@@ -198,7 +207,7 @@ def _status_view(link_status: Any) -> dict[str, Any]:
     return out
 
 
-def heat_plan(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def heat_plan(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The module's temperature over the planned run in its flask (planning.check_plan, as
     `boretrace plan run`): the demo's well, run plan and flask, or uploaded files. Arm
     refuses while the last heat plan has warnings."""
@@ -209,29 +218,33 @@ def heat_plan(s: Session, body: dict[str, Any]) -> dict[str, Any]:
             raise InputError("the demo instrument is off: load the files instead", field="demo")
         well, run_plan, flask = s.demo.inputs.well, s.demo.inputs.run, s.demo.inputs.flask
     else:
-        files = {key: _save_upload(s, body, key, name) for key, name in HEAT_PLAN_FILES.items()}
+        files = {key: _save_upload(s, c, body, key, name) for key, name in HEAT_PLAN_FILES.items()}
         well = read_well(files["well_csv"], files["well_json"])
         run_plan, flask = read_run(files["run_json"]), read_flask(files["flask_json"])
     pred = check_plan(run_plan, borehole_along(well, well_profile(well)), flask, limit, battery)
-    s.heat_plan = {"lines": pred.summary(), "warnings": pred.warnings, "ok": pred.ok}
+    plan = s.heat_plans[c.user] = {
+        "lines": pred.summary(),
+        "warnings": pred.warnings,
+        "ok": pred.ok,
+    }
     verdict = (
         "the heat plan is within the limit and the battery"
         if pred.ok
         else ("the heat plan has warnings: Arm will refuse")
     )
-    return s.heat_plan | {"message": verdict}
+    return plan | {"message": verdict}
 
 
-def arm(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def arm(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Arm the configured schedule (refused while the plan or the heat plan has warnings,
     unless forced). Arming an armed tool changes nothing and says so (a double click is
     harmless)."""
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
-    heat = s.heat_plan
+    heat = s.heat_plans.get(c.user)
     if heat is not None and not heat["ok"] and not body.get("force"):
         message = "not armed: the heat plan says " + "; ".join(heat["warnings"])
         raise InputError(message, field="force")
-    with s.device() as link:
+    with s.device(c) as link:
         st = link.client.status()
         if st.state in ("armed", "measuring"):
             link.status = _status_view(st)
@@ -250,16 +263,16 @@ def arm(s: Session, body: dict[str, Any]) -> dict[str, Any]:
     return view | {"message": f"armed; first measurement {iso(first)}"}
 
 
-def disarm(s: Session, _: dict[str, Any]) -> dict[str, Any]:
-    with s.device() as link:
+def disarm(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
+    with s.device(c) as link:
         link.client.disarm()
         link.status = _status_view(link.client.status())
         view = s.remember(link)
     return view | {"message": "disarmed (records are kept)"}
 
 
-def status(s: Session, _: dict[str, Any]) -> dict[str, Any]:
-    with s.device() as link:
+def status(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
+    with s.device(c) as link:
         st = link.client.status()
         link.status = _status_view(st)
         if s.demo is not None and st.state in ("done", "full"):
@@ -268,11 +281,11 @@ def status(s: Session, _: dict[str, Any]) -> dict[str, Any]:
         return link.view()
 
 
-def erase(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def erase(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Erase the tool's records: the page must send ``confirm: "erase"``."""
     if body.get("confirm") != "erase":
         raise InputError("erasing needs the confirmation (download first!)", field="confirm")
-    with s.device() as link:
+    with s.device(c) as link:
         epoch = link.client.erase()
         view = s.remember(link)
     return view | {"message": f"erased; the log is empty (epoch {epoch})"}
@@ -281,9 +294,11 @@ def erase(s: Session, body: dict[str, Any]) -> dict[str, Any]:
 # ---- read data ----
 
 
-def download(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def download(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Download the tool into the open job (a task; a second click returns the same)."""
-    job = s.job_dir()
+    job_name = body.get("job")
+    job = s.job_dir(c, job_name)
+    s.check_holder(c)
     if s.link is None:
         raise InputError("not connected: scan the ports and connect", field="port")
 
@@ -304,52 +319,53 @@ def download(s: Session, _: dict[str, Any]) -> dict[str, Any]:
         task.progress("done", len(recs), len(recs))
         return {"message": f"{len(recs)} records downloaded and verified"}
 
-    return s.tasks.start("download", work).as_dict()
+    return s.tasks.start(c.sid, "download", work, job_name).as_dict()
 
 
-def records(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def records(s: Session, query: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The downloaded records as table columns."""
-    raw = read_job(s.job_dir()).file(RECORDS_FILE)
+    raw = read_job(s.job_dir(c, query.get("job"))).file(RECORDS_FILE)
     if not raw.exists():
         return {"columns": {}, "count": 0}
     recs = read_records(raw)
     return {"columns": record_columns(recs), "count": len(recs)}
 
 
-def export(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def export(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The records as TXT (the paper's layout) or CSV, into JOB/exports/."""
     fmt = body.get("format")
     if fmt not in ("txt", "csv"):
         raise InputError("choose txt or csv", field="format")
     rel = f"exports/records.{fmt}"
-    n = export_records(s.job_dir(), s.job_dir() / rel, fmt)
-    return {"message": f"wrote {n} records", "path": rel}
+    job = s.job_dir(c, body.get("job"))
+    n = export_records(job, job / rel, fmt)
+    return {"message": f"wrote {n} records", "path": f"{job.name}/{rel}"}
 
 
 # ---- calibration ----
 
 
-def _save_upload(s: Session, body: dict[str, Any], key: str, name: str) -> Path:
+def _save_upload(s: Session, c: Caller, body: dict[str, Any], key: str, name: str) -> Path:
     """The uploaded file ``key`` written to ``uploads/name``; its own name is remembered so
     that messages name the file the user chose."""
     user_name, content = upload(body, key)
-    path = s.uploads_dir / name
+    path = s.uploads_dir(c) / name
     path.parent.mkdir(parents=True, exist_ok=True)
     write_text(path, content)
     s.upload_names[str(path)] = user_name
     return path
 
 
-def calibrate(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def calibrate(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Calibrate from the uploaded six-position and rotation tables (one temperature or
     several, with ramp runs) at the given site: a task."""
-    six_path = _save_upload(s, body, "six_position", "six_position.csv")
-    rot_path = _save_upload(s, body, "rotation", "rotation.csv")
+    six_path = _save_upload(s, c, body, "six_position", "six_position.csv")
+    rot_path = _save_upload(s, c, body, "rotation", "rotation.csv")
     ramps = body.get("ramps") or []
     if not isinstance(ramps, list) or len(ramps) > MAX_RAMPS:
         raise InputError(f"give at most {MAX_RAMPS} ramp runs", field="ramps")
     ramp_paths = [
-        _save_upload(s, {"ramp": r}, "ramp", f"ramp_{k + 1}.csv") for k, r in enumerate(ramps)
+        _save_upload(s, c, {"ramp": r}, "ramp", f"ramp_{k + 1}.csv") for k, r in enumerate(ramps)
     ]
     try:
         site = Site(number(body, "latitude", lo=-90, hi=90), number(body, "height"))
@@ -364,7 +380,7 @@ def calibrate(s: Session, body: dict[str, Any]) -> dict[str, Any]:
     order = None if order_text == "auto" else int(order_text)
 
     def work(task: Task) -> dict[str, Any]:
-        folder = s.calibration_dir
+        folder = s.calibration_dir(c)
         run = calibrate_files(
             six_path,
             rot_path,
@@ -378,16 +394,16 @@ def calibrate(s: Session, body: dict[str, Any]) -> dict[str, Any]:
         )
         return {"message": f"calibration {run.status}", "status": run.status}
 
-    return s.tasks.start("calibrate", work).as_dict()
+    return s.tasks.start(c.sid, "calibrate", work).as_dict()
 
 
-def calibration_view(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def calibration_view(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The prepared calibration: status, checks, coefficients with units, plots."""
-    path = s.calibration_dir / "cal.json"
+    path = s.calibration_dir(c) / "cal.json"
     if not path.exists():
         return {"ready": False}
     model, doc = read_calibration(path)
-    report = s.calibration_dir / "report"
+    report = s.calibration_dir(c) / "report"
     plots = [f"report/{p}" for p in ("residuals.png", "closure.png", "thermal.png")]
     steps = (doc.get("thermal") or {}).get("steps") or []
     return {
@@ -401,30 +417,30 @@ def calibration_view(s: Session, _: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def save_calibration(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def save_calibration(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Copy the prepared cal.json into the open job (audited)."""
-    source = s.calibration_dir / "cal.json"
+    source = s.calibration_dir(c) / "cal.json"
     if not source.exists():
         raise InputError("calibrate first")
-    job = s.job_dir()
+    job = s.job_dir(c, body.get("job"))
     copy_in(source, job / CAL_FILE)
     append_audit(job, "ui calibration", [source], [job / CAL_FILE], {})
-    return {"message": f"saved {CAL_FILE} into job {s.job_name}"}
+    return {"message": f"saved {CAL_FILE} into job {job.name}"}
 
 
 # ---- job ----
 
 
-def jobs(s: Session, _: dict[str, Any]) -> dict[str, Any]:
+def jobs(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
     found = sorted(p.parent.name for p in s.jobs_dir.glob("*/job.json"))
-    return {"jobs": found, "open": s.job_name}
+    return {"jobs": found, "open": s.open_job_of(c)}
 
 
-def create_job(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def create_job(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """A new job from the prepared calibration and the site."""
     name = safe_name(text(body, "name"), "name")
     well = text(body, "well")
-    cal = s.calibration_dir / "cal.json"
+    cal = s.calibration_dir(c) / "cal.json"
     if not cal.exists():
         raise InputError("calibrate first (Calibration page): a job needs its calibration")
     if (s.jobs_dir / name).exists():
@@ -440,22 +456,24 @@ def create_job(s: Session, body: dict[str, Any]) -> dict[str, Any]:
         number(body, "altitude"),
         accept_failed_calibration=bool(body.get("accept_failed")),
     )
-    s.job_name = name
-    return job(s, {}) | {"message": f"created job {name}"}
+    s.open_job(c, name)
+    return job(s, {"job": name}, c) | {"message": f"created job {name}"}
 
 
-def open_job(s: Session, body: dict[str, Any]) -> dict[str, Any]:
-    s.open_job(text(body, "name"))
-    return job(s, {}) | {"message": f"opened job {s.job_name}"}
+def open_job(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
+    """Open a job in the caller's tab (other tabs keep theirs)."""
+    name = text(body, "name")
+    s.open_job(c, name)
+    return job(s, {"job": name}, c) | {"message": f"opened job {name}"}
 
 
-def job(s: Session, _: dict[str, Any]) -> dict[str, Any]:
-    """The open job: set-up, what it has, its processing runs."""
-    folder = s.job_dir()
+def job(s: Session, query: dict[str, Any], c: Caller) -> dict[str, Any]:
+    """The tab's open job: set-up, what it has, its processing runs."""
+    folder = s.job_dir(c, query.get("job"))
     j = read_job(folder)
     runs = sorted(p.name for p in (folder / "runs").glob("*") if (p / "run.json").exists())
     return {
-        "name": s.job_name,
+        "name": folder.name,
         "well": j.well,
         "site": [j.latitude_deg, j.longitude_deg, j.height_m],
         "has_records": j.file(RECORDS_FILE).exists(),
@@ -465,11 +483,12 @@ def job(s: Session, _: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def depth(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def depth(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Check the uploaded winch depth log and copy it into the job."""
-    path = _save_upload(s, body, "depth_log", "depth_log.csv")
-    target = add_depth(s.job_dir(), path, replace=bool(body.get("replace")))
-    return job(s, {}) | {"message": f"added {target.relative_to(s.job_dir()).as_posix()}"}
+    folder = s.job_dir(c, body.get("job"))
+    path = _save_upload(s, c, body, "depth_log", "depth_log.csv")
+    target = add_depth(folder, path, replace=bool(body.get("replace")))
+    return job(s, body, c) | {"message": f"added {target.relative_to(folder).as_posix()}"}
 
 
 def _intervals(body: dict[str, Any]) -> list[float] | None:
@@ -484,7 +503,7 @@ def _intervals(body: dict[str, Any]) -> list[float] | None:
     return values
 
 
-def _save_offsets(s: Session, body: dict[str, Any]) -> Path | None:
+def _save_offsets(s: Session, c: Caller, body: dict[str, Any], job: Path) -> Path | None:
     """The offset wells the page uploaded (a WELLS.csv and the survey and model files it
     lists, matched by file name) laid out as WELLS.csv names them under uploads/offsets/;
     None when none were given."""
@@ -497,10 +516,10 @@ def _save_offsets(s: Session, body: dict[str, Any]) -> Path | None:
     wells = next((f for n, f in by_name.items() if n.lower() == "wells.csv"), None)
     if wells is None:
         raise InputError("the offset wells need their WELLS.csv among the files", field="offsets")
-    folder = s.uploads_dir / "offsets"
+    folder = s.uploads_dir(c) / "offsets"
     shutil.rmtree(folder, ignore_errors=True)
-    wells_path = _save_upload(s, {"offsets": wells}, "offsets", "offsets/WELLS.csv")
-    job_well = read_job(s.job_dir()).well
+    wells_path = _save_upload(s, c, {"offsets": wells}, "offsets", "offsets/WELLS.csv")
+    job_well = read_job(job).well
     for well, listed in listed_names(wells_path):
         chosen = by_name.get(PurePosixPath(listed).name)
         if chosen is None and well == job_well:
@@ -508,15 +527,17 @@ def _save_offsets(s: Session, body: dict[str, Any]) -> Path | None:
         if chosen is None:
             raise InputError(f"WELLS.csv lists {listed}: choose that file too", field="offsets")
         target = confined(folder, listed)
-        _save_upload(s, {"offsets": chosen}, "offsets", str(target.relative_to(s.uploads_dir)))
+        rel = str(target.relative_to(s.uploads_dir(c)))
+        _save_upload(s, c, {"offsets": chosen}, "offsets", rel)
     return wells_path
 
 
-def process(s: Session, body: dict[str, Any]) -> dict[str, Any]:
+def process(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Process the open job with the page's options (and the offset wells, for the
     clearance): a task (a double click runs once)."""
-    folder = s.job_dir()
-    offsets = _save_offsets(s, body)
+    job_name = body.get("job")
+    folder = s.job_dir(c, job_name)
+    offsets = _save_offsets(s, c, body, folder)
     leg = body.get("leg", "in")
     if leg not in LEGS:
         raise InputError(f"choose {' or '.join(LEGS)}", field="leg")
@@ -548,16 +569,17 @@ def process(s: Session, body: dict[str, Any]) -> dict[str, Any]:
             f"in/out comparison {result.comparison['status']}",
         }
 
-    return s.tasks.start("process", work).as_dict()
+    return s.tasks.start(c.sid, "process", work, job_name).as_dict()
 
 
-def run(s: Session, query: dict[str, Any]) -> dict[str, Any]:
+def run(s: Session, query: dict[str, Any], c: Caller) -> dict[str, Any]:
     """One processing run: station table, plots, exports, report."""
     rid = safe_name(text(query, "id"), "id")
-    folder = s.job_dir() / "runs" / rid
+    job = s.job_dir(c, query.get("job"))
+    folder = job / "runs" / rid
     if not (folder / "run.json").exists():
         raise InputError(f"there is no run {rid!r}", field="id")
-    return run_view(folder, f"runs/{rid}")
+    return run_view(folder, f"{job.name}/runs/{rid}")
 
 
 NEEDS: dict[str, str | None] = {"/api/check": None}
@@ -580,6 +602,7 @@ POST: dict[str, Handler] = {
     "/api/demo": demo,
     "/api/ports": ports,
     "/api/connect": connect,
+    "/api/disconnect": disconnect,
     "/api/info": info,
     "/api/status": status,
     "/api/check": check,

@@ -43,11 +43,13 @@ from .auth import (
 )
 from .messages import for_page
 from .paths import confined
-from .session import Session
+from .session import TAB, Caller, JobMismatch, Session, ToolHeld
+from .tasks import TaskOfAnotherJob
 
 STATIC = resources.files(__package__) / "static"
 MAX_BODY = 50_000_000
 TOKEN_HEADER = "HTTP_X_CSRF_TOKEN"
+TAB_HEADER = "HTTP_X_BORETRACE_TAB"
 THREADS = 8
 """Worker threads: a long action (calibrate, process) runs in a task thread of its own,
 so these only answer requests, and a device request waits only for its device."""
@@ -94,9 +96,8 @@ class UiApp:
             status, body, ctype = exc.status, _json({"error": str(exc)}), "application/json"
             if exc.status == HTTPStatus.METHOD_NOT_ALLOWED:
                 extra.append(("Allow", "GET, HEAD, POST"))
-        except (RoleRefused, SignInRefused) as exc:
-            code = HTTPStatus.FORBIDDEN if isinstance(exc, RoleRefused) else HTTPStatus(429)
-            status, body, ctype = code, _json({"error": exc.message}), _JSON
+        except (RoleRefused, SignInRefused, JobMismatch, ToolHeld, TaskOfAnotherJob) as exc:
+            status, body, ctype = _REFUSAL[type(exc)], _json({"error": exc.message}), _JSON
         except InputError as exc:
             message = for_page(exc, self.session.upload_names)
             status, body, ctype = HTTPStatus.BAD_REQUEST, _json({"error": message}), _JSON
@@ -150,6 +151,8 @@ class UiApp:
                 if not auth.team:
                     raise InputError("this page runs on this computer: there is no sign-in")
                 auth.sign_out(who.sid if who else None)
+                if who is not None:
+                    self.session.release(who.user)
                 return HTTPStatus.OK, _json({"message": "signed out"}), _JSON, [cookie_header(None)]
             return (*self._post(path, environ, who), [])
         raise Answer(HTTPStatus.METHOD_NOT_ALLOWED, f"method {method} is not used here")
@@ -188,36 +191,40 @@ class UiApp:
             return _file(Path(str(STATIC / "favicon.svg")))
         if path.startswith("/static/"):
             return _file(confined(Path(str(STATIC)), path.removeprefix("/static/")))
-        if path.startswith("/job/"):
-            return _file(confined(session.job_dir(), path.removeprefix("/job/")))
+        caller = _caller(environ, who)
+        if path.startswith("/job/"):  # /job/<job name>/<file in it>
+            name, _, rest = path.removeprefix("/job/").partition("/")
+            return _file(confined(session.job_folder(name), rest))
         if path.startswith("/calibration/"):
-            return _file(confined(session.calibration_dir, path.removeprefix("/calibration/")))
+            rest = path.removeprefix("/calibration/")
+            return _file(confined(session.calibration_dir(caller), rest))
         if path.startswith("/demo/"):
             if session.demo is None:
                 raise InputError("the demo is off")
             return _file(session.demo.file(path.removeprefix("/demo/")))
         query = {k: v[-1] for k, v in parse_qs(environ.get("QUERY_STRING", "")).items()}
         if path in wells.GET:
-            return HTTPStatus.OK, _json(wells.GET[path](session, query, who)), _JSON
+            return HTTPStatus.OK, _json(wells.GET[path](session, query, caller)), _JSON
         handler = api.GET.get(path)
         if handler is None:
             if path in api.POST or path in wells.POST:
                 raise Answer(HTTPStatus.METHOD_NOT_ALLOWED, f"{path} is a POST action")
             raise Answer(HTTPStatus.NOT_FOUND, f"no such page: {path}")
-        return HTTPStatus.OK, _json(handler(session, query)), _JSON
+        return HTTPStatus.OK, _json(handler(session, query, caller)), _JSON
 
     def _post(
         self, path: str, environ: dict[str, Any], who: Who | None
     ) -> tuple[HTTPStatus, bytes, str]:
+        caller = _caller(environ, who)
         if path in wells.POST:
             permission, action = wells.POST[path]
             who.require(permission)
-            return HTTPStatus.OK, _json(action(self.session, self._body(environ), who)), _JSON
+            return HTTPStatus.OK, _json(action(self.session, self._body(environ), caller)), _JSON
         handler = api.POST.get(path)
         if handler is None:
             raise Answer(HTTPStatus.NOT_FOUND, "no such action")
         who.require(api.NEEDS.get(path, "survey"))
-        return HTTPStatus.OK, _json(handler(self.session, self._body(environ))), _JSON
+        return HTTPStatus.OK, _json(handler(self.session, self._body(environ), caller)), _JSON
 
     def _body(self, environ: dict[str, Any]) -> dict[str, Any]:
         try:
@@ -237,6 +244,26 @@ class UiApp:
 
 
 _JSON = "application/json"
+_REFUSAL = {
+    RoleRefused: HTTPStatus.FORBIDDEN,
+    SignInRefused: HTTPStatus.TOO_MANY_REQUESTS,
+    JobMismatch: HTTPStatus.CONFLICT,
+    ToolHeld: HTTPStatus.CONFLICT,
+    TaskOfAnotherJob: HTTPStatus.CONFLICT,
+}
+"""Refusals that are not bad input, with their HTTP status."""
+
+
+def _caller(environ: dict[str, Any], who: Who | None) -> Caller:
+    """The signed-in user (or the local one) and the request's browser tab."""
+    tab = str(environ.get(TAB_HEADER, ""))
+    if tab and not TAB.fullmatch(tab):
+        raise InputError("the request's tab id is not one the page makes", field="tab")
+    if who is None:
+        raise Answer(HTTPStatus.UNAUTHORIZED, NOT_SIGNED_IN)
+    return Caller(who, tab)
+
+
 NOT_SIGNED_IN = "not signed in, or the session has expired: sign in again"
 PUBLIC = ("/", "/index.html", "/favicon.ico")
 

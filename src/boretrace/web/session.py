@@ -1,11 +1,16 @@
-"""The page's state: the work folder, the open job, the tool link and what the tool last
-said, the demo, the tasks. One user, one browser. The tool has a lock of its own: a
-request that talks to it waits only for another request to the tool, never for a
-calibration or a processing run, and the page's other state is read without it."""
+"""The page's state: the work folder, the tool link and what the tool last said, the
+demo, and for each signed-in session and browser tab its open job, its calibration, its
+uploads, its heat plan and its tasks. Every request that acts on a job names it, and a
+job other than the one its tab has open is refused (a stale tab never writes into another
+job). The tool is locked to the user who connected it (others see who has it) until that
+user disconnects or signs out. The tool has a lock of its own: a request that talks to it
+waits only for another request to the tool, never for a calibration or a processing run,
+and the page's other state is read without it."""
 
 from __future__ import annotations
 
 import dataclasses
+import re
 import secrets
 import threading
 import time
@@ -20,7 +25,7 @@ from ..device.client import Client, DeviceError, LinkError
 from ..errors import InputError
 from ..job.folder import JOB_FILE
 from ..tables import format_time
-from .auth import Auth
+from .auth import Auth, Who
 from .demo import DemoInstrument
 from .messages import for_page
 from .paths import safe_name
@@ -45,6 +50,8 @@ class Link:
     info: dict[str, Any]
     tool_time: str | None
     status: dict[str, Any] | None = None
+    owner: str = ""
+    """The user who connected it: only they drive it until they disconnect."""
 
     def view(self) -> dict[str, Any]:
         return {
@@ -52,7 +59,46 @@ class Link:
             "info": self.info,
             "tool_time": self.tool_time,
             "status": self.status,
+            "owner": self.owner,
         }
+
+
+TAB = re.compile(r"[A-Za-z0-9_-]{1,64}")
+
+
+class JobMismatch(InputError):
+    """A request names a job other than the one its tab has open: HTTP 409."""
+
+
+class ToolHeld(InputError):
+    """The tool is connected by another user: HTTP 409."""
+
+
+@dataclass(frozen=True)
+class Caller:
+    """Who sent a request and from which browser tab (the page's ``X-Boretrace-Tab``
+    header: a random id kept in the tab's sessionStorage; "" for a client without one)."""
+
+    who: Who
+    tab: str = ""
+
+    @property
+    def user(self) -> str:
+        return self.who.user
+
+    @property
+    def role(self) -> str:
+        return self.who.role
+
+    @property
+    def sid(self) -> str:
+        return self.who.sid
+
+    def require(self, permission: str | None) -> None:
+        self.who.require(permission)
+
+    def view(self) -> dict[str, object]:
+        return self.who.view()
 
 
 @dataclass
@@ -64,10 +110,12 @@ class Session:
     allowed_hosts: set[str] = field(default_factory=set)
     link: Link | None = None
     scanned: dict[str, str | None] = field(default_factory=dict)
-    job_name: str | None = None
+    open_jobs: dict[tuple[str, str], str] = field(default_factory=dict)
+    """The job each (session, tab) has open."""
     demo: DemoInstrument | None = None
     upload_names: dict[str, str] = field(default_factory=dict)
-    heat_plan: dict[str, Any] | None = None
+    heat_plans: dict[str, dict[str, Any]] = field(default_factory=dict)
+    """The last heat plan of each user (Arm refuses while the user's has warnings)."""
     tool_lock: threading.Lock = field(default_factory=threading.Lock)
     state_lock: threading.Lock = field(default_factory=threading.Lock)
     db_url: str | None = None
@@ -105,27 +153,42 @@ class Session:
     def jobs_dir(self) -> Path:
         return self.workdir / "jobs"
 
-    @property
-    def calibration_dir(self) -> Path:
-        """The calibration being prepared (cal.json and its report), before it is saved."""
-        return self.workdir / "calibration"
+    def calibration_dir(self, c: Caller) -> Path:
+        """The user's calibration being prepared (cal.json and its report), before it is
+        saved into a job: ``calibration/<user>/``."""
+        return self.workdir / "calibration" / _folder_of(c.user)
 
-    @property
-    def uploads_dir(self) -> Path:
-        return self.workdir / "uploads"
+    def uploads_dir(self, c: Caller) -> Path:
+        """The user's last uploaded tables: ``uploads/<user>/``."""
+        return self.workdir / "uploads" / _folder_of(c.user)
 
-    def job_dir(self) -> Path:
-        """The open job's folder, or an InputError."""
-        if self.job_name is None:
-            raise InputError("no job is open: create or open one on the Job page")
-        return self.jobs_dir / self.job_name
+    def open_job_of(self, c: Caller) -> str | None:
+        """The job the caller's tab has open."""
+        return self.open_jobs.get((c.sid, c.tab))
 
-    def open_job(self, name: str) -> Path:
-        """Open an existing job by its folder name."""
+    def job_dir(self, c: Caller, named: Any) -> Path:
+        """The folder of the job the request names (``named``), which must be the one
+        the caller's tab has open: a tab showing one job never acts on another."""
+        current = self.open_job_of(c)
+        if current is None:
+            raise InputError("no job is open: create or open one on the Job page", field="job")
+        if named != current:
+            raise JobMismatch(
+                f"this tab has job {current} open, not {named}: reload the page", field="job"
+            )
+        return self.jobs_dir / current
+
+    def job_folder(self, name: str) -> Path:
+        """An existing job's folder by its name (files are read from any job)."""
         folder = self.jobs_dir / safe_name(name, "job")
         if not (folder / JOB_FILE).exists():
             raise InputError(f"there is no job {name!r}", field="job")
-        self.job_name = name
+        return folder
+
+    def open_job(self, c: Caller, name: str) -> Path:
+        """Open an existing job in the caller's tab."""
+        folder = self.job_folder(name)
+        self.open_jobs[(c.sid, c.tab)] = name
         return folder
 
     def pc_now(self) -> float:
@@ -134,14 +197,26 @@ class Session:
 
     # ---- the tool ----
 
+    def check_holder(self, c: Caller) -> None:
+        """Refused unless the link is free or the caller's own."""
+        link = self.link
+        if link is not None and link.owner != c.user:
+            raise ToolHeld(
+                f"the tool on {link.port} is connected by {link.owner}: it is theirs until "
+                "they disconnect",
+                field="port",
+            )
+
     @contextmanager
-    def device(self) -> Iterator[Link]:
-        """The open link, held alone; link and tool errors become InputErrors."""
-        if self.tasks.running("download"):
+    def device(self, c: Caller) -> Iterator[Link]:
+        """The caller's open link, held alone; link and tool errors become InputErrors."""
+        self.check_holder(c)
+        if self.tasks.running(None, "download"):
             raise InputError("the tool is busy downloading: wait until the download is done")
         if not self.tool_lock.acquire(timeout=LOCK_WAIT_S):
             raise InputError("the tool is busy with another request: try again")
         try:
+            self.check_holder(c)
             link = self.link
             if link is None:
                 raise InputError("not connected: scan the ports and connect", field="port")
@@ -178,9 +253,11 @@ class Session:
         self.scanned = found
         return found
 
-    def connect(self, port: str) -> dict[str, Any]:
-        """Open a link to a scanned port that answered as a tool; the earlier link stays
-        open until the new one has answered INFO."""
+    def connect(self, c: Caller, port: str) -> dict[str, Any]:
+        """Open a link to a scanned port that answered as a tool, locked to the caller;
+        the earlier link (the caller's own) stays open until the new one has answered
+        INFO."""
+        self.check_holder(c)
         if port not in self.scanned:
             raise InputError(f"{port} is not in the scan: scan the ports first", field="port")
         if self.scanned[port] is None:
@@ -189,9 +266,10 @@ class Session:
                 "tool is powered, then scan again",
                 field="port",
             )
-        if self.tasks.running("download"):
+        if self.tasks.running(None, "download"):
             raise InputError("a download is running: wait until it is done", field="port")
         with self.tool_lock:
+            self.check_holder(c)
             if self.link is not None and self.link.port == port:
                 return self.remember(self.link)
             try:
@@ -202,14 +280,23 @@ class Session:
                 raise InputError(f"{port} did not answer: {exc}", field="port") from None
             if self.link is not None:
                 self.link.client.close()
-            self.link = Link(port, client, dataclasses.asdict(info), iso(tool) if valid else None)
+            self.link = Link(port, client, dataclasses.asdict(info),
+                             iso(tool) if valid else None, owner=c.user)  # fmt: skip
             return self.link.view()
 
-    def disconnect(self) -> None:
+    def disconnect(self, c: Caller | None = None) -> None:
+        """Close the link (the caller's own; None: whoever's, as the server stops)."""
+        if c is not None:
+            self.check_holder(c)
         with self.tool_lock:
             if self.link is not None:
                 self.link.client.close()
             self.link = None
+
+    def release(self, user: str) -> None:
+        """The user signed out: their link is closed, the tool free for others."""
+        if self.link is not None and self.link.owner == user:
+            self.disconnect()
 
     # ---- demo and state ----
 
@@ -233,19 +320,31 @@ class Session:
             self.demo.stop()
             self.demo = None
 
-    def state(self) -> dict[str, Any]:
-        """Everything the page shows, so that a reload finds it again (no tool access)."""
+    def state(self, c: Caller) -> dict[str, Any]:
+        """Everything the caller's tab shows, so that a reload finds it again (no tool
+        access). Another user's link shows only its port and holder."""
         link = self.link
+        if link is None:
+            shown = None
+        elif link.owner == c.user:
+            shown = link.view() | {"mine": True}
+        else:
+            shown = {"port": link.port, "owner": link.owner, "mine": False}
         return {
             "demo": self.demo is not None,
             "demo_port": self.demo.port if self.demo else None,
-            "link": link.view() if link is not None else None,
+            "link": shown,
             "ports": [{"port": p, "tool": d} for p, d in self.scanned.items()],
-            "job": self.job_name,
-            "calibration": (self.calibration_dir / "cal.json").exists(),
-            "heat_plan": self.heat_plan,
-            "tasks": self.tasks.view(),
+            "job": self.open_job_of(c),
+            "calibration": (self.calibration_dir(c) / "cal.json").exists(),
+            "heat_plan": self.heat_plans.get(c.user),
+            "tasks": self.tasks.view(c.sid),
         }
+
+
+def _folder_of(user: str) -> str:
+    """A user's folder name (characters other than letters, digits, ``_ . -`` replaced)."""
+    return re.sub(r"[^\w.-]", "_", user).lstrip(".") or "_"
 
 
 def _describe(info: dict[str, Any]) -> str:

@@ -21,6 +21,9 @@ class Task:
     """One action's progress, written by its thread and read by the page."""
 
     name: str
+    job: str | None = None
+    """The job the task acts on (download, process), so that a tab of another job
+    neither shows it nor starts it again over a different job."""
     state: str = "running"  # running, done, failed
     step: str = ""
     done: int = 0
@@ -43,21 +46,34 @@ class Task:
 Work = Callable[[Task], dict[str, Any]]
 
 
+class TaskOfAnotherJob(InputError):
+    """The running task acts on another job than the request names: HTTP 409."""
+
+
 class Tasks:
-    """The session's tasks by name."""
+    """The tasks of every signed-in session, by session and name: one user's tasks are
+    neither shown to nor stopped by another."""
 
     def __init__(self, describe: Callable[[InputError], str]) -> None:
         self._describe = describe
         self._lock = threading.Lock()
-        self._tasks: dict[str, Task] = {}
+        self._tasks: dict[tuple[str, str], Task] = {}
 
-    def start(self, name: str, work: Work) -> Task:
-        """Run ``work`` in a thread as task ``name``, or return the one already running."""
+    def start(self, owner: str, name: str, work: Work, job: str | None = None) -> Task:
+        """Run ``work`` in a thread as task ``name`` of session ``owner`` (acting on
+        ``job``), or return the one already running (a double click); refused while
+        that one acts on another job (a tab of another job)."""
         with self._lock:
-            running = self._tasks.get(name)
+            running = self._tasks.get((owner, name))
             if running is not None and running.state == "running":
+                if running.job != job:
+                    raise TaskOfAnotherJob(
+                        f"a {name} of job {running.job} is running (in another tab): wait "
+                        "until it is done",
+                        field="job",
+                    )
                 return running
-            task = self._tasks[name] = Task(name)
+            task = self._tasks[(owner, name)] = Task(name, job)
         threading.Thread(target=self._run, args=(task, work), daemon=True).start()
         return task
 
@@ -75,13 +91,16 @@ class Tasks:
         finally:
             task.ended = time.time()
 
-    def running(self, name: str) -> bool:
-        task = self._tasks.get(name)
-        return task is not None and task.state == "running"
+    def running(self, owner: str | None, name: str) -> bool:
+        """Whether session ``owner``'s task ``name`` runs (None: anyone's)."""
+        return any(
+            t.state == "running" and key[1] == name and owner in (None, key[0])
+            for key, t in list(self._tasks.items())
+        )
 
-    def get(self, name: str) -> Task | None:
-        return self._tasks.get(name)
+    def get(self, owner: str, name: str) -> Task | None:
+        return self._tasks.get((owner, name))
 
-    def view(self) -> dict[str, dict[str, Any]]:
-        """Every task's state, for the page."""
-        return {name: t.as_dict() for name, t in list(self._tasks.items())}
+    def view(self, owner: str) -> dict[str, dict[str, Any]]:
+        """Session ``owner``'s tasks, for the page."""
+        return {k[1]: t.as_dict() for k, t in list(self._tasks.items()) if k[0] == owner}

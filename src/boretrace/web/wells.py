@@ -36,7 +36,7 @@ from .auth import Who
 from .forms import text
 from .paths import safe_name
 from .plots import _layout, clearance_figures
-from .session import Session
+from .session import Caller, Session
 from .tasks import Task
 
 CONFIDENCE = 0.95
@@ -260,9 +260,9 @@ def _step(action: str) -> Callable[[Session, dict[str, Any], Who], dict[str, Any
     return handler
 
 
-def add_run(s: Session, body: dict[str, Any], who: Who) -> dict[str, Any]:
-    """Add a processed run of the open job to the database as a draft (db add-run)."""
-    folder = s.job_dir()
+def add_run(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
+    """Add a processed run of the tab's open job to the database as a draft (db add-run)."""
+    folder = s.job_dir(who, body.get("job"))
     rid = safe_name(text(body, "run"), "run")
     site = body.get("site") or None
     if site is not None:
@@ -280,7 +280,7 @@ def _clearance_dir(s: Session, reference: str) -> Path:
     return s.workdir / "clearance" / (re.sub(r"[^\w.-]", "_", reference).lstrip(".") or "_")
 
 
-def clearance(s: Session, body: dict[str, Any], who: Who) -> dict[str, Any]:
+def clearance(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
     """The clearance of a wellbore's definitive survey against the other definitive
     surveys of its site (db clearance), as a task; its figures then come from
     GET /api/db/clearance."""
@@ -316,7 +316,7 @@ def clearance(s: Session, body: dict[str, Any], who: Who) -> dict[str, Any]:
         message = f"clearance of {reference} against the field ({rule_name} rule)"
         return {"reference": reference, "lines": lines, "message": message}
 
-    return s.tasks.start("clearance", work).as_dict()
+    return s.tasks.start(who.sid, "clearance", work).as_dict()
 
 
 def clearance_view(s: Session, query: dict[str, Any], _: Who | None) -> dict[str, Any]:

@@ -12,6 +12,17 @@ const SIGNIN = MODE === "team" && !USER;
 const MAY = { survey: ["surveyor", "admin"].includes(ROLE), review: ["reviewer", "admin"].includes(ROLE) };
 const $ = (id) => document.getElementById(id);
 const POLL_MS = 400;
+// Each browser tab has an id of its own (kept across a reload of that tab): the server keeps
+// the tab's open job under it, and every request that acts on a job names it (JOB), so a
+// tab showing one job never acts on another's.
+const TAB = sessionStorage.getItem("boretrace.tab") || (() => {
+  const id = Array.from(crypto.getRandomValues(new Uint8Array(16)), (b) => b.toString(16).padStart(2, "0")).join("");
+  sessionStorage.setItem("boretrace.tab", id);
+  return id;
+})();
+let JOB = null;
+const withJob = (body = {}) => ({ ...body, job: JOB });
+const jobQuery = () => "job=" + encodeURIComponent(JOB || "");
 
 // ---- language ----
 
@@ -49,9 +60,9 @@ function say(el, text, kind = "ok") {
 }
 
 async function call(path, body) {
-  const opts = body === undefined ? {} : {
+  const opts = body === undefined ? { headers: { "X-Boretrace-Tab": TAB } } : {
     method: "POST",
-    headers: { "Content-Type": "application/json", "X-CSRF-Token": TOKEN },
+    headers: { "Content-Type": "application/json", "X-CSRF-Token": TOKEN, "X-Boretrace-Tab": TAB },
     body: JSON.stringify(body),
   };
   const r = await fetch(path, opts);
@@ -176,6 +187,7 @@ function escapeHtml(s) {
 
 async function refreshState() {
   const s = await call("/api/state");
+  JOB = s.job;
   $("demo-switch").checked = s.demo;
   $("state").textContent = t("state.line", { port: s.link ? s.link.port : "-", job: s.job || "-" });
   $("demo-files").innerHTML = s.demo ? escapeHtml(t("cal.demo_files")) + " " + ["six_position.csv",
@@ -219,17 +231,21 @@ function showPorts(ports, link) {
   const tools = ports.filter((p) => p.tool);
   $("port-list").innerHTML = ports.map((p) => {
     const connected = link && link.port === p.port;
-    const label = connected ? t("port.connected") : p.tool ? "- " + p.tool : t("port.no_tool");
+    const label = connected ? (link.mine ? t("port.connected") : t("port.held", { user: link.owner }))
+      : p.tool ? "- " + p.tool : t("port.no_tool");
     const chosen = connected || (!link && p === tools[0]);
     return `<option value="${escapeHtml(p.port)}"${p.tool ? "" : " disabled"}` +
       `${chosen ? " selected" : ""}>${escapeHtml(p.port)} ${escapeHtml(label)}</option>`;
   }).join("");
-  $("connect").disabled = tools.length === 0;
+  const held = link && !link.mine;
+  $("connect").disabled = tools.length === 0 || held;
+  $("disconnect").disabled = !link || held;
+  $("port-held").textContent = held ? t("port.held_note", { user: link.owner, port: link.port }) : "";
   $("port-note").textContent = ports.length && !tools.length ? t("port.none_answered") : "";
 }
 
 function showLink(link) {
-  if (!link) {
+  if (!link || !link.info) {
     $("info").textContent = "";
     return;
   }
@@ -262,6 +278,8 @@ $("scan").addEventListener("click", scan);
 
 $("connect").addEventListener("click", () => act($("connect"), $("device-message"), "/api/connect",
   { port: $("port-list").value }, async () => { await refreshState(); check(); }));
+$("disconnect").addEventListener("click", () => act($("disconnect"), $("device-message"),
+  "/api/disconnect", {}, async () => { $("status").textContent = ""; await refreshState(); check(); }));
 
 for (let k = 1; k <= 24; k++) {
   $("times").insertAdjacentHTML("beforeend",
@@ -334,7 +352,7 @@ async function loadDefaults() {
 
 const battery = () => ({ battery_wh: $("config").elements.battery_wh.value });
 const linkUpdate = async (d) => { showLink(d); await refreshState(); };
-$("save").addEventListener("click", () => act($("save"), $("schedule-message"), "/api/save", form(),
+$("save").addEventListener("click", () => act($("save"), $("schedule-message"), "/api/save", withJob(form()),
   async (d) => { await linkUpdate(d); showVerdict({ verdict: d.plan.ok ? "ok" : "arm-refuses", plan: d.plan }); }));
 $("arm").addEventListener("click", () => act($("arm"), $("schedule-message"), "/api/arm", battery(),
   async (d) => { await linkUpdate(d); pollStatus(); }));
@@ -391,11 +409,11 @@ $("heat-check").addEventListener("click", async () => {
 
 // ---- read data ----
 
-$("download").addEventListener("click", () => startTask("download", "/api/download", {}));
+$("download").addEventListener("click", () => startTask("download", "/api/download", withJob()));
 TASK_DONE.download = async () => { await showRecords(); await refreshState(); };
 
 async function showRecords() {
-  await act(null, $("read-message"), "/api/records", undefined, (d) => {
+  await act(null, $("read-message"), "/api/records?" + jobQuery(), undefined, (d) => {
     table($("records"), d.columns);
     $("records-count").textContent = t("read.count", { n: d.count });
   });
@@ -403,7 +421,7 @@ async function showRecords() {
 
 for (const fmt of ["txt", "csv"]) {
   $("export-" + fmt).addEventListener("click", () => act($("export-" + fmt), $("read-message"),
-    "/api/export", { format: fmt }, (d) => {
+    "/api/export", withJob({ format: fmt }), (d) => {
       $("export-link").innerHTML = `<a href="/job/${d.path}" download>${escapeHtml(d.path)}</a>`;
     }));
 }
@@ -428,7 +446,7 @@ TASK_DONE.calibrate = async (r) => {
   say($("cal-message"), t("cal.done", { status: r.status }), r.status === "fail" ? "error" : "ok");
   await showCalibration();
 };
-$("save-cal").addEventListener("click", () => act($("save-cal"), $("cal-message"), "/api/calibration/save", {}));
+$("save-cal").addEventListener("click", () => act($("save-cal"), $("cal-message"), "/api/calibration/save", withJob()));
 
 async function showCalibration() {
   const d = await call("/api/calibration");
@@ -475,7 +493,7 @@ function showJobInfo(j) {
 }
 
 async function showJob() {
-  await act(null, $("job-message"), "/api/job", undefined, showJobInfo);
+  await act(null, $("job-message"), "/api/job?" + jobQuery(), undefined, showJobInfo);
 }
 
 $("create-job").addEventListener("click", () => {
@@ -483,27 +501,27 @@ $("create-job").addEventListener("click", () => {
   act($("create-job"), $("job-message"), "/api/job/create", { name: $("job-name").value,
     well: $("job-well").value, latitude: f.latitude.value, longitude: f.longitude.value,
     altitude: f.altitude.value, accept_failed: $("accept-failed").checked },
-  async (j) => { showJobInfo(j); await refreshState(); await refreshJobs(); });
+  async (j) => { JOB = j.name; showJobInfo(j); await refreshState(); await refreshJobs(); });
 });
 $("open-job").addEventListener("click", () => act($("open-job"), $("job-message"), "/api/job/open",
-  { name: $("job-list").value }, async (j) => { showJobInfo(j); await refreshState(); await restoreJob(); }));
+  { name: $("job-list").value }, async (j) => { JOB = j.name; showJobInfo(j); await refreshState(); await restoreJob(); }));
 $("add-depth").addEventListener("click", async () => act($("add-depth"), $("process-message"),
-  "/api/job/depth", { depth_log: await fileUpload($("depth-file")), replace: $("depth-replace").checked },
+  "/api/job/depth", withJob({ depth_log: await fileUpload($("depth-file")), replace: $("depth-replace").checked }),
   showJobInfo));
 $("process").addEventListener("click", async () => {
   const offsets = [];
   for (const f of $("offset-files").files) offsets.push({ name: f.name, text: await f.text() });
-  await startTask("process", "/api/process", {
+  await startTask("process", "/api/process", withJob({
     leg: $("leg").value, depth: $("depth-mode").value, model: $("model").value,
     intervals: $("intervals").value, vs_azimuth: $("vs-azimuth").value,
     accept_failed: $("accept-failed").checked, offsets,
-  });
+  }));
 });
 TASK_DONE.process = async (r) => { await showJob(); await showRun(r.run); };
 $("show-run").addEventListener("click", () => showRun($("run-list").value));
 
 async function showRun(id) {
-  const d = await act($("show-run"), $("process-message"), "/api/run?id=" + encodeURIComponent(id));
+  const d = await act($("show-run"), $("process-message"), "/api/run?" + jobQuery() + "&id=" + encodeURIComponent(id));
   if (!d) return;
   $("run-view").hidden = false;
   $("run-id").textContent = id;
@@ -543,7 +561,7 @@ function translateFigure(name, layout) {
 
 // What the open job already has: its records and its last run.
 async function restoreJob() {
-  const j = await call("/api/job");
+  const j = await call("/api/job?" + jobQuery());
   showJobInfo(j);
   if (j.has_records) await showRecords();
   if (j.runs.length) await showRun(j.runs[j.runs.length - 1]);
@@ -693,7 +711,7 @@ function drawClearance(d) {
 }
 
 $("db-add-run").addEventListener("click", () => act($("db-add-run"), $("process-message"),
-  "/api/db/add-run", { run: $("run-list").value }));
+  "/api/db/add-run", withJob({ run: $("run-list").value })));
 
 // ---- users (admin) ----
 
@@ -733,7 +751,7 @@ $("add-user").addEventListener("click", () => act($("add-user"), $("users-messag
   if (s.calibration) await showCalibration();
   if (s.job) await refreshJobs().then(restoreJob);
   for (const [name, task] of Object.entries(s.tasks)) {
-    if (task.state === "running" && TASK_UI[name]) followTask(name, task);
+    if (task.state === "running" && TASK_UI[name] && (!task.job || task.job === JOB)) followTask(name, task);
   }
   if (s.link && s.link.status && ["armed", "measuring"].includes(s.link.status.state)) pollStatus();
 })();
