@@ -117,7 +117,8 @@ def request(
     srv: UiServer, path: str, body: dict | None = None, headers: dict | None = None
 ) -> tuple[int, dict]:
     data = None if body is None else json.dumps(body).encode()
-    req = urllib.request.Request(srv.url.rstrip("/") + path, data, headers or {})
+    headers = srv.access_header() | (headers or {})  # the browser's access cookie
+    req = urllib.request.Request(srv.url.rstrip("/") + path, data, headers)
     try:
         with urllib.request.urlopen(req, timeout=20) as r:
             return r.status, json.loads(r.read())
@@ -169,6 +170,46 @@ def test_post_needs_the_csrf_token(server: UiServer) -> None:
     assert status == 403 and "cross-origin" in data["error"]
     status, data = post(server, "/api/demo", {"on": False})
     assert status == 200 and data["demo"] is False
+
+
+def test_this_computer_needs_the_address_with_its_token(server: UiServer) -> None:
+    """Another user of the machine reaches 127.0.0.1 too: without this start's token (in
+    the printed address, then a cookie) nothing but the static assets is served."""
+    bare = {"Cookie": "other=1"}
+    for path in ("/api/state", "/api/users", "/job/x/y", "/calibration/cal.json"):
+        status, data = request(server, path, headers=bare)
+        assert status == 401 and "the address that boretrace ui printed" in data["error"], path
+    status, _ = request(
+        server, "/api/state", headers={"Cookie": f"boretrace_access_{server.port}=guess"}
+    )
+    assert status == 401
+    status, _ = post(server, "/api/demo", {"on": False}, Cookie="none=1")
+    assert status == 401
+    try:
+        urllib.request.urlopen(server.url, timeout=10)
+        raise AssertionError("the page was served without the token")
+    except urllib.error.HTTPError as exc:
+        assert exc.code == 401 and b"open that address again" in exc.read()
+    with urllib.request.urlopen(server.url + "static/app.css", timeout=10) as r:
+        assert r.status == 200  # the assets are the same for everyone
+
+    class NoRedirect(urllib.request.HTTPRedirectHandler):
+        def redirect_request(self, *args, **kwargs):
+            return None
+
+    try:
+        urllib.request.build_opener(NoRedirect).open(server.open_url, timeout=10)
+        raise AssertionError("no redirect")
+    except urllib.error.HTTPError as exc:
+        assert exc.code == 303 and exc.headers["Location"] == "/"
+        cookie = exc.headers["Set-Cookie"]
+    parts = [p.strip() for p in cookie.split(";")]
+    assert parts[0] == f"boretrace_access_{server.port}={server.session.access_token}"
+    assert {"HttpOnly", "SameSite=Strict", "Path=/"} <= set(parts)
+    status, data = request(server, "/api/state", headers={"Cookie": parts[0]})
+    assert status == 200 and data["demo"] is False
+    status, _ = request(server, f"/api/state?token={server.session.access_token}", headers=bare)
+    assert status == 200
 
 
 def test_unknown_host_is_refused(server: UiServer) -> None:
@@ -295,7 +336,8 @@ def test_heat_plan_over_the_uploaded_files_and_arm_refuses_a_hot_one(server, tmp
 
 
 def test_malformed_requests_get_clean_answers_with_the_headers(server: UiServer) -> None:
-    host = f"Host: 127.0.0.1:{server.port}\r\n".encode()
+    host = f"Host: 127.0.0.1:{server.port}\r\nCookie: {server.access_header()['Cookie']}\r\n"
+    host = host.encode()
     answer = raw(server, b"POST /api/check HTTP/1.1\r\n" + host + b"Content-Length: abc\r\n\r\n")
     assert answer.startswith(b"HTTP/1.1 400") and b"Traceback" not in answer
     answer = raw(server, b"GET /static/%00x HTTP/1.1\r\n" + host + b"Connection: close\r\n\r\n")
@@ -324,7 +366,8 @@ def test_slow_clients_do_not_hold_the_server(server: UiServer) -> None:
 
 
 def test_content_security_policy_needs_no_eval_or_inline_code(server: UiServer) -> None:
-    with urllib.request.urlopen(server.url, timeout=10) as r:
+    page_request = urllib.request.Request(server.url, headers=server.access_header())
+    with urllib.request.urlopen(page_request, timeout=10) as r:
         csp = r.headers["Content-Security-Policy"]
         page = r.read().decode()
     assert "unsafe-eval" not in csp and "unsafe-inline" not in csp
@@ -342,12 +385,15 @@ def test_sigterm_stops_the_server_and_the_simulator(tmp_path: Path) -> None:
     )  # fmt: skip
     try:
         line = proc.stdout.readline() if proc.stdout else ""
-        url = re.search(r"http://\S+/", line).group(0)  # type: ignore[union-attr]
-        page = urllib.request.urlopen(url, timeout=10).read().decode()
+        opened = re.search(r"(http://\S+/)\?token=\S+", line)  # the address with its token
+        assert opened is not None, line
+        url = opened.group(1)
+        browser = urllib.request.build_opener(urllib.request.HTTPCookieProcessor())
+        page = browser.open(opened.group(0), timeout=10).read().decode()  # the cookie is set
         token = re.search(r'name="csrf-token" content="([^"]+)"', page).group(1)  # type: ignore[union-attr]
         headers = {"X-CSRF-Token": token, "Content-Type": "application/json"}
         req = urllib.request.Request(url + "api/demo", b'{"on": true}', headers)
-        urllib.request.urlopen(req, timeout=10).read()
+        browser.open(req, timeout=10).read()
         deadline = time.monotonic() + 120
         sim_pid = None
         while time.monotonic() < deadline and sim_pid is None:
@@ -504,7 +550,10 @@ def test_each_tab_acts_on_its_own_job(server: UiServer, db_jobs, monkeypatch) ->
     assert in_tab(server, "t2", "/api/state")[1]["job"] == "second-job"
     code, d = in_tab(server, "t3", "/api/job?job=rig-job-1")  # a tab that opened nothing
     assert code == 400 and "no job is open" in d["error"]
-    with urllib.request.urlopen(server.url + "job/rig-job-1/exports/records.csv") as r:
+    exported = server.url + "job/rig-job-1/exports/records.csv"
+    with urllib.request.urlopen(
+        urllib.request.Request(exported, headers=server.access_header())
+    ) as r:
         assert r.status == 200 and b"," in r.read()
 
     release = threading.Event()
@@ -626,7 +675,7 @@ def test_a_port_that_is_not_a_tool_is_named_and_never_connected(server, monkeypa
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 900})
             problems = _watch(page)
-            page.goto(server.url)
+            page.goto(server.open_url)
             page.click("#scan")
             option = page.locator("#port-list option")
             expect(option).to_have_text(f"{dead_port} (no boretrace tool)")
@@ -665,7 +714,7 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             page = browser.new_page(viewport={"width": 1280, "height": 900})
             page.set_default_timeout(60_000)  # a loaded CI machine is slow
             problems = _watch(page)
-            page.goto(server.url)
+            page.goto(server.open_url)
             timings: dict[str, float] = {}
             last = [time.monotonic()]
 

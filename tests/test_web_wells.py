@@ -112,9 +112,10 @@ def local(field_db, tmp_path, monkeypatch) -> Iterator[UiServer]:
 class Client:
     """A browser-like client: keeps the session cookie and the page's CSRF token."""
 
-    def __init__(self, srv: UiServer, tab: str = "tab-1") -> None:
+    def __init__(self, srv: UiServer, tab: str = "tab-1", forwarded: str | None = None) -> None:
         self.srv = srv
         self.tab = tab
+        self.forwarded = forwarded  # the X-Forwarded-For a proxy in front would send
         self.cookie: str | None = None
         self.token = srv.session.token
         self.set_cookie: list[str] = []
@@ -122,8 +123,9 @@ class Client:
     def request(self, path: str, body: dict | None = None) -> tuple[int, dict]:
         headers = {"X-CSRF-Token": self.token} if body is not None else {}
         headers["X-Boretrace-Tab"] = self.tab
-        if self.cookie:
-            headers["Cookie"] = f"{auth.COOKIE}={self.cookie}"
+        headers |= self.cookies()
+        if self.forwarded:
+            headers["X-Forwarded-For"] = self.forwarded
         data = None if body is None else json.dumps(body).encode()
         req = urllib.request.Request(self.srv.url.rstrip("/") + path, data, headers)
         try:
@@ -133,9 +135,14 @@ class Client:
         except urllib.error.HTTPError as exc:
             return exc.code, json.loads(exc.read())
 
+    def cookies(self) -> dict[str, str]:
+        """The Cookie header: the session's, and on this computer the access token's."""
+        jar = [f"{auth.COOKIE}={self.cookie}"] if self.cookie else []
+        jar += self.srv.access_header().values()
+        return {"Cookie": "; ".join(jar)} if jar else {}
+
     def page(self) -> str:
-        headers = {"Cookie": f"{auth.COOKIE}={self.cookie}"} if self.cookie else {}
-        req = urllib.request.Request(self.srv.url, None, headers)
+        req = urllib.request.Request(self.srv.url, None, self.cookies())
         with urllib.request.urlopen(req, timeout=20) as r:
             return r.read().decode()
 
@@ -279,6 +286,68 @@ def test_failed_sign_ins_are_rate_limited(team: UiServer, clock: Clock) -> None:
     assert code == 429 and "too many failed sign-ins" in d["error"]
     clock.now += auth.FAILURE_WINDOW_S + 1
     assert c.sign_in("bob")[0] == 200
+
+
+def test_failures_count_per_user_and_client_behind_a_trusted_proxy(field_db, tmp_path, clock):
+    """Behind the team's proxy, a stranger guessing bob's password locks out only himself
+    (as bob): bob at his desk and the stranger as another user still sign in. The proxy's
+    X-Forwarded-For names the client; what the client wrote left of it is not trusted."""
+    srv = make_server("127.0.0.1", 0, tmp_path / "ui", db=str(field_db), team=True,
+                      clock=clock, trusted_proxies=["127.0.0.1"])  # fmt: skip
+    gen = _serve(srv)
+    next(gen)
+    try:
+        stranger = Client(srv, forwarded="203.0.113.9")
+        for _ in range(auth.MAX_FAILURES):
+            assert stranger.sign_in("bob", "guess-guess")[0] == 400
+        assert stranger.sign_in("bob")[0] == 429
+        assert stranger.sign_in("BOB ", PASSWORDS["bob"])[0] == 429  # the same name
+        assert Client(srv, forwarded="198.51.100.7").sign_in("bob")[0] == 200
+        assert stranger.sign_in("ann")[0] == 200
+        spoofed = Client(srv, forwarded="198.51.100.7, 203.0.113.9")
+        assert spoofed.sign_in("bob")[0] == 429
+    finally:
+        next(gen, None)
+
+
+def test_without_a_trusted_proxy_x_forwarded_for_is_ignored(team: UiServer) -> None:
+    liar = Client(team, forwarded="192.0.2.1")
+    for _ in range(auth.MAX_FAILURES):
+        assert liar.sign_in("bob", "guess-guess")[0] == 400
+    assert Client(team, forwarded="192.0.2.2").sign_in("bob")[0] == 429
+
+
+def test_concurrent_failed_sign_ins_cannot_pass_the_limit() -> None:
+    """Twenty tries at once with a slow password check: only MAX_FAILURES are checked."""
+    import time
+
+    from boretrace.errors import InputError
+
+    gate = auth.Auth(True)
+    checked: list[int] = []
+    outcomes: list[str] = []
+    start = threading.Barrier(20)
+
+    def check(user: str, password: str) -> None:
+        checked.append(1)
+        time.sleep(0.2)  # argon2's work: the window the old counter left open
+
+    def attempt() -> None:
+        start.wait()
+        try:
+            gate.sign_in(check, "bob", "guess", "10.0.0.1")
+        except auth.SignInRefused:
+            outcomes.append("refused")
+        except InputError:
+            outcomes.append("failed")
+
+    threads = [threading.Thread(target=attempt) for _ in range(20)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert len(checked) == auth.MAX_FAILURES
+    assert sorted(outcomes) == ["failed"] * auth.MAX_FAILURES + ["refused"] * 15
 
 
 def test_sessions_expire_idle_and_absolute(team: UiServer, clock: Clock) -> None:
@@ -429,6 +498,40 @@ def test_the_wells_tab_in_the_browser(team: UiServer) -> None:
             page.select_option("#lang", "en")
             page.click("#signout")
             expect(page.locator("#signin-card")).to_be_visible()
+            assert problems == [], problems
+        finally:
+            browser.close()
+
+
+MARKUP = '<a href="http://evil.example/">X-1</a>'
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian's chromium (/usr/bin/chromium) absent")
+def test_a_well_name_with_markup_is_drawn_as_written(field_db, local, tmp_path) -> None:
+    """A well named with an <a href> is its name in the legend and the titles, never a link."""
+    from db_jobs import offset_survey
+    from playwright.sync_api import expect, sync_playwright
+
+    survey = offset_survey(tmp_path / "markup.csv", 200.0, 20.0)
+    db = open_database(field_db)
+    n = add_survey_run(db, survey, MARKUP, None, "GYRO-NS", "ann",
+                       Placement(slot=(60.0, 5.0)))  # fmt: skip
+    workflow.submit(db, str(n), "ann")
+    workflow.approve(db, str(n), "bob")
+    set_program(db, MARKUP, [LegSpec(str(n))], "bob")
+    db.close()
+    with sync_playwright() as pw:
+        browser = _browser(pw)
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            problems = _watch(page)
+            page.goto(local.open_url)
+            page.click("button[data-page=wells]")
+            legend = page.locator("#fig-field-plan .legendtext", has_text="evil.example")
+            expect(legend).to_have_text(MARKUP, timeout=60_000)
+            page.click(f"#wells-list button.show-bore[data-bore='{MARKUP}']")
+            expect(page.locator("#fig-bore-plan .gtitle")).to_contain_text(MARKUP, timeout=60_000)
+            assert page.locator("svg a").count() == 0
             assert problems == [], problems
         finally:
             browser.close()

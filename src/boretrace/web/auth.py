@@ -7,10 +7,15 @@
 - **Team** (``boretrace ui --host ADDRESS``): every request but the page itself, its
   static assets and the sign-in needs a session cookie. Sign-in checks the user's argon2
   hash in the database (``boretrace db user add``); an unknown user and a wrong password
-  get the same answer after the same work, and failures are rate-limited per user name
-  and per client address. A session is a random id (the cookie: HttpOnly,
-  SameSite=Strict, Path=/) kept in memory here with its own CSRF token; it ends after
-  30 minutes idle, 12 hours after sign-in, at sign-out, or when the server stops.
+  get the same answer after the same work, and failures are rate-limited per (user name,
+  client address): a stranger cannot lock a user out from elsewhere, nor a whole team
+  behind one proxy. The client address is the connection's, or, from a configured
+  trusted proxy (``--trusted-proxy``), the last address its ``X-Forwarded-For`` names
+  that is not itself a trusted proxy. The counter is taken before the password is
+  checked, so concurrent tries cannot all pass a nearly full window. A session is a
+  random id (the cookie: HttpOnly, SameSite=Strict, Path=/) kept in memory here with its
+  own CSRF token; it ends after 30 minutes idle, 12 hours after sign-in, at sign-out, or
+  when the server stops.
 
 Roles are checked by the server for every action: a surveyor runs the tool, processes
 and submits runs and adds them to the database; a reviewer approves and rejects; an
@@ -32,9 +37,11 @@ COOKIE = "boretrace_session"
 IDLE_S = 30 * 60.0
 ABSOLUTE_S = 12 * 3600.0
 MAX_FAILURES = 5
-"""Failed sign-ins (of one user name, or from one address) within FAILURE_WINDOW_S
-before sign-in is refused for that name or address until the window has passed."""
+"""Failed sign-ins of one user name from one client address within FAILURE_WINDOW_S
+before sign-in is refused for that pair until the window has passed."""
 FAILURE_WINDOW_S = 300.0
+MAX_TRACKED = 10_000
+"""Failure records kept before the expired ones are dropped (memory stays bounded)."""
 BAD_SIGN_IN = "sign-in failed: unknown user or wrong password"
 LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
 
@@ -88,13 +95,31 @@ Clock = Callable[[], float]
 class Auth:
     """The sessions of one server (team mode) or its one local user."""
 
-    def __init__(self, team: bool, local: Who | None = None, clock: Clock = time.monotonic):
+    def __init__(
+        self,
+        team: bool,
+        local: Who | None = None,
+        clock: Clock = time.monotonic,
+        trusted_proxies: frozenset[str] = frozenset(),
+    ) -> None:
         self.team = team
         self.local = local
         self.clock = clock
+        self.trusted_proxies = trusted_proxies
         self._lock = threading.Lock()
         self._sessions: dict[str, Who] = {}
-        self._failures: dict[str, list[float]] = {}
+        self._failures: dict[tuple[str, str], list[float]] = {}
+
+    def client_address(self, remote: str, forwarded_for: str | None) -> str:
+        """The sign-in's client: the connection's address, or behind a trusted proxy the
+        last ``X-Forwarded-For`` entry that is not a trusted proxy (entries further left
+        are the client's own claims, never trusted)."""
+        if remote not in self.trusted_proxies or not forwarded_for:
+            return remote
+        for hop in reversed([h.strip() for h in forwarded_for.split(",")]):
+            if hop and hop not in self.trusted_proxies:
+                return hop
+        return remote
 
     # ---- sessions ----
 
@@ -119,28 +144,33 @@ class Auth:
     def sign_in(self, check: Callable[[str, str], str | None], user: str, password: str,
                 client: str) -> Who:  # fmt: skip
         """A new session if ``check(user, password)`` gives the user's role; the same
-        refusal for an unknown user and a wrong password; refused while the name or the
-        address has had too many failures."""
-        keys = (f"user:{user.strip().lower()}", f"addr:{client}")
+        refusal for an unknown user and a wrong password; refused while this user name
+        from this client has had too many failures. The try counts as a failure before
+        the check runs (and is forgiven on success): the count and the decision are one
+        step under the lock, so concurrent tries cannot exceed the limit."""
+        key = (user.strip().lower(), client)
         now = self.clock()
         with self._lock:
-            for key in keys:
-                recent = [t for t in self._failures.get(key, []) if now - t < FAILURE_WINDOW_S]
+            if len(self._failures) > MAX_TRACKED:
+                self._forget_expired(now)
+            recent = [t for t in self._failures.get(key, []) if now - t < FAILURE_WINDOW_S]
+            if len(recent) >= MAX_FAILURES:
                 self._failures[key] = recent
-                if len(recent) >= MAX_FAILURES:
-                    wait = int(FAILURE_WINDOW_S - (now - recent[0])) + 1
-                    raise SignInRefused(f"too many failed sign-ins: wait {wait} s and try again")
+                wait = int(FAILURE_WINDOW_S - (now - recent[0])) + 1
+                raise SignInRefused(f"too many failed sign-ins: wait {wait} s and try again")
+            self._failures[key] = [*recent, now]
         role = check(user, password)
         with self._lock:
             if role is None:
-                for key in keys:
-                    self._failures.setdefault(key, []).append(now)
                 raise InputError(BAD_SIGN_IN)
-            for key in keys:
-                self._failures.pop(key, None)
+            self._failures.pop(key, None)
             who = Who(user.strip(), role, created=now, last=now)
             self._sessions[who.sid] = who
             return who
+
+    def _forget_expired(self, now: float) -> None:
+        for key in [k for k, ts in self._failures.items() if now - ts[-1] >= FAILURE_WINDOW_S]:
+            del self._failures[key]
 
     def sign_out(self, sid: str | None) -> None:
         with self._lock:
@@ -157,10 +187,10 @@ def cookie_header(who: Who | None) -> tuple[str, str]:
     return ("Set-Cookie", f"{COOKIE}={who.sid}; HttpOnly; SameSite=Strict; Path=/")
 
 
-def cookie_of(header: str) -> str | None:
-    """The session id in a Cookie header."""
+def cookie_of(header: str, cookie: str = COOKIE) -> str | None:
+    """The value of cookie ``cookie`` (the session id) in a Cookie header."""
     for part in header.split(";"):
         name, _, value = part.strip().partition("=")
-        if name == COOKIE:
+        if name == cookie:
             return value
     return None

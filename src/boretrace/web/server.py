@@ -136,6 +136,10 @@ class UiApp:
         if "\x00" in path or any(ord(c) < 32 for c in path):
             raise InputError("the path has control characters", field="path")
         auth = self.session.auth
+        if not auth.team and not _public_asset(path):
+            opened = self._check_access(environ, path, method)
+            if opened is not None:
+                return opened
         who = auth.lookup(cookie_of(environ.get("HTTP_COOKIE", "")))
         if method in ("GET", "HEAD"):
             if who is None and not _public(path):
@@ -157,6 +161,27 @@ class UiApp:
             return (*self._post(path, environ, who), [])
         raise Answer(HTTPStatus.METHOD_NOT_ALLOWED, f"method {method} is not used here")
 
+    def _check_access(
+        self, environ: dict[str, Any], path: str, method: str
+    ) -> tuple[HTTPStatus, bytes, str, list] | None:
+        """On this computer every request but the static assets carries this start's
+        access token: in the address (``?token=``, as ``boretrace ui`` prints it: the page
+        then sets it as a cookie and drops it from the address) or in that cookie."""
+        expected = self.session.access_token.encode()
+        query = parse_qs(environ.get("QUERY_STRING", ""))
+        given = (query.get("token") or [""])[-1]
+        if given and hmac.compare_digest(given.encode(), expected):
+            if method == "GET" and path in ("/", "/index.html"):
+                headers = [("Location", "/"), access_cookie(self.session.port, given)]
+                return HTTPStatus.SEE_OTHER, b"", _TEXT, headers
+            return None
+        cookie = cookie_of(environ.get("HTTP_COOKIE", ""), access_cookie_name(self.session.port))
+        if cookie and hmac.compare_digest(cookie.encode(), expected):
+            return None
+        if path in ("/", "/index.html"):  # a person at a browser: plain words, not JSON
+            return HTTPStatus.UNAUTHORIZED, NO_ACCESS_TOKEN.encode(), _TEXT, []
+        raise Answer(HTTPStatus.UNAUTHORIZED, NO_ACCESS_TOKEN)
+
     def _sign_in(
         self, environ: dict[str, Any], who: Who | None
     ) -> tuple[HTTPStatus, bytes, str, list]:
@@ -171,8 +196,10 @@ class UiApp:
             raise InputError("give your password", field="password")
         if who is not None:
             auth.sign_out(who.sid)
-        new = auth.sign_in(self.session.check_password, user, password,
-                           str(environ.get("REMOTE_ADDR", "")))  # fmt: skip
+        client = auth.client_address(
+            str(environ.get("REMOTE_ADDR", "")), environ.get("HTTP_X_FORWARDED_FOR")
+        )
+        new = auth.sign_in(self.session.check_password, user, password, client)
         answer = new.view() | {"message": f"signed in as {new.user} ({new.role})"}
         return HTTPStatus.OK, _json(answer), _JSON, [cookie_header(new)]
 
@@ -244,6 +271,7 @@ class UiApp:
 
 
 _JSON = "application/json"
+_TEXT = "text/plain; charset=utf-8"
 _REFUSAL = {
     RoleRefused: HTTPStatus.FORBIDDEN,
     SignInRefused: HTTPStatus.TOO_MANY_REQUESTS,
@@ -265,13 +293,31 @@ def _caller(environ: dict[str, Any], who: Who | None) -> Caller:
 
 
 NOT_SIGNED_IN = "not signed in, or the session has expired: sign in again"
+NO_ACCESS_TOKEN = (
+    "this page needs the address that boretrace ui printed when it started (it carries "
+    "that start's token): open that address again"
+)
 PUBLIC = ("/", "/index.html", "/favicon.ico")
 
 
 def _public(path: str) -> bool:
     """What a team server gives without a session: the page (its sign-in form) and its
     static assets."""
-    return path in PUBLIC or path.startswith("/static/")
+    return path in PUBLIC or _public_asset(path)
+
+
+def _public_asset(path: str) -> bool:
+    """The page's static files: the same for everyone, no data in them."""
+    return path == "/favicon.ico" or path.startswith("/static/")
+
+
+def access_cookie_name(port: int) -> str:
+    """The local access cookie, named by the port (cookies are not told apart by port)."""
+    return f"boretrace_access_{port}"
+
+
+def access_cookie(port: int, token: str) -> tuple[str, str]:
+    return ("Set-Cookie", f"{access_cookie_name(port)}={token}; HttpOnly; SameSite=Strict; Path=/")
 
 
 def _attr(text: str) -> str:
@@ -308,8 +354,10 @@ class UiServer:
             max_request_header_size=64_000,
             ident="boretrace",
             expose_tracebacks=False,
+            clear_untrusted_proxy_headers=False,  # X-Forwarded-For is judged by web/auth.py
         )
         self.host, self.port = host, int(self._server.effective_port)
+        session.port = self.port
         names = [host, "127.0.0.1", "localhost", "[::1]"]
         if host in ("0.0.0.0", "::", ""):  # every interface: the names this machine goes by
             names += [socket.gethostname(), socket.getfqdn()]
@@ -321,6 +369,19 @@ class UiServer:
     @property
     def url(self) -> str:
         return f"http://{self.host}:{self.port}/"
+
+    @property
+    def open_url(self) -> str:
+        """The address to open: on this computer with this start's access token."""
+        if self.session.auth.team:
+            return self.url
+        return f"{self.url}?token={self.session.access_token}"
+
+    def access_header(self) -> dict[str, str]:
+        """The Cookie header a browser sends after opening :attr:`open_url` (clients)."""
+        if self.session.auth.team:
+            return {}
+        return {"Cookie": f"{access_cookie_name(self.port)}={self.session.access_token}"}
 
     def serve_forever(self) -> None:
         """Serve until :meth:`shutdown`; then close every connection and worker."""
@@ -350,18 +411,22 @@ def make_server(
     db: str | None = None,
     team: bool | None = None,
     clock: Callable[[], float] | None = None,
+    trusted_proxies: Iterable[str] = (),
 ) -> UiServer:
     """A server bound to ``host:port`` (0: a free port) over a session in ``workdir``.
 
     ``db``: the survey database (None: $BORETRACE_DB, else ``boretrace.db`` in the work
     folder, created there on first use). ``team``: sign-in required (None: whenever
-    ``host`` is not 127.0.0.1, localhost or ::1). ``clock``: the sessions' clock (tests)."""
+    ``host`` is not 127.0.0.1, localhost or ::1). ``clock``: the sessions' clock (tests).
+    ``trusted_proxies``: addresses of reverse proxies whose X-Forwarded-For names the
+    client (the sign-in's throttle counts per user and client)."""
     workdir.mkdir(parents=True, exist_ok=True)
     session = Session(workdir)
     session.db_url, session.db_create = _database_of(db, workdir)
     team = host not in LOCAL_HOSTS if team is None else team
     if team:
-        session.auth = Auth(True, clock=clock or time.monotonic)
+        session.auth = Auth(True, clock=clock or time.monotonic,
+                            trusted_proxies=frozenset(trusted_proxies))  # fmt: skip
     else:
         session.auth = Auth(False, Who(local_user(), "admin", token=session.token))
     return UiServer(host, port, session)

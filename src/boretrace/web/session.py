@@ -107,7 +107,11 @@ class Session:
 
     workdir: Path
     token: str = field(default_factory=lambda: secrets.token_urlsafe(32))
+    access_token: str = field(default_factory=lambda: secrets.token_urlsafe(32))
+    """On this computer: the secret of this start that the printed address carries (as
+    Jupyter's), so that another user of the machine cannot use the page."""
     allowed_hosts: set[str] = field(default_factory=set)
+    port: int = 0
     link: Link | None = None
     scanned: dict[str, str | None] = field(default_factory=dict)
     open_jobs: dict[tuple[str, str], str] = field(default_factory=dict)

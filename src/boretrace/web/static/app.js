@@ -183,6 +183,44 @@ function escapeHtml(s) {
     '"': "&quot;", "'": "&#39;" })[c]);
 }
 
+// ---- plots: plotly.js is loaded when the first plot is drawn ----
+
+let plotlyLoading = null;
+function plotly() {
+  if (!plotlyLoading) {
+    plotlyLoading = new Promise((resolve, reject) => {
+      const el = document.createElement("script");
+      el.src = "/static/vendor/plotly-strict.min.js";
+      el.onload = () => resolve(window.Plotly);
+      el.onerror = () => reject(new Error(t("fig.load_failed")));
+      document.head.appendChild(el);
+    });
+  }
+  return plotlyLoading;
+}
+
+// Plotly reads <a href>, <b>, <br> in texts as markup: every text that comes from data (a
+// well's or a run's name) is drawn as written.
+const plotText = (s) => String(s).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
+function safeTraces(data) {
+  return copy(data).map((trace) => {
+    for (const key of ["name", "text", "hovertext"]) {
+      if (typeof trace[key] === "string") trace[key] = plotText(trace[key]);
+      else if (Array.isArray(trace[key])) trace[key] = trace[key].map((x) => (typeof x === "string" ? plotText(x) : x));
+    }
+    return trace;
+  });
+}
+
+async function drawPlot(id, data, layout) {
+  const P = await plotly();
+  await P.react(id, safeTraces(data), layout, { responsive: true });
+}
+
+function clearPlot(id) {
+  if (window.Plotly) window.Plotly.purge(id);
+}
+
 // ---- header, tabs, the state after a reload ----
 
 async function refreshState() {
@@ -530,10 +568,10 @@ async function showRun(id) {
     `<a href="/job/${p}" download>${escapeHtml(p.split("/").pop())}</a>`).join(" · ");
   $("clearance-view").hidden = !("ladder" in d.figures);
   for (const name of ["ladder", "cylinder", "spider"]) {
-    if (!(name in d.figures)) Plotly.purge("fig-" + name);
+    if (!(name in d.figures)) clearPlot("fig-" + name);
   }
   for (const [name, fig] of Object.entries(d.figures)) {
-    Plotly.react("fig-" + name, fig.data, translateFigure(name, fig.layout), { responsive: true });
+    await drawPlot("fig-" + name, fig.data, translateFigure(name, fig.layout));
   }
   const cols = {};
   const keys = Object.keys(d.stations[0] || {}).filter((k) => k !== "title");
@@ -607,7 +645,7 @@ const copy = (x) => JSON.parse(JSON.stringify(x));
 function figureIn(el, fig, title) {
   const layout = translateFigure("", fig.layout);
   layout.title = { text: title };
-  Plotly.react(el, copy(fig.data), layout, { responsive: true });
+  return drawPlot(el, fig.data, layout);
 }
 
 function showWells(d) {
@@ -667,11 +705,11 @@ function showWells(d) {
   if (definitive.includes(ref)) $("clearance-ref").value = ref;
   $("clearance-run").disabled = definitive.length < 2;
   if (site.figures.plan) {
-    figureIn("fig-field-plan", site.figures.plan, t("wells.fig_plan", { name: site.name }));
-    figureIn("fig-field-view3d", site.figures.view3d, t("wells.fig_3d", { name: site.name }));
+    figureIn("fig-field-plan", site.figures.plan, t("wells.fig_plan", { name: plotText(site.name) }));
+    figureIn("fig-field-view3d", site.figures.view3d, t("wells.fig_3d", { name: plotText(site.name) }));
   } else {
-    Plotly.purge("fig-field-plan");
-    Plotly.purge("fig-field-view3d");
+    clearPlot("fig-field-plan");
+    clearPlot("fig-field-view3d");
   }
 }
 
@@ -691,8 +729,8 @@ function drawBore(d) {
   $("bore-info").textContent = t("wells.bore_info", { rev: d.program.revision, stations: d.stations,
     td: d.td_m.toFixed(1), n, e, v,
     legs: d.program.legs.map((g) => t("wells.leg", { run: g.run, from: g.from_m, to: g.to_m }) + ` (${g.model})`).join(", ") });
-  figureIn("fig-bore-plan", d.figures.plan, t("wells.fig_plan", { name: d.name }));
-  figureIn("fig-bore-view3d", d.figures.view3d, t("wells.fig_3d", { name: d.name }));
+  figureIn("fig-bore-plan", d.figures.plan, t("wells.fig_plan", { name: plotText(d.name) }));
+  figureIn("fig-bore-view3d", d.figures.view3d, t("wells.fig_3d", { name: plotText(d.name) }));
 }
 
 $("clearance-run").addEventListener("click", () => startTask("clearance", "/api/db/clearance",
@@ -706,7 +744,7 @@ TASK_DONE.clearance = async (r) => {
 function drawClearance(d) {
   CLEARANCE = d;
   for (const [name, fig] of Object.entries(d.figures)) {
-    Plotly.react("fig-db-" + name, copy(fig.data), translateFigure(name, fig.layout), { responsive: true });
+    drawPlot("fig-db-" + name, fig.data, translateFigure(name, fig.layout));
   }
 }
 
