@@ -223,9 +223,9 @@ def test_paths_stay_in_the_folder(server: UiServer, tmp_path: Path) -> None:
         assert status == 400, path
         assert "job" in data["error"]
     status, data = request(server, "/job/report.html")
-    assert status == 400 and "there is no job 'report.html'" in data["error"]
+    assert status == 400 and "there is no job report.html" in data["error"]
     status, data = request(server, "/job/nojob/report.html")
-    assert status == 400 and "there is no job 'nojob'" in data["error"]
+    assert status == 400 and "there is no job nojob" in data["error"]
     root = tmp_path / "root"
     root.mkdir()
     (root / "out").symlink_to(tmp_path)
@@ -245,7 +245,7 @@ def test_device_requests_are_posts_with_the_token(server, monkeypatch, dead_port
     assert status == 403 and scans == []
     status, data = post(server, "/api/ports", {})
     assert status == 200 and scans == [1]
-    assert data["ports"] == [{"port": dead_port, "tool": None}]
+    assert data["ports"] == [{"port": dead_port, "tool": None, "said": None}]
 
 
 def test_connect_opens_only_ports_of_the_scan_that_answered(server, monkeypatch, dead_port):
@@ -267,7 +267,8 @@ def test_failed_connect_keeps_the_good_link(server, monkeypatch, dead_port, tool
     assert tools[dead_port] is None and "boretrace tool, serial 7001" in tools[tool.pc]
     status, data = post(server, "/api/connect", {"port": tool.pc})
     assert status == 200 and data["info"]["serial"] == 7001
-    server.session.scanned[dead_port] = "boretrace tool (it answered, then the cable came out)"
+    # it answered, then the cable came out
+    server.session.scanned[dead_port] = server.session.scanned[tool.pc]
     status, data = post(server, "/api/connect", {"port": dead_port})
     assert status == 400 and "did not answer" in data["error"]
     assert server.session.link is not None and server.session.link.port == tool.pc
@@ -619,6 +620,60 @@ def strings() -> dict[str, dict[str, str]]:
     return json.loads(re.sub(r",\s*}", "}", body))
 
 
+def codes_json() -> dict[str, dict[str, str]]:
+    return json.loads((Path(str(STATIC)) / "codes.json").read_text(encoding="utf-8"))
+
+
+def test_every_message_code_of_the_server_is_in_both_languages() -> None:
+    """static/codes.json: every code in English and 简体中文 with the same placeholders,
+    none that the page's own strings use, every code the server's code names there, and
+    every pattern for a library text naming a code of its own."""
+    from boretrace.web import said
+
+    codes = codes_json()
+    assert set(codes["en"]) == set(codes["zh"])
+    for code, text in codes["en"].items():
+        assert set(re.findall(r"{\w+}", text)) == set(re.findall(r"{\w+}", codes["zh"][code])), code
+        assert codes["zh"][code].strip(), code
+    assert not set(codes["en"]) & set(strings()["en"])  # one catalogue per key
+    assert set(codes["patterns"]) <= set(codes["en"])
+    web = Path(said.__file__).parent
+    used: set[str] = set()
+    for source in web.glob("*.py"):
+        makers = r"said|told|PageError|Refusal|RoleRefused|SignInRefused|_legend"
+        found = re.findall(rf'\b(?:{makers})\(\s*"([\w.]+)"', source.read_text(encoding="utf-8"))
+        used |= set(found)
+    assert used and used <= set(codes["en"]), sorted(used - set(codes["en"]))
+    for pattern in codes["patterns"].values():
+        re.compile(pattern)
+
+
+def test_library_texts_are_recognised_as_codes() -> None:
+    """The texts the page shows from the library (a plan, a heat plan, task steps, clearance
+    lines) get their codes, with the values the English carried."""
+    from boretrace.device.messages import Config
+    from boretrace.device.plan import describe, make_plan
+    from boretrace.web.said import coded, english
+
+    cfg = Config("continuous", 2_000_000_000, 600, 2000, (), 34.0, 108.9, 450.0, 60, 60)
+    plan = make_plan(cfg, 1_999_990_000, 1024, 0, 0.5)
+    texts = [line for line in describe(plan, api.iso) if not line.startswith("WARNING")]
+    texts += plan.warnings
+    texts += [
+        "fitting the calibration",
+        "solving the stations",
+        "downloading and verifying records",
+        "the run needs 55.2 Wh, the battery holds 40 Wh",
+        "module: peak 90.6 degC at 3.10 h (limit 85 degC), 30.2 degC back at surface",
+        "OFF-A: minimum SF 3.210 at reference MD 450.0 m, offset MD 440.0 m, ctc 12.30 m (80 rows)",
+    ]
+    for text in texts:
+        message = coded(text)
+        assert isinstance(message, dict), text
+        assert english(message).replace("°C", "degC") == text, text
+    assert coded("a text nobody knows") == "a text nobody knows"
+
+
 def test_every_string_of_the_page_is_in_both_languages() -> None:
     parser = _TextNodes()
     parser.feed((Path(str(STATIC)) / "index.html").read_text(encoding="utf-8"))
@@ -627,8 +682,9 @@ def test_every_string_of_the_page_is_in_both_languages() -> None:
     js = (Path(str(STATIC)) / "app.js").read_text(encoding="utf-8")
     keys = parser.keys | set(re.findall(r'\bt\("([^"]+[^."])"', js))
     table = strings()
+    codes = codes_json()
     for lang in ("en", "zh"):
-        missing = sorted(k for k in keys if k not in table[lang])
+        missing = sorted(k for k in keys if k not in table[lang] and k not in codes[lang])
         assert missing == [], f"{lang} lacks {missing}"
     assert set(table["en"]) == set(table["zh"])
     for key in table["en"]:  # a translation keeps the placeholders of the English

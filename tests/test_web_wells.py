@@ -274,7 +274,8 @@ def test_wrong_password_and_unknown_user_get_the_same_answer(team: UiServer) -> 
     wrong = c.sign_in("bob", "not-his-password")
     unknown = c.sign_in("nobody", "whatever-it-is")
     no_password = c.sign_in("setup", "anything-at-all")  # made by --user: no sign-in
-    assert wrong == unknown == no_password == (400, {"error": auth.BAD_SIGN_IN})
+    assert wrong[1]["error"] == unknown[1]["error"] == no_password[1]["error"] == auth.BAD_SIGN_IN
+    assert wrong == unknown == no_password and wrong[0] == 400
     assert c.cookie is None and team.session.auth.count() == 0
 
 
@@ -566,7 +567,7 @@ def test_sign_in_and_approval_on_each_backend(db_url, db_jobs, tmp_path, clock) 
     try:
         ann, bob = Client(srv), Client(srv)
         assert ann.sign_in("ann")[0] == 200 and bob.sign_in("bob")[0] == 200
-        assert ann.sign_in("bob", "wrong-password") == (400, {"error": auth.BAD_SIGN_IN})
+        assert ann.sign_in("bob", "wrong-password")[1]["error"] == auth.BAD_SIGN_IN
         assert ann.sign_in("ann")[0] == 200
         assert ann.request("/api/run/submit", {"run": n})[1]["status"] == "submitted"
         assert bob.request("/api/run/approve", {"run": n})[1]["status"] == "approved"

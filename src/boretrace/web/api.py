@@ -36,7 +36,8 @@ from ..uncertainty.model import builtin_models
 from .forms import config_from_form, number, optional_number, text, upload
 from .paths import confined, safe_name
 from .plots import run_view
-from .session import Caller, Session, iso
+from .said import PageError, coded, english, external, said, told
+from .session import Caller, Session, iso, ports_view
 from .tasks import Task
 
 Handler = Callable[[Session, dict[str, Any], Caller], dict[str, Any]]
@@ -49,6 +50,18 @@ HEAT_PLAN_FILES = {
     "flask_json": "flask.json",
 }
 """The heat plan's uploads and the names they are kept under."""
+VERDICTS = ("pass", "warn", "fail")
+
+
+def _reason(code: int) -> dict[str, Any]:
+    """The firmware's reason for refusing a configuration (its English: the device
+    module's; the page has it in both languages as ``reason.N``)."""
+    return external(f"reason.{code}", CONFIG_REASON[code])
+
+
+def _refused(code: int) -> dict[str, Any]:
+    return said("refused.config", reason=_reason(code))
+
 
 # ---- the page's state and the demo ----
 
@@ -69,11 +82,11 @@ def demo(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
         def work(task: Task) -> dict[str, Any]:
             s.set_demo(True, task.progress)
             s.scan(_port_names(s))
-            return {"message": "demo instrument running: its port is in the list"}
+            return told("demo.running")
 
         return s.tasks.start(c.sid, "demo", work).as_dict()
     if s.tasks.running(None, "demo"):
-        raise InputError("the demo instrument is starting: switch it off when it has started")
+        raise PageError("demo.still_starting")
     if s.demo is not None and s.link is not None and s.link.port == s.demo.port:
         s.check_holder(c)
     s.set_demo(False)
@@ -93,19 +106,18 @@ def _port_names(s: Session) -> list[str]:
 def ports(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Ask every serial port (and the simulator's) for INFO; only those that answer can be
     connected."""
-    found = s.scan(_port_names(s))
-    return {"ports": [{"port": p, "tool": d} for p, d in found.items()]}
+    return {"ports": ports_view(s.scan(_port_names(s)))}
 
 
 def connect(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     view = s.connect(c, text(body, "port"))
-    return view | {"message": f"connected to {view['port']}"}
+    return view | told("connected", port=view["port"])
 
 
 def disconnect(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Close the caller's link: the tool is free for other users."""
     s.disconnect(c)
-    return s.state(c) | {"message": "disconnected"}
+    return s.state(c) | told("disconnected")
 
 
 def info(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
@@ -147,17 +159,20 @@ def _plan(s: Session, cfg: Config, now: int, battery_wh: float) -> dict[str, Any
         capacity, records, note = link.info["capacity"], link.info["records"], ""
     else:
         capacity, records = NOMINAL_CAPACITY, 0
-        note = "storage against the paper's 64 KiB memory: connect for the tool's own"
+        note = said("plan.nominal")
     plan = make_plan(cfg, now, capacity, records, battery_wh)
     lines = [line for line in describe(plan, iso) if not line.startswith("WARNING")]
     return {
         "lines": lines,
-        "notes": [note] if note else [],
+        "lines_said": [coded(line) for line in lines],
+        "notes": [english(note)] if note else [],
+        "notes_said": [note] if note else [],
         "times": [iso(t) for t in plan.times],
         "energy_wh": plan.energy_j / 3600,
         "battery_wh": plan.battery_j / 3600,
         "records_free": plan.records_free,
         "warnings": plan.warnings,
+        "warnings_said": [coded(w) for w in plan.warnings],
         "ok": plan.ok,
     }
 
@@ -171,7 +186,8 @@ def check(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     if reason:
         return {
             "verdict": "refused",
-            "reason": f"the tool would refuse this: {CONFIG_REASON[reason]}",
+            "reason": english(_refused(reason)),
+            "reason_said": _refused(reason),
             "reason_code": reason,
         }
     plan = _plan(s, cfg, now, battery)
@@ -186,19 +202,19 @@ def save(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     now = int(s.pc_now())
     reason = cfg.problem(now)
     if reason:
-        raise InputError(f"the tool would refuse this: {CONFIG_REASON[reason]}", field="mode")
+        raise PageError("refused.config", field="mode", reason=_reason(reason))
     with s.device(c) as link:
         link.client.set_time(now)
         link.client.set_config(cfg)
-        if body.get("job") is not None:
-            job = s.job_dir(c, body.get("job"))
+        job = s.job_dir(c, body["job"]) if body.get("job") is not None else None
+        if job is not None:
             clock_check(link.client, job, s.pc_now)
             update_job(job, settings=dataclasses.asdict(cfg))
         view = s.remember(link)
-    return view | {
-        "message": f"saved; the tool clock was set to {iso(now)}",
-        "plan": _plan(s, cfg, now, battery),
-    }
+    saved = (
+        told("saved", time=iso(now), job=job.name) if job else told("saved.no_job", time=iso(now))
+    )
+    return view | saved | {"plan": _plan(s, cfg, now, battery)}
 
 
 def _status_view(link_status: Any) -> dict[str, Any]:
@@ -215,7 +231,7 @@ def heat_plan(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
     if body.get("demo"):
         if s.demo is None:
-            raise InputError("the demo instrument is off: load the files instead", field="demo")
+            raise PageError("heat.demo_off", field="demo")
         well, run_plan, flask = s.demo.inputs.well, s.demo.inputs.run, s.demo.inputs.flask
     else:
         files = {key: _save_upload(s, c, body, key, name) for key, name in HEAT_PLAN_FILES.items()}
@@ -224,15 +240,12 @@ def heat_plan(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     pred = check_plan(run_plan, borehole_along(well, well_profile(well)), flask, limit, battery)
     plan = s.heat_plans[c.user] = {
         "lines": pred.summary(),
+        "lines_said": [coded(line) for line in pred.summary()],
         "warnings": pred.warnings,
+        "warnings_said": [coded(w) for w in pred.warnings],
         "ok": pred.ok,
     }
-    verdict = (
-        "the heat plan is within the limit and the battery"
-        if pred.ok
-        else ("the heat plan has warnings: Arm will refuse")
-    )
-    return plan | {"message": verdict}
+    return plan | told("heat.ok" if pred.ok else "heat.warn")
 
 
 def arm(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
@@ -242,25 +255,29 @@ def arm(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
     heat = s.heat_plans.get(c.user)
     if heat is not None and not heat["ok"] and not body.get("force"):
-        message = "not armed: the heat plan says " + "; ".join(heat["warnings"])
-        raise InputError(message, field="force")
+        raise PageError("arm.heat_refused", field="force", warnings=heat["warnings_said"])
     with s.device(c) as link:
         st = link.client.status()
         if st.state in ("armed", "measuring"):
             link.status = _status_view(st)
-            due = f"; next measurement {link.status['next_due']}" if st.next_due else ""
-            return s.remember(link) | {"message": f"already armed{due}"}
+            already = (
+                told("arm.already_due", time=link.status["next_due"])
+                if st.next_due
+                else told("arm.already")
+            )
+            return s.remember(link) | already
         cfg, i = link.client.get_config(), link.client.info()
         now, _ = link.client.get_time()
         plan = make_plan(cfg, now, i.capacity, i.records, battery)
         if not plan.ok and not body.get("force"):
-            raise InputError("not armed: " + "; ".join(plan.warnings), field="force")
+            warnings = [coded(w) for w in plan.warnings]
+            raise PageError("arm.plan_refused", field="force", warnings=warnings)
         first = link.client.arm()
         link.status = _status_view(link.client.status())
         view = s.remember(link)
     if s.demo is not None:
         s.demo.run()
-    return view | {"message": f"armed; first measurement {iso(first)}"}
+    return view | told("armed", time=iso(first))
 
 
 def disarm(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
@@ -268,7 +285,7 @@ def disarm(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
         link.client.disarm()
         link.status = _status_view(link.client.status())
         view = s.remember(link)
-    return view | {"message": "disarmed (records are kept)"}
+    return view | told("disarmed")
 
 
 def status(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
@@ -284,11 +301,11 @@ def status(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
 def erase(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Erase the tool's records: the page must send ``confirm: "erase"``."""
     if body.get("confirm") != "erase":
-        raise InputError("erasing needs the confirmation (download first!)", field="confirm")
+        raise PageError("erase.needs_confirm", field="confirm")
     with s.device(c) as link:
         epoch = link.client.erase()
         view = s.remember(link)
-    return view | {"message": f"erased; the log is empty (epoch {epoch})"}
+    return view | told("erased", epoch=epoch)
 
 
 # ---- read data ----
@@ -300,7 +317,7 @@ def download(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     job = s.job_dir(c, job_name)
     s.check_holder(c)
     if s.link is None:
-        raise InputError("not connected: scan the ports and connect", field="port")
+        raise PageError("not_connected", field="port")
 
     def work(task: Task) -> dict[str, Any]:
         if s.demo is not None:
@@ -308,7 +325,7 @@ def download(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
         with s.tool_lock:
             link = s.link
             if link is None:
-                raise InputError("the link was closed", field="port")
+                raise PageError("link_closed", field="port")
 
             def step(n: int, total: int) -> None:
                 task.progress("downloading and verifying records", n, total)
@@ -317,7 +334,7 @@ def download(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
             recs = download_to_job(link.client, job, step, s.pc_now)
             s.remember(link)
         task.progress("done", len(recs), len(recs))
-        return {"message": f"{len(recs)} records downloaded and verified"}
+        return told("download.done", n=len(recs))
 
     return s.tasks.start(c.sid, "download", work, job_name).as_dict()
 
@@ -335,11 +352,11 @@ def export(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """The records as TXT (the paper's layout) or CSV, into JOB/exports/."""
     fmt = body.get("format")
     if fmt not in ("txt", "csv"):
-        raise InputError("choose txt or csv", field="format")
+        raise PageError("export.choose", field="format")
     rel = f"exports/records.{fmt}"
     job = s.job_dir(c, body.get("job"))
     n = export_records(job, job / rel, fmt)
-    return {"message": f"wrote {n} records", "path": f"{job.name}/{rel}"}
+    return told("export.done", n=n) | {"path": f"{job.name}/{rel}"}
 
 
 # ---- calibration ----
@@ -363,7 +380,7 @@ def calibrate(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     rot_path = _save_upload(s, c, body, "rotation", "rotation.csv")
     ramps = body.get("ramps") or []
     if not isinstance(ramps, list) or len(ramps) > MAX_RAMPS:
-        raise InputError(f"give at most {MAX_RAMPS} ramp runs", field="ramps")
+        raise PageError("cal.too_many_ramps", field="ramps", n=MAX_RAMPS)
     ramp_paths = [
         _save_upload(s, c, {"ramp": r}, "ramp", f"ramp_{k + 1}.csv") for k, r in enumerate(ramps)
     ]
@@ -373,10 +390,10 @@ def calibrate(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
         raise InputError(str(exc), field="latitude") from None
     method = body.get("method", "wls")
     if method not in ("wls", "paper"):
-        raise InputError("choose wls or paper", field="method")
+        raise PageError("cal.choose_method", field="method")
     order_text = str(body.get("order", "auto"))
     if order_text not in ("auto", "0", "1", "2", "3"):
-        raise InputError("choose auto or an order 0 to 3", field="order")
+        raise PageError("cal.choose_order", field="order")
     order = None if order_text == "auto" else int(order_text)
 
     def work(task: Task) -> dict[str, Any]:
@@ -392,7 +409,7 @@ def calibrate(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
             ramp_paths,
             task.progress,
         )
-        return {"message": f"calibration {run.status}", "status": run.status}
+        return told("cal.verdict", status=said(f"verdict.{run.status}")) | {"status": run.status}
 
     return s.tasks.start(c.sid, "calibrate", work).as_dict()
 
@@ -409,7 +426,9 @@ def calibration_view(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]
     return {
         "ready": True,
         "status": doc.get("status"),
-        "checks": doc.get("checks", []),
+        "checks": [
+            c | {"where_said": coded(str(c.get("where", "")))} for c in doc.get("checks", [])
+        ],
         "coefficients": model_to_dict(model),
         "units": UNITS,
         "temperatures_c": [step.get("temp_c") for step in steps],
@@ -421,11 +440,11 @@ def save_calibration(s: Session, body: dict[str, Any], c: Caller) -> dict[str, A
     """Copy the prepared cal.json into the open job (audited)."""
     source = s.calibration_dir(c) / "cal.json"
     if not source.exists():
-        raise InputError("calibrate first")
+        raise PageError("cal.first")
     job = s.job_dir(c, body.get("job"))
     copy_in(source, job / CAL_FILE)
     append_audit(job, "ui calibration", [source], [job / CAL_FILE], {})
-    return {"message": f"saved {CAL_FILE} into job {job.name}"}
+    return told("cal.saved", file=CAL_FILE, job=job.name)
 
 
 # ---- job ----
@@ -442,11 +461,9 @@ def create_job(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     well = text(body, "well")
     cal = s.calibration_dir(c) / "cal.json"
     if not cal.exists():
-        raise InputError("calibrate first (Calibration page): a job needs its calibration")
+        raise PageError("job.needs_cal")
     if (s.jobs_dir / name).exists():
-        raise InputError(
-            f"there is already a job {name!r}: open it, or choose another name", field="name"
-        )
+        raise PageError("job.exists", field="name", name=name)
     init_job(
         s.jobs_dir / name,
         cal,
@@ -457,14 +474,14 @@ def create_job(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
         accept_failed_calibration=bool(body.get("accept_failed")),
     )
     s.open_job(c, name)
-    return job(s, {"job": name}, c) | {"message": f"created job {name}"}
+    return job(s, {"job": name}, c) | told("job.created", name=name)
 
 
 def open_job(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     """Open a job in the caller's tab (other tabs keep theirs)."""
     name = text(body, "name")
     s.open_job(c, name)
-    return job(s, {"job": name}, c) | {"message": f"opened job {name}"}
+    return job(s, {"job": name}, c) | told("job.opened", name=name)
 
 
 def job(s: Session, query: dict[str, Any], c: Caller) -> dict[str, Any]:
@@ -488,7 +505,7 @@ def depth(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     folder = s.job_dir(c, body.get("job"))
     path = _save_upload(s, c, body, "depth_log", "depth_log.csv")
     target = add_depth(folder, path, replace=bool(body.get("replace")))
-    return job(s, body, c) | {"message": f"added {target.relative_to(folder).as_posix()}"}
+    return job(s, body, c) | told("depth.added", file=target.relative_to(folder).as_posix())
 
 
 def _intervals(body: dict[str, Any]) -> list[float] | None:
@@ -498,8 +515,7 @@ def _intervals(body: dict[str, Any]) -> list[float] | None:
     try:
         values = [float(v) for v in raw.replace(";", ",").split(",") if v.strip()]
     except ValueError:
-        message = f"expected TVDs in m separated by commas, got {raw!r}"
-        raise InputError(message, field="intervals") from None
+        raise PageError("process.intervals", field="intervals", got=raw) from None
     return values
 
 
@@ -511,11 +527,11 @@ def _save_offsets(s: Session, c: Caller, body: dict[str, Any], job: Path) -> Pat
     if not files:
         return None
     if not isinstance(files, list) or not all(isinstance(f, dict) for f in files):
-        raise InputError("choose WELLS.csv and its survey files", field="offsets")
+        raise PageError("offsets.choose", field="offsets")
     by_name = {str(f.get("name")): f for f in files}
     wells = next((f for n, f in by_name.items() if n.lower() == "wells.csv"), None)
     if wells is None:
-        raise InputError("the offset wells need their WELLS.csv among the files", field="offsets")
+        raise PageError("offsets.wells_csv", field="offsets")
     folder = s.uploads_dir(c) / "offsets"
     shutil.rmtree(folder, ignore_errors=True)
     wells_path = _save_upload(s, c, {"offsets": wells}, "offsets", "offsets/WELLS.csv")
@@ -525,7 +541,7 @@ def _save_offsets(s: Session, c: Caller, body: dict[str, Any], job: Path) -> Pat
         if chosen is None and well == job_well:
             continue  # the new survey replaces the job's own row
         if chosen is None:
-            raise InputError(f"WELLS.csv lists {listed}: choose that file too", field="offsets")
+            raise PageError("offsets.listed", field="offsets", file=listed)
         target = confined(folder, listed)
         rel = str(target.relative_to(s.uploads_dir(c)))
         _save_upload(s, c, {"offsets": chosen}, "offsets", rel)
@@ -540,13 +556,13 @@ def process(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     offsets = _save_offsets(s, c, body, folder)
     leg = body.get("leg", "in")
     if leg not in LEGS:
-        raise InputError(f"choose {' or '.join(LEGS)}", field="leg")
+        raise PageError("process.choose", field="leg", options=" / ".join(LEGS))
     depth_mode = body.get("depth", "auto")
     if depth_mode not in DEPTH_MODES:
-        raise InputError(f"choose {', '.join(DEPTH_MODES)}", field="depth")
+        raise PageError("process.choose", field="depth", options=" / ".join(DEPTH_MODES))
     model = body.get("model") or builtin_models()[0]
     if model not in builtin_models():
-        raise InputError(f"choose one of {', '.join(builtin_models())}", field="model")
+        raise PageError("process.choose", field="model", options=" / ".join(builtin_models()))
     intervals = _intervals(body)
     vs = optional_number(body, "vs_azimuth", lo=0, hi=360)
     accept = bool(body.get("accept_failed"))
@@ -563,11 +579,10 @@ def process(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
             offsets=offsets,
             progress=task.progress,
         )
-        return {
-            "run": result.run_id,
-            "message": f"processed run {result.run_id}: {len(result.survey.md_m)} stations; "
-            f"in/out comparison {result.comparison['status']}",
-        }
+        status = result.comparison["status"]
+        done = told("process.done", run=result.run_id, n=len(result.survey.md_m),
+                    status=said(f"verdict.{status}") if status in VERDICTS else status)  # fmt: skip
+        return done | {"run": result.run_id}
 
     return s.tasks.start(c.sid, "process", work, job_name).as_dict()
 
@@ -578,7 +593,7 @@ def run(s: Session, query: dict[str, Any], c: Caller) -> dict[str, Any]:
     job = s.job_dir(c, query.get("job"))
     folder = job / "runs" / rid
     if not (folder / "run.json").exists():
-        raise InputError(f"there is no run {rid!r}", field="id")
+        raise PageError("process.no_run", field="id", run=rid)
     return run_view(folder, f"{job.name}/runs/{rid}")
 
 

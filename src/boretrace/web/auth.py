@@ -31,7 +31,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from ..errors import InputError
+from .said import PageError, said
 
 COOKIE = "boretrace_session"
 IDLE_S = 30 * 60.0
@@ -50,18 +50,13 @@ PERMISSIONS: dict[str, frozenset[str]] = {
     "reviewer": frozenset({"review"}),
     "admin": frozenset({"survey", "review", "admin"}),
 }
-NEEDS_WORDS = {
-    "survey": "a surveyor or an admin",
-    "review": "a reviewer or an admin",
-    "admin": "an admin",
-}
 
 
-class SignInRefused(InputError):
+class SignInRefused(PageError):
     """Too many failed sign-ins: HTTP 429."""
 
 
-class RoleRefused(InputError):
+class RoleRefused(PageError):
     """The signed-in user's role does not allow the action: HTTP 403."""
 
 
@@ -81,9 +76,8 @@ class Who:
 
     def require(self, permission: str | None) -> None:
         if not self.may(permission):
-            raise RoleRefused(
-                f"{self.user} is a {self.role}: this needs {NEEDS_WORDS[permission or '']}"
-            )
+            raise RoleRefused("role.refused", user=self.user, role=said(f"rolename.{self.role}"),
+                              needs=said(f"needs.{permission}"))  # fmt: skip
 
     def view(self) -> dict[str, object]:
         return {"user": self.user, "role": self.role}
@@ -157,12 +151,12 @@ class Auth:
             if len(recent) >= MAX_FAILURES:
                 self._failures[key] = recent
                 wait = int(FAILURE_WINDOW_S - (now - recent[0])) + 1
-                raise SignInRefused(f"too many failed sign-ins: wait {wait} s and try again")
+                raise SignInRefused("signin.throttled", s=wait)
             self._failures[key] = [*recent, now]
         role = check(user, password)
         with self._lock:
             if role is None:
-                raise InputError(BAD_SIGN_IN)
+                raise PageError("signin.failed")
             self._failures.pop(key, None)
             who = Who(user.strip(), role, created=now, last=now)
             self._sessions[who.sid] = who

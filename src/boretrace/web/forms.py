@@ -10,6 +10,7 @@ from ..device.messages import Config
 from ..errors import InputError
 from ..inputs import name_problem
 from ..tables import parse_time
+from .said import PageError
 
 MAX_TIMES = 24
 MAX_TEXT = 200
@@ -25,11 +26,11 @@ def number(
     try:
         x = float(str(value).strip())
     except (TypeError, ValueError):
-        raise InputError(f"expected a number, got {value!r}", field=key) from None
+        raise PageError("form.number", field=key, got=repr(value)) from None
     if not math.isfinite(x) or (integer and x != int(x)):
-        raise InputError(f"expected {'a whole' if integer else 'a finite'} number", field=key)
+        raise PageError("form.whole" if integer else "form.finite", field=key)
     if not lo <= x <= hi:
-        raise InputError(f"must be within {lo:g} to {hi:g}", field=key)
+        raise PageError("form.range", field=key, lo=f"{lo:g}", hi=f"{hi:g}")
     return int(x) if integer else x
 
 
@@ -44,9 +45,9 @@ def text(form: dict[str, Any], key: str, max_length: int = MAX_TEXT) -> str:
     """A non-empty string from the form, with no control characters."""
     value = form.get(key)
     if not isinstance(value, str) or not value.strip():
-        raise InputError("needed", field=key)
+        raise PageError("form.needed", field=key)
     if len(value) > max_length:
-        raise InputError(f"at most {max_length} characters", field=key)
+        raise PageError("form.too_long", field=key, n=max_length)
     problem = name_problem(value)
     if problem:
         raise InputError(problem, field=key)
@@ -58,12 +59,12 @@ def upload(form: dict[str, Any], key: str) -> tuple[str, str]:
     text."""
     item = form.get(key)
     if not isinstance(item, dict) or not isinstance(item.get("text"), str):
-        raise InputError("choose the file to load", field=key)
+        raise PageError("form.choose_file", field=key)
     content = item["text"]
     if not content.strip():
-        raise InputError("the file is empty", field=key)
+        raise PageError("form.empty_file", field=key)
     if len(content) > MAX_UPLOAD_CHARS:
-        raise InputError(f"the file is larger than {MAX_UPLOAD_CHARS} characters", field=key)
+        raise PageError("form.file_too_large", field=key, n=MAX_UPLOAD_CHARS)
     name = str(item.get("name") or key)
     return (name if not name_problem(name) else key)[:MAX_TEXT], content
 
@@ -75,13 +76,13 @@ def first_time(value: str) -> int:
             parse_time(value if value[-1:] in "Zz" or "+" in value else value + "Z").timestamp()
         )
     except (ValueError, IndexError):
-        raise InputError(f"not an ISO 8601 time: {value!r}", field="first_time") from None
+        raise PageError("form.iso_time", field="first_time", got=repr(value)) from None
 
 
 def times_of_day(items: Any) -> tuple[int, ...]:
     """T1…T24 as minutes after midnight; blank entries are skipped."""
     if not isinstance(items, list):
-        raise InputError("expected a list of HH:MM", field="times")
+        raise PageError("form.times_list", field="times")
     out = []
     for k, item in enumerate(items):
         item = str(item).strip()
@@ -91,12 +92,12 @@ def times_of_day(items: Any) -> tuple[int, ...]:
             hh, mm = item.split(":")
             h, m = int(hh), int(mm)
         except ValueError:
-            raise InputError(f"expected HH:MM, got {item!r}", field=f"T{k + 1}") from None
+            raise PageError("form.hhmm", field=f"T{k + 1}", got=repr(item)) from None
         if not (0 <= h < 24 and 0 <= m < 60):
-            raise InputError(f"{item!r} is not a time of day", field=f"T{k + 1}")
+            raise PageError("form.time_of_day", field=f"T{k + 1}", got=repr(item))
         out.append(60 * h + m)
     if len(out) > MAX_TIMES:
-        raise InputError(f"at most {MAX_TIMES} times of day", field="times")
+        raise PageError("form.times", field="times", n=MAX_TIMES)
     return tuple(out)
 
 
@@ -104,7 +105,7 @@ def config_from_form(form: dict[str, Any]) -> Config:
     """The configuration the form describes (not yet checked against the firmware's rules)."""
     mode = form.get("mode")
     if mode not in ("continuous", "timed"):
-        raise InputError("choose continuous or timed", field="mode")
+        raise PageError("form.mode", field="mode")
     common = {
         "latitude_deg": number(form, "latitude"),
         "longitude_deg": number(form, "longitude"),

@@ -8,6 +8,7 @@ import re
 from pathlib import Path
 
 from ..errors import InputError
+from .said import Said, coded, english, said
 
 CONTROLS = {
     "--replace": ("tick", "“replace”"),
@@ -97,11 +98,23 @@ def _controls(text: str) -> str:
 def for_page(exc: InputError, upload_names: dict[str, str]) -> str:
     """``exc`` as the page shows it: ``<user's file>, line 4, column 'g1': message``, or
     ``Latitude: message`` for a form field; never a server path or an option name."""
-    message = exc.message
-    for server_path, name in upload_names.items():
-        message = message.replace(server_path, name)
-    message = _controls(message)
-    where: list[str] = []
+    return english(said_for_page(exc, upload_names))
+
+
+def said_for_page(exc: InputError, upload_names: dict[str, str]) -> Said | str:
+    """:func:`for_page` as a message with its code: the place (the file the user chose,
+    ``where.line``, the field's label or ``where.column``) and the message (its own code
+    for the page's errors, the library's text recognised by :func:`said.coded`, or the
+    text itself)."""
+    own = getattr(exc, "said", None)
+    if own is not None:
+        message: Said | str = own
+    else:
+        text = exc.message
+        for server_path, name in upload_names.items():
+            text = text.replace(server_path, name)
+        message = coded(_controls(text))
+    where: list[Said | str] = []
     source = exc.source
     in_file = False
     if source in upload_names:
@@ -116,8 +129,17 @@ def for_page(exc: InputError, upload_names: dict[str, str]) -> str:
         where.append(Path(source).name)
         in_file = True
     if exc.line is not None:
-        where.append(f"line {exc.line}")
+        where.append(said("where.line", line=exc.line))
     if exc.field is not None:
-        label = LABELS.get(exc.field)
-        where.append(f"column '{exc.field}'" if in_file or label is None else label)
-    return f"{', '.join(where)}: {message}" if where else message
+        known = exc.field in LABELS or f"field.{exc.field}" in _codes()
+        if in_file or not known:
+            where.append(said("where.column", column=exc.field))
+        else:
+            where.append(said(f"field.{exc.field}"))
+    return said("where", where=where, message=message) if where else message
+
+
+def _codes() -> dict[str, str]:
+    from .said import catalogue
+
+    return catalogue()["en"]

@@ -14,6 +14,7 @@ import numpy as np
 from ..export.listing import read_listing
 from ..plot.covariance import read_covariance
 from ..plot.figures import ellipse_points, every_nth
+from .said import english, said
 
 STATION_COLUMNS = (
     "seq", "time", "md_m", "leg", "used", "flags", "qc", "inc_deg", "azi_deg", "gtf_deg",
@@ -79,12 +80,20 @@ def _layout(title: str, x: str, y: str, **extra: Any) -> dict[str, Any]:
     return layout
 
 
+def _legend(code: str, **values: Any) -> dict[str, Any]:
+    """A trace's legend name in English and as its code (the page writes it in its
+    language; plotly never sees ``said``)."""
+    legend = said(code, **values)
+    return {"name": english(legend), "said": legend}
+
+
 def figures(folder: Path) -> dict[str, dict[str, Any]]:
     """Plotly figures (data + layout) of a run."""
     listing = read_listing(folder / "listing.csv")
     ell = read_covariance(folder / "covariance.csv", listing)
     north, east, tvd = listing["north"], listing["east"], listing["tvd"]
-    plan = [{"x": east.tolist(), "y": north.tolist(), "mode": "lines+markers", "name": "well"}]
+    well = {"name": "well", "said": said("legend.well")}
+    plan = [{"x": east.tolist(), "y": north.tolist(), "mode": "lines+markers", **well}]
     cube = [
         {
             "type": "scatter3d",
@@ -92,7 +101,7 @@ def figures(folder: Path) -> dict[str, dict[str, Any]]:
             "y": north.tolist(),
             "z": (-tvd).tolist(),
             "mode": "lines",
-            "name": "well",
+            **well,
             "line": {"width": 5},
         }
     ]
@@ -101,8 +110,9 @@ def figures(folder: Path) -> dict[str, dict[str, Any]]:
         ex, ny = ellipse_points(
             east[st], north[st], ell.semi_major_m[k], ell.semi_minor_m[k], ell.major_azi_deg[k]
         )
-        name = f"{ell.confidence:.0%} ellipse, {ell.md_m[k]:.0f} m"
-        style = {"mode": "lines", "name": name, "showlegend": False, "line": {"color": "gray"}}
+        legend = said("legend.ellipse", confidence=f"{ell.confidence:.0%}", md=f"{ell.md_m[k]:.0f}")
+        style = {"mode": "lines", "name": english(legend), "said": legend, "showlegend": False,
+                 "line": {"color": "gray"}}  # fmt: skip
         plan.append({"x": ex.tolist(), "y": ny.tolist(), **style})
         z = np.full(ex.shape, -tvd[st]).tolist()
         cube.append({"type": "scatter3d", "x": ex.tolist(), "y": ny.tolist(), "z": z, **style})
@@ -111,8 +121,11 @@ def figures(folder: Path) -> dict[str, dict[str, Any]]:
     pairs = _rows(folder / "inout.csv")
     md_pairs = _col(pairs, "md_in_m")
     temp_traces = [
-        {"x": _col(rec, key), "y": _col(rec, "md_m"), "mode": "markers", "name": name}
-        for key, name in (("borehole_temp_c", "borehole (PT100)"), ("module_temp_c", "module"))
+        {"x": _col(rec, key), "y": _col(rec, "md_m"), "mode": "markers", **_legend(code)}
+        for key, code in (
+            ("borehole_temp_c", "legend.borehole"),
+            ("module_temp_c", "legend.module"),
+        )
     ]
     return {
         "plan": {
@@ -148,9 +161,9 @@ def figures(folder: Path) -> dict[str, dict[str, Any]]:
         "inout": {
             "data": [
                 {"x": md_pairs, "y": _col(pairs, "d_inc_deg"), "mode": "markers",
-                 "name": "inclination out - in (deg)"},
+                 **_legend("legend.inc_diff")},
                 {"x": md_pairs, "y": _col(pairs, "d_azi_deg"), "mode": "markers",
-                 "name": "azimuth out - in (deg)"},
+                 **_legend("legend.azi_diff")},
             ],
             "layout": _layout("In-run / out-run comparison", "MD (m)", "difference (deg)"),
         },
@@ -179,7 +192,7 @@ def clearance_figures(folder: Path) -> dict[str, dict[str, Any]]:
                 "x": span,
                 "y": [level, level],
                 "mode": "lines",
-                "name": f"SF {level:g}",
+                **_legend("legend.sf", level=f"{level:g}"),
                 "line": {"dash": "dash", "color": colour},
             }
         )
@@ -198,7 +211,7 @@ def clearance_figures(folder: Path) -> dict[str, dict[str, Any]]:
             "x": _col(first, "ref_east_m"),
             "y": _col(first, "ref_north_m"),
             "mode": "lines",
-            "name": "reference",
+            **_legend("legend.reference"),
             "line": {"width": 4},
         }
     ]

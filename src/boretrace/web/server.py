@@ -41,10 +41,10 @@ from .auth import (
     cookie_header,
     cookie_of,
 )
-from .messages import for_page
+from .messages import said_for_page
 from .paths import confined
-from .session import TAB, Caller, JobMismatch, Session, ToolHeld
-from .tasks import TaskOfAnotherJob
+from .said import PageError, Refusal, english, said, told
+from .session import TAB, Caller, Session
 
 STATIC = resources.files(__package__) / "static"
 MAX_BODY = 50_000_000
@@ -93,18 +93,21 @@ class UiApp:
         try:
             status, body, ctype, extra = self._route(environ, method)
         except Answer as exc:
-            status, body, ctype = exc.status, _json({"error": str(exc)}), "application/json"
+            status, body, ctype = exc.status, _json({"error": str(exc)}), _JSON
             if exc.status == HTTPStatus.METHOD_NOT_ALLOWED:
                 extra.append(("Allow", "GET, HEAD, POST"))
-        except (RoleRefused, SignInRefused, JobMismatch, ToolHeld, TaskOfAnotherJob) as exc:
-            status, body, ctype = _REFUSAL[type(exc)], _json({"error": exc.message}), _JSON
+        except (RoleRefused, SignInRefused, Refusal) as exc:
+            status = _refusal_status(exc)
+            message = getattr(exc, "said", None) or exc.message
+            body, ctype = _json({"error": exc.message, "said": message}), _JSON
         except InputError as exc:
-            message = for_page(exc, self.session.upload_names)
-            status, body, ctype = HTTPStatus.BAD_REQUEST, _json({"error": message}), _JSON
+            message = said_for_page(exc, self.session.upload_names)
+            status, ctype = HTTPStatus.BAD_REQUEST, _JSON
+            body = _json({"error": english(message), "said": message})
         except Exception:  # the page must hear of it, the server keeps running
             traceback.print_exc(file=sys.stderr)
-            message = "internal error: the terminal running boretrace ui has the details"
-            status, body, ctype = HTTPStatus.INTERNAL_SERVER_ERROR, _json({"error": message}), _JSON
+            status, ctype = HTTPStatus.INTERNAL_SERVER_ERROR, _JSON
+            body = _json({"error": english(said("internal")), "said": said("internal")})
         headers = [("Content-Type", ctype), ("Content-Length", str(len(body)))]
         start_response(f"{status.value} {status.phrase}", headers + SECURITY_HEADERS + extra)
         return [b""] if method == "HEAD" else [body]
@@ -153,11 +156,11 @@ class UiApp:
                 return self._sign_in(environ, who)
             if path == "/api/signout":
                 if not auth.team:
-                    raise InputError("this page runs on this computer: there is no sign-in")
+                    raise PageError("signin.local")
                 auth.sign_out(who.sid if who else None)
                 if who is not None:
                     self.session.release(who.user)
-                return HTTPStatus.OK, _json({"message": "signed out"}), _JSON, [cookie_header(None)]
+                return HTTPStatus.OK, _json(told("signin.out")), _JSON, [cookie_header(None)]
             return (*self._post(path, environ, who), [])
         raise Answer(HTTPStatus.METHOD_NOT_ALLOWED, f"method {method} is not used here")
 
@@ -187,20 +190,20 @@ class UiApp:
     ) -> tuple[HTTPStatus, bytes, str, list]:
         auth = self.session.auth
         if not auth.team:
-            raise InputError("this page runs on this computer: there is no sign-in")
+            raise PageError("signin.local")
         body = self._body(environ)
         user, password = body.get("user"), body.get("password")
         if not isinstance(user, str) or not user.strip() or len(user) > 200:
-            raise InputError("give your user name", field="user")
+            raise PageError("signin.user", field="user")
         if not isinstance(password, str) or not password:
-            raise InputError("give your password", field="password")
+            raise PageError("signin.password", field="password")
         if who is not None:
             auth.sign_out(who.sid)
         client = auth.client_address(
             str(environ.get("REMOTE_ADDR", "")), environ.get("HTTP_X_FORWARDED_FOR")
         )
         new = auth.sign_in(self.session.check_password, user, password, client)
-        answer = new.view() | {"message": f"signed in as {new.user} ({new.role})"}
+        answer = new.view() | told("signin.in", user=new.user, role=said(f"rolename.{new.role}"))
         return HTTPStatus.OK, _json(answer), _JSON, [cookie_header(new)]
 
     def _get(
@@ -213,6 +216,7 @@ class UiApp:
             page = page.replace("{{user}}", _attr(who.user) if who else "")
             page = page.replace("{{role}}", who.role if who else "")
             page = page.replace("{{mode}}", "team" if session.auth.team else "local")
+            page = page.replace("{{lang}}", preferred_language(environ.get("HTTP_ACCEPT_LANGUAGE")))
             return HTTPStatus.OK, page.encode(), "text/html; charset=utf-8"
         if path == "/favicon.ico":
             return _file(Path(str(STATIC / "favicon.svg")))
@@ -272,14 +276,16 @@ class UiApp:
 
 _JSON = "application/json"
 _TEXT = "text/plain; charset=utf-8"
-_REFUSAL = {
-    RoleRefused: HTTPStatus.FORBIDDEN,
-    SignInRefused: HTTPStatus.TOO_MANY_REQUESTS,
-    JobMismatch: HTTPStatus.CONFLICT,
-    ToolHeld: HTTPStatus.CONFLICT,
-    TaskOfAnotherJob: HTTPStatus.CONFLICT,
-}
-"""Refusals that are not bad input, with their HTTP status."""
+
+
+def _refusal_status(exc: InputError) -> HTTPStatus:
+    """A refusal that is not bad input: a role's (403), too many sign-ins (429), or the
+    state the request met (409: another tab's job, another user's tool)."""
+    if isinstance(exc, RoleRefused):
+        return HTTPStatus.FORBIDDEN
+    if isinstance(exc, SignInRefused):
+        return HTTPStatus.TOO_MANY_REQUESTS
+    return HTTPStatus.CONFLICT
 
 
 def _caller(environ: dict[str, Any], who: Who | None) -> Caller:
@@ -318,6 +324,27 @@ def access_cookie_name(port: int) -> str:
 
 def access_cookie(port: int, token: str) -> tuple[str, str]:
     return ("Set-Cookie", f"{access_cookie_name(port)}={token}; HttpOnly; SameSite=Strict; Path=/")
+
+
+def preferred_language(accept: str | None) -> str:
+    """The page's language from the browser's Accept-Language: "zh" when Chinese comes
+    before English, else "en" (q-values respected; the page's own choice overrides)."""
+    ranked = []
+    for k, part in enumerate((accept or "").split(",")):
+        tag, _, params = part.strip().partition(";")
+        q = 1.0
+        if params.strip().startswith("q="):
+            try:
+                q = float(params.strip()[2:])
+            except ValueError:
+                q = 0.0
+        ranked.append((-q, k, tag.strip().lower()))
+    for _, _, tag in sorted(ranked):
+        if tag.startswith("zh"):
+            return "zh"
+        if tag.startswith("en"):
+            return "en"
+    return "en"
 
 
 def _attr(text: str) -> str:

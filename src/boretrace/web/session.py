@@ -27,8 +27,9 @@ from ..job.folder import JOB_FILE
 from ..tables import format_time
 from .auth import Auth, Who
 from .demo import DemoInstrument
-from .messages import for_page
+from .messages import said_for_page
 from .paths import safe_name
+from .said import PageError, Refusal, Said, english, said
 from .tasks import Tasks
 
 LOCK_WAIT_S = 5.0
@@ -64,14 +65,6 @@ class Link:
 
 
 TAB = re.compile(r"[A-Za-z0-9_-]{1,64}")
-
-
-class JobMismatch(InputError):
-    """A request names a job other than the one its tab has open: HTTP 409."""
-
-
-class ToolHeld(InputError):
-    """The tool is connected by another user: HTTP 409."""
 
 
 @dataclass(frozen=True)
@@ -113,7 +106,7 @@ class Session:
     allowed_hosts: set[str] = field(default_factory=set)
     port: int = 0
     link: Link | None = None
-    scanned: dict[str, str | None] = field(default_factory=dict)
+    scanned: dict[str, Said | None] = field(default_factory=dict)
     open_jobs: dict[tuple[str, str], str] = field(default_factory=dict)
     """The job each (session, tab) has open."""
     demo: DemoInstrument | None = None
@@ -132,9 +125,9 @@ class Session:
     def __post_init__(self) -> None:
         self.tasks = Tasks(self.describe)
 
-    def describe(self, exc: InputError) -> str:
-        """An error in the page's words (messages.for_page)."""
-        return for_page(exc, self.upload_names)
+    def describe(self, exc: InputError) -> Said | str:
+        """An error in the page's words (messages.said_for_page)."""
+        return said_for_page(exc, self.upload_names)
 
     def database(self) -> Any:
         """The survey database (opened on first use, kept open; the default file in the
@@ -175,18 +168,16 @@ class Session:
         the caller's tab has open: a tab showing one job never acts on another."""
         current = self.open_job_of(c)
         if current is None:
-            raise InputError("no job is open: create or open one on the Job page", field="job")
+            raise PageError("job.none_open")
         if named != current:
-            raise JobMismatch(
-                f"this tab has job {current} open, not {named}: reload the page", field="job"
-            )
+            raise Refusal("job.mismatch", open=current, named=named)
         return self.jobs_dir / current
 
     def job_folder(self, name: str) -> Path:
         """An existing job's folder by its name (files are read from any job)."""
         folder = self.jobs_dir / safe_name(name, "job")
         if not (folder / JOB_FILE).exists():
-            raise InputError(f"there is no job {name!r}", field="job")
+            raise PageError("job.no_such", field="job", name=name)
         return folder
 
     def open_job(self, c: Caller, name: str) -> Path:
@@ -205,31 +196,27 @@ class Session:
         """Refused unless the link is free or the caller's own."""
         link = self.link
         if link is not None and link.owner != c.user:
-            raise ToolHeld(
-                f"the tool on {link.port} is connected by {link.owner}: it is theirs until "
-                "they disconnect",
-                field="port",
-            )
+            raise Refusal("tool.held", port=link.port, user=link.owner)
 
     @contextmanager
     def device(self, c: Caller) -> Iterator[Link]:
         """The caller's open link, held alone; link and tool errors become InputErrors."""
         self.check_holder(c)
         if self.tasks.running(None, "download"):
-            raise InputError("the tool is busy downloading: wait until the download is done")
+            raise PageError("tool.downloading")
         if not self.tool_lock.acquire(timeout=LOCK_WAIT_S):
-            raise InputError("the tool is busy with another request: try again")
+            raise PageError("tool.busy")
         try:
             self.check_holder(c)
             link = self.link
             if link is None:
-                raise InputError("not connected: scan the ports and connect", field="port")
+                raise PageError("not_connected", field="port")
             try:
                 yield link
             except LinkError as exc:
-                raise InputError(f"no answer from the tool: {exc}", link.port) from None
+                raise PageError("tool.no_answer", field="port", detail=str(exc)) from None
             except DeviceError as exc:
-                raise InputError(f"the tool refused: {exc}", link.port) from None
+                raise PageError("tool.refused", field="port", detail=str(exc)) from None
         finally:
             self.tool_lock.release()
 
@@ -241,9 +228,9 @@ class Session:
         link.tool_time = iso(tool) if valid else None
         return link.view()
 
-    def scan(self, names: list[str]) -> dict[str, str | None]:
+    def scan(self, names: list[str]) -> dict[str, Said | None]:
         """Ask each port for INFO (the connected one answers from what it said last)."""
-        found: dict[str, str | None] = {}
+        found: dict[str, Said | None] = {}
         for name in names:
             link = self.link
             if link is not None and name == link.port:
@@ -263,15 +250,11 @@ class Session:
         INFO."""
         self.check_holder(c)
         if port not in self.scanned:
-            raise InputError(f"{port} is not in the scan: scan the ports first", field="port")
+            raise PageError("scan.first", field="port", port=port)
         if self.scanned[port] is None:
-            raise InputError(
-                f"{port} did not answer as a boretrace tool: check the cable and that the "
-                "tool is powered, then scan again",
-                field="port",
-            )
+            raise PageError("scan.not_tool", field="port", port=port)
         if self.tasks.running(None, "download"):
-            raise InputError("a download is running: wait until it is done", field="port")
+            raise PageError("connect.downloading", field="port")
         with self.tool_lock:
             self.check_holder(c)
             if self.link is not None and self.link.port == port:
@@ -281,7 +264,8 @@ class Session:
                 info = client.info()
                 tool, valid = client.get_time()
             except (LinkError, DeviceError, OSError) as exc:
-                raise InputError(f"{port} did not answer: {exc}", field="port") from None
+                no_answer = PageError("connect.no_answer", field="port", port=port, detail=str(exc))
+                raise no_answer from None
             if self.link is not None:
                 self.link.client.close()
             self.link = Link(port, client, dataclasses.asdict(info),
@@ -338,7 +322,7 @@ class Session:
             "demo": self.demo is not None,
             "demo_port": self.demo.port if self.demo else None,
             "link": shown,
-            "ports": [{"port": p, "tool": d} for p, d in self.scanned.items()],
+            "ports": ports_view(self.scanned),
             "job": self.open_job_of(c),
             "calibration": (self.calibration_dir(c) / "cal.json").exists(),
             "heat_plan": self.heat_plans.get(c.user),
@@ -351,5 +335,10 @@ def _folder_of(user: str) -> str:
     return re.sub(r"[^\w.-]", "_", user).lstrip(".") or "_"
 
 
-def _describe(info: dict[str, Any]) -> str:
-    return f"boretrace tool, serial {info['serial']}, firmware {info['firmware']}"
+def _describe(info: dict[str, Any]) -> Said:
+    return said("port.tool", serial=info["serial"], firmware=info["firmware"])
+
+
+def ports_view(scanned: dict[str, Said | None]) -> list[dict[str, Any]]:
+    """The last scan for the page: each port, what answered on it (English and coded)."""
+    return [{"port": p, "tool": english(d) if d else None, "said": d} for p, d in scanned.items()]

@@ -14,6 +14,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from ..errors import InputError
+from .said import Refusal, Said, coded, english, said
 
 
 @dataclass
@@ -29,6 +30,8 @@ class Task:
     done: int = 0
     total: int = 0
     message: str = ""
+    said: Said | str | None = None
+    """The message as its code (web/said.py)."""
     result: dict[str, Any] | None = None
     started: float = field(default_factory=time.time)
     ended: float | None = None
@@ -39,6 +42,7 @@ class Task:
 
     def as_dict(self) -> dict[str, Any]:
         out = asdict(self)
+        out["step_said"] = coded(self.step)  # the library's step, by its code where known
         out["elapsed_s"] = round((self.ended or time.time()) - self.started, 1)
         return out
 
@@ -46,15 +50,11 @@ class Task:
 Work = Callable[[Task], dict[str, Any]]
 
 
-class TaskOfAnotherJob(InputError):
-    """The running task acts on another job than the request names: HTTP 409."""
-
-
 class Tasks:
     """The tasks of every signed-in session, by session and name: one user's tasks are
     neither shown to nor stopped by another."""
 
-    def __init__(self, describe: Callable[[InputError], str]) -> None:
+    def __init__(self, describe: Callable[[InputError], Said | str]) -> None:
         self._describe = describe
         self._lock = threading.Lock()
         self._tasks: dict[tuple[str, str], Task] = {}
@@ -67,11 +67,7 @@ class Tasks:
             running = self._tasks.get((owner, name))
             if running is not None and running.state == "running":
                 if running.job != job:
-                    raise TaskOfAnotherJob(
-                        f"a {name} of job {running.job} is running (in another tab): wait "
-                        "until it is done",
-                        field="job",
-                    )
+                    raise Refusal("task.other_job", task=said(f"task.{name}"), job=running.job)
                 return running
             task = self._tasks[(owner, name)] = Task(name, job)
         threading.Thread(target=self._run, args=(task, work), daemon=True).start()
@@ -81,13 +77,15 @@ class Tasks:
         try:
             result = work(task)
             task.result, task.message = result, str(result.get("message", ""))
+            task.said = result.get("said")
             task.state = "done"
         except InputError as exc:
-            task.message, task.state = self._describe(exc), "failed"
+            task.said = self._describe(exc)
+            task.message, task.state = english(task.said), "failed"
         except Exception:  # the page must hear of it; the server keeps running
             traceback.print_exc(file=sys.stderr)
-            task.message = "internal error: the terminal running boretrace ui has the details"
-            task.state = "failed"
+            task.said = said("internal")
+            task.message, task.state = english(task.said), "failed"
         finally:
             task.ended = time.time()
 

@@ -36,6 +36,7 @@ from .auth import Who
 from .forms import text
 from .paths import safe_name
 from .plots import _layout, clearance_figures
+from .said import PageError, coded, english, said, told
 from .session import Caller, Session
 from .tasks import Task
 
@@ -112,8 +113,9 @@ def _traces(name: str, t: dict[str, Any], most: int, colour: str | None) -> tupl
                 t["east"][k], t["north"][k], e["semi_major_m"][k], e["semi_minor_m"][k],
                 e["major_azi_deg"][k],
             )  # fmt: skip
-            label = f"{name}: {CONFIDENCE:.0%} ellipse, {t['md'][k]:.0f} m"
-            style = {"mode": "lines", "name": label, "showlegend": False,
+            label = said("legend.bore_ellipse", name=name, confidence=f"{CONFIDENCE:.0%}",
+                         md=f"{t['md'][k]:.0f}")  # fmt: skip
+            style = {"mode": "lines", "name": english(label), "said": label, "showlegend": False,
                      "line": {"color": GRAY, "width": 1}}  # fmt: skip
             plan.append({"x": ex.tolist(), "y": ny.tolist(), **style})
             z = np.full(ex.shape, -t["tvd"][k]).tolist()
@@ -237,7 +239,7 @@ def _comment(body: dict[str, Any]) -> str | None:
     if comment is None or comment == "":
         return None
     if not isinstance(comment, str) or len(comment) > 2000:
-        raise InputError("a comment is text of at most 2000 characters", field="comment")
+        raise PageError("run.comment", field="comment")
     return comment
 
 
@@ -246,15 +248,15 @@ def _run_ref(body: dict[str, Any]) -> str:
     if isinstance(ref, int) and not isinstance(ref, bool):
         ref = str(ref)
     if not isinstance(ref, str) or not ref.strip() or len(ref) > 200:
-        raise InputError("choose a run", field="run")
+        raise PageError("run.choose", field="run")
     return ref.strip()
 
 
 def _step(action: str) -> Callable[[Session, dict[str, Any], Who], dict[str, Any]]:
     def handler(s: Session, body: dict[str, Any], who: Who) -> dict[str, Any]:
         run = getattr(workflow, action)(s.database(), _run_ref(body), who.user, _comment(body))
-        return {"run": run.id, "status": run.status,
-                "message": f"run {run.id} {run.status} by {who.user}"}  # fmt: skip
+        done = told("run.step", run=run.id, status=said(f"runstatus.{run.status}"), user=who.user)
+        return done | {"run": run.id, "status": run.status}
 
     handler.__doc__ = f"{action.capitalize()} a run as the signed-in user (db.workflow)."
     return handler
@@ -268,7 +270,7 @@ def add_run(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
     if site is not None:
         site = safe_name(str(site), "site")
     number = add_job_run(s.database(), folder, rid, who.user, Placement(site=site))
-    return {"run": number, "message": f"added run {number} (draft) from {rid}"}
+    return told("run.added", run=number, job_run=rid) | {"run": number}
 
 
 # ---- clearance ----
@@ -287,7 +289,7 @@ def clearance(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
     reference = text(body, "reference")
     rule_name = body.get("rule", "iscwsa")
     if rule_name not in ("iscwsa", "mahalanobis"):
-        raise InputError("choose iscwsa or mahalanobis", field="rule")
+        raise PageError("clearance.rule", field="rule")
     db = s.database()
     folder = _clearance_dir(s, reference)
 
@@ -313,8 +315,9 @@ def clearance(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
             raise InputError(exc.message) from None
         lines = [line.split("; wrote ")[0] for line in lines]  # no server paths on the page
         task.progress("done", 1, 1)
-        message = f"clearance of {reference} against the field ({rule_name} rule)"
-        return {"reference": reference, "lines": lines, "message": message}
+        done = told("clearance.done", reference=reference, rule=rule_name)
+        return done | {"reference": reference, "lines": lines,
+                       "lines_said": [coded(line) for line in lines]}  # fmt: skip
 
     return s.tasks.start(who.sid, "clearance", work).as_dict()
 
@@ -325,7 +328,7 @@ def clearance_view(s: Session, query: dict[str, Any], _: Who | None) -> dict[str
     folder = _clearance_dir(s, reference)
     figures = clearance_figures(folder)
     if not figures:
-        raise InputError(f"no clearance of {reference} yet: run one", field="reference")
+        raise PageError("clearance.none", field="reference", reference=reference)
     return {"reference": reference, "figures": figures}
 
 
@@ -350,10 +353,10 @@ def add_user(s: Session, body: dict[str, Any], who: Who) -> dict[str, Any]:
     name = text(body, "user")
     password = body.get("password")
     if not isinstance(password, str):
-        raise InputError("give a password", field="password")
+        raise PageError("user.password", field="password")
     account = add(s.database(), name, str(body.get("role", "")), password, who.user,
                   bool(body.get("replace")))  # fmt: skip
-    return {"message": f"user {account.name} can sign in as {account.role}"}
+    return told("user.added", user=account.name, role=said(f"rolename.{account.role}"))
 
 
 def _plain(handler: Callable[..., dict[str, Any]]) -> Callable[..., dict[str, Any]]:

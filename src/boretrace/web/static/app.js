@@ -26,17 +26,49 @@ const jobQuery = () => "job=" + encodeURIComponent(JOB || "");
 
 // ---- language ----
 
-let LANG = localStorage.getItem("boretrace.lang") || "en";
+// The user's choice (kept in the browser), else the browser's language (navigator.languages,
+// and the server's reading of Accept-Language), else English.
+const browserLanguage = () => {
+  const wanted = [...(navigator.languages || []), navigator.language || "", meta("lang")];
+  const first = wanted.map((l) => l.toLowerCase()).find((l) => l.startsWith("zh") || l.startsWith("en"));
+  return first && first.startsWith("zh") ? "zh" : "en";
+};
+let LANG = localStorage.getItem("boretrace.lang") || browserLanguage();
 
 function t(key, vars = {}) {
   const text = (STRINGS[LANG] && STRINGS[LANG][key]) || STRINGS.en[key] || key;
   return text.replace(/\{(\w+)\}/g, (_, k) => (k in vars ? vars[k] : `{${k}}`));
 }
 
+// A key's text where there is one, else the fallback as it is (a name the page does not know).
+const tk = (key, fallback) => (key in STRINGS.en ? t(key) : String(fallback));
+
+// A message of the server ({code, values}: static/codes.json) in the page's language; its
+// values may be messages themselves, or lists of them.
+function tr(m) {
+  if (m === null || m === undefined) return "";
+  if (Array.isArray(m)) return m.map(tr).join(LANG === "zh" ? "," : ", ");
+  if (typeof m !== "object") return typeof m === "number" ? cell(m) : String(m);
+  const own = STRINGS[LANG] && STRINGS[LANG][m.code];
+  const text = own ?? STRINGS.en[m.code] ?? m.text ?? m.code;
+  const values = m.values || {};
+  return text.replace(/\{(\w+)\}/g, (_, k) => (k in values ? tr(values[k]) : `{${k}}`));
+}
+
+// The server's catalogue joins the page's strings (loaded at the start, a few kB).
+const CODES = fetch("/static/codes.json").then((r) => r.json()).then((c) => {
+  for (const lang of ["en", "zh"]) Object.assign(STRINGS[lang], c[lang]);
+});
+
+// What is on the page in words is drawn again in the other language when it changes.
+const REDRAW = {};
+
 function applyLanguage() {
   document.documentElement.lang = LANG === "zh" ? "zh-CN" : "en";
   document.querySelectorAll("[data-i18n]").forEach((el) => { el.textContent = t(el.dataset.i18n); });
   $("lang").value = LANG;
+  for (const [el, [message, kind]] of SAID) say(el, message, kind);
+  for (const redraw of Object.values(REDRAW)) redraw();
 }
 
 $("lang").addEventListener("change", (e) => {
@@ -54,9 +86,33 @@ $("lang").addEventListener("change", (e) => {
 
 // ---- messages and requests ----
 
-function say(el, text, kind = "ok") {
-  el.textContent = text;
+// The message shown in each place, kept to be written again in another language.
+const SAID = new Map();
+
+function say(el, message, kind = "ok") {
+  SAID.set(el, [message, kind]);
+  el.textContent = tr(message);
   el.className = (el.id === "message" ? "" : "msg ") + kind;
+}
+
+function unsay(el) {
+  SAID.delete(el);
+  el.textContent = "";
+}
+
+// An answer that is not the server's JSON, named plainly: a body over the limit, a proxy
+// between the page and the server, a server that has stopped.
+class Failure extends Error {
+  constructor(said) {
+    super(tr(said));
+    this.said = said;
+  }
+}
+
+function notJson(r) {
+  if (r.status === 413) return { code: "net.too_large", values: {} };
+  if ([502, 503, 504].includes(r.status)) return { code: "net.proxy", values: { status: r.status } };
+  return { code: "net.not_json", values: { status: r.status } };
 }
 
 async function call(path, body) {
@@ -65,13 +121,24 @@ async function call(path, body) {
     headers: { "Content-Type": "application/json", "X-CSRF-Token": TOKEN, "X-Boretrace-Tab": TAB },
     body: JSON.stringify(body),
   };
-  const r = await fetch(path, opts);
+  let r;
+  try {
+    r = await fetch(path, opts);
+  } catch {
+    throw new Failure({ code: "net.down", values: {} });
+  }
   if (r.status === 401 && MODE === "team") {
     location.reload(); // the session has expired: the page comes back with the sign-in form
     throw new Error(t("auth.expired"));
   }
-  const data = await r.json();
-  if (!r.ok) throw new Error(data.error || r.statusText);
+  if (!(r.headers.get("Content-Type") || "").startsWith("application/json")) throw new Failure(notJson(r));
+  let data;
+  try {
+    data = await r.json();
+  } catch {
+    throw new Failure(notJson(r));
+  }
+  if (!r.ok) throw new Failure(data.said ?? data.error ?? r.statusText);
   return data;
 }
 
@@ -81,11 +148,11 @@ async function act(button, out, path, body, then) {
   if (button) button.disabled = true;
   try {
     const data = await call(path, body);
-    if (data.message) say(out, data.message);
+    if (data.message) say(out, data.said ?? data.message);
     if (then) await then(data);
     return data;
   } catch (e) {
-    say(out, e.message, "error");
+    say(out, e.said ?? e.message, "error");
     return null;
   } finally {
     if (button) button.disabled = false;
@@ -113,7 +180,7 @@ function showTask(name, task) {
   bar.value = task.done || 0;
   const count = task.total ? ` ${task.done} / ${task.total}` : "";
   box.querySelector(".step").textContent = task.state === "running"
-    ? `${task.step}${count} (${task.elapsed_s} s)` : "";
+    ? `${tr(task.step_said ?? task.step)}${count} (${cell(task.elapsed_s)} s)` : "";
   ui.button().disabled = task.state === "running";
 }
 
@@ -129,13 +196,13 @@ async function followTask(name, task) {
     if (!task) return;
     showTask(name, task);
     TASK_UI[name].box().hidden = task.state !== "running" && name !== "download";
-    if (task.state === "failed") say(TASK_UI[name].out(), task.message, "error");
+    if (task.state === "failed") say(TASK_UI[name].out(), task.said ?? task.message, "error");
     if (task.state === "done") {
-      say(TASK_UI[name].out(), task.message);
+      say(TASK_UI[name].out(), task.said ?? task.message);
       if (TASK_DONE[name]) await TASK_DONE[name](task.result || {});
     }
   } catch (e) {
-    say(TASK_UI[name].out(), e.message, "error");
+    say(TASK_UI[name].out(), e.said ?? e.message, "error");
   } finally {
     polling[name] = false;
     TASK_UI[name].button().disabled = false;
@@ -149,7 +216,7 @@ async function startTask(name, path, body) {
     const task = await call(path, body);
     await followTask(name, task);
   } catch (e) {
-    say(ui.out(), e.message, "error");
+    say(ui.out(), e.said ?? e.message, "error");
     ui.button().disabled = false;
   }
 }
@@ -204,6 +271,8 @@ function plotly() {
 const plotText = (s) => String(s).replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
 function safeTraces(data) {
   return copy(data).map((trace) => {
+    if (trace.said) trace.name = tr(trace.said);
+    delete trace.said;
     for (const key of ["name", "text", "hovertext"]) {
       if (typeof trace[key] === "string") trace[key] = plotText(trace[key]);
       else if (Array.isArray(trace[key])) trace[key] = trace[key].map((x) => (typeof x === "string" ? plotText(x) : x));
@@ -270,7 +339,7 @@ function showPorts(ports, link) {
   $("port-list").innerHTML = ports.map((p) => {
     const connected = link && link.port === p.port;
     const label = connected ? (link.mine ? t("port.connected") : t("port.held", { user: link.owner }))
-      : p.tool ? "- " + p.tool : t("port.no_tool");
+      : p.tool ? "- " + tr(p.said ?? p.tool) : t("port.no_tool");
     const chosen = connected || (!link && p === tools[0]);
     return `<option value="${escapeHtml(p.port)}"${p.tool ? "" : " disabled"}` +
       `${chosen ? " selected" : ""}>${escapeHtml(p.port)} ${escapeHtml(label)}</option>`;
@@ -298,9 +367,11 @@ function showLink(link) {
 
 function showStatus(s) {
   $("status").textContent = t("status.text", {
-    state: s.state, taken: s.taken, next: s.next_due || "-", mv: s.battery_mv, on: s.module_on_s,
-    energy: s.energy_j, board: s.board_temp_c, hole: s.borehole_temp_c ?? "-",
-    faults: s.faults.join(", ") || t("status.no_faults"), missed: s.missed, damaged: s.damaged,
+    state: tk("state." + s.state, s.state), taken: s.taken, next: s.next_due || "-", mv: s.battery_mv,
+    on: cell(s.module_on_s), energy: cell(s.energy_j), board: cell(s.board_temp_c),
+    hole: s.borehole_temp_c === null || s.borehole_temp_c === undefined ? "-" : cell(s.borehole_temp_c),
+    faults: s.faults.map((f) => tk("fault." + f.replaceAll(" ", "_"), f)).join(", ") || t("status.no_faults"),
+    missed: s.missed, damaged: s.damaged,
   });
 }
 
@@ -336,7 +407,7 @@ function form() {
 // the tool would not even take the configuration. Warnings are shown as warnings.
 function showVerdict(d) {
   const v = $("verdict");
-  const warnings = d.plan ? d.plan.warnings : [];
+  const warnings = d.plan ? d.plan.warnings_said ?? d.plan.warnings : [];
   if (d.verdict === "refused") {
     v.textContent = t("verdict.refused", { reason: t("reason." + d.reason_code) });
     v.className = "verdict bad";
@@ -347,8 +418,9 @@ function showVerdict(d) {
     v.textContent = t("verdict.ok");
     v.className = "verdict good";
   }
-  $("warnings").innerHTML = warnings.map((w) => `<li>${escapeHtml(w)}</li>`).join("");
-  $("plan").textContent = d.plan ? [...d.plan.lines, ...d.plan.notes].join("\n") : "";
+  $("warnings").innerHTML = warnings.map((w) => `<li>${escapeHtml(tr(w))}</li>`).join("");
+  $("plan").textContent = d.plan ? [...(d.plan.lines_said ?? d.plan.lines),
+    ...(d.plan.notes_said ?? d.plan.notes)].map(tr).join("\n") : "";
 }
 
 let checkTimer = null;
@@ -363,7 +435,7 @@ async function check() {
     if (seq === checkSeq) showVerdict(d);
   } catch (e) {
     if (seq !== checkSeq) return;
-    $("verdict").textContent = e.message;
+    $("verdict").textContent = tr(e.said ?? e.message);
     $("verdict").className = "verdict bad";
     $("warnings").innerHTML = "";
     $("plan").textContent = "";
@@ -425,8 +497,8 @@ async function pollStatus() {
 // ---- heat plan ----
 
 function showHeatPlan(h) {
-  $("heat-plan").textContent = h ? h.lines.join("\n") : "";
-  $("heat-warnings").innerHTML = h ? h.warnings.map((w) => `<li>${escapeHtml(w)}</li>`).join("") : "";
+  $("heat-plan").textContent = h ? (h.lines_said ?? h.lines).map(tr).join("\n") : "";
+  $("heat-warnings").innerHTML = h ? (h.warnings_said ?? h.warnings).map((w) => `<li>${escapeHtml(tr(w))}</li>`).join("") : "";
 }
 
 $("heat-demo").addEventListener("change", () => { $("heat-files").hidden = $("heat-demo").checked; });
@@ -441,7 +513,7 @@ $("heat-check").addEventListener("click", async () => {
   }
   await act($("heat-check"), $("heat-message"), "/api/heat-plan", body, (h) => {
     showHeatPlan(h);
-    if (!h.ok) say($("heat-message"), h.message, "error");
+    if (!h.ok) say($("heat-message"), h.said ?? h.message, "error");
   });
 });
 
@@ -450,11 +522,33 @@ $("heat-check").addEventListener("click", async () => {
 $("download").addEventListener("click", () => startTask("download", "/api/download", withJob()));
 TASK_DONE.download = async () => { await showRecords(); await refreshState(); };
 
+let RECORDS = null;
+
 async function showRecords() {
   await act(null, $("read-message"), "/api/records?" + jobQuery(), undefined, (d) => {
-    table($("records"), d.columns);
-    $("records-count").textContent = t("read.count", { n: d.count });
+    RECORDS = d;
+    drawRecords();
   });
+}
+
+function drawRecords() {
+  if (!RECORDS) {
+    $("records").innerHTML = "";
+    $("records-count").textContent = "";
+    return;
+  }
+  const cols = {};
+  for (const [k, v] of Object.entries(RECORDS.columns)) cols[tk("reccol." + k, k)] = v.map(word);
+  table($("records"), cols);
+  $("records-count").textContent = t("read.count", { n: RECORDS.count });
+}
+REDRAW.records = drawRecords;
+
+// A cell's value in words: yes / no for a flag, in / out for a leg.
+function word(v) {
+  if (v === true || v === "True") return t("cell.True");
+  if (v === false || v === "False") return t("cell.False");
+  return v;
 }
 
 for (const fmt of ["txt", "csv"]) {
@@ -481,35 +575,55 @@ $("calibrate").addEventListener("click", async () => {
   });
 });
 TASK_DONE.calibrate = async (r) => {
-  say($("cal-message"), t("cal.done", { status: r.status }), r.status === "fail" ? "error" : "ok");
+  say($("cal-message"), { code: "cal.verdict", values: { status: { code: "verdict." + r.status } } },
+    r.status === "fail" ? "error" : "ok");
   await showCalibration();
 };
 $("save-cal").addEventListener("click", () => act($("save-cal"), $("cal-message"), "/api/calibration/save", withJob()));
 
+let CAL = null;
+
 async function showCalibration() {
   const d = await call("/api/calibration");
-  if (!d.ready) return;
-  $("cal-status").textContent = d.status.toUpperCase();
+  CAL = d.ready ? d : null;
+  drawCalibration();
+  $("cal-plots").innerHTML = CAL ? d.plots.map((p) =>
+    `<img src="/calibration/${p}?t=${Date.now()}" alt="${escapeHtml(p)}">`).join("") : "";
+}
+
+// The last calibration: its verdict, checks and coefficients, in the page's language.
+function drawCalibration() {
+  const d = CAL;
+  if (!d) {
+    for (const id of ["cal-status", "cal-temps", "cal-checks", "cal-coefficients"]) $(id).textContent = "";
+    return;
+  }
+  $("cal-status").textContent = LANG === "en" ? d.status.toUpperCase() : t("verdict." + d.status);
   $("cal-status").className = d.status;
   $("cal-temps").textContent = d.temperatures_c.length
     ? t("cal.temps", { temps: d.temperatures_c.map((x) => x.toFixed(1)).join(", ") }) : "";
-  const cols = { status: [], rule: [], value: [], unit: [], where: [], meaning: [] };
-  for (const c of d.checks) for (const k of Object.keys(cols)) cols[k].push(c[k]);
-  table($("cal-checks"), cols, { cls: (c, k) => (c === "status" ? cols.status[k] : ""),
+  const keys = ["status", "rule", "value", "unit", "where", "meaning"];
+  const cols = Object.fromEntries(keys.map((k) => [t(`cal.col_${k}`), []]));
+  const heads = Object.keys(cols);
+  for (const c of d.checks) {
+    const shown = [t("verdict." + c.status), tk("rule." + c.rule, c.rule), c.value, c.unit,
+      tr(c.where_said ?? c.where), tk("meaning." + c.rule, c.meaning)];
+    shown.forEach((v, k) => cols[heads[k]].push(v));
+  }
+  table($("cal-checks"), cols, { cls: (c, k) => (c === heads[0] ? d.checks[k].status : ""),
     title: () => "" });
   const rows = { [t("cal.coefficient")]: [], [t("cal.values")]: [], [t("cal.unit")]: [] };
   const [kc, kv, ku] = Object.keys(rows);
   for (const [sec, items] of Object.entries(d.coefficients)) {
     for (const [k, v] of Object.entries(items)) {
-      rows[kc].push(`${sec}.${k}`);
+      rows[kc].push(tk(`coef.${sec}.${k}`, `${sec}.${k}`));
       rows[kv].push(JSON.stringify(v, (_, x) => (typeof x === "number" ? +x.toPrecision(7) : x)));
       rows[ku].push(d.units[`${sec}.${k}`] || "");
     }
   }
   table($("cal-coefficients"), rows);
-  $("cal-plots").innerHTML = d.plots.map((p) =>
-    `<img src="/calibration/${p}?t=${Date.now()}" alt="${escapeHtml(p)}">`).join("");
 }
+REDRAW.calibration = drawCalibration;
 
 // ---- job ----
 
@@ -558,9 +672,12 @@ $("process").addEventListener("click", async () => {
 TASK_DONE.process = async (r) => { await showJob(); await showRun(r.run); };
 $("show-run").addEventListener("click", () => showRun($("run-list").value));
 
+let RUN = null;
+
 async function showRun(id) {
   const d = await act($("show-run"), $("process-message"), "/api/run?" + jobQuery() + "&id=" + encodeURIComponent(id));
   if (!d) return;
+  RUN = { id, ...d };
   $("run-view").hidden = false;
   $("run-id").textContent = id;
   $("report-link").href = "/job/" + d.report;
@@ -570,16 +687,49 @@ async function showRun(id) {
   for (const name of ["ladder", "cylinder", "spider"]) {
     if (!(name in d.figures)) clearPlot("fig-" + name);
   }
+  await drawRun();
+}
+
+// The run's station table (headers, legs, flags in words; a flag's title says what it
+// means) and its figures, in the page's language.
+async function drawRun() {
+  const d = RUN;
+  if (!d) return;
+  const keys = Object.keys(d.stations[0] || {}).filter((k) => k !== "title");
+  const cols = {};
+  for (const k of keys) cols[tk("col." + k, k)] = d.stations.map((r) => stationCell(k, r[k]));
+  const flagged = new Set([tk("col.qc", "qc"), tk("col.flags", "flags")]);
+  table($("stations"), cols, {
+    cls: (c, k) => (flagged.has(c) ? d.stations[k].qc.split(":")[0] : ""),
+    title: (c, k) => (flagged.has(c) ? flagTitle(d.stations[k]) : ""),
+  });
   for (const [name, fig] of Object.entries(d.figures)) {
     await drawPlot("fig-" + name, fig.data, translateFigure(name, fig.layout));
   }
-  const cols = {};
-  const keys = Object.keys(d.stations[0] || {}).filter((k) => k !== "title");
-  for (const k of keys) cols[k] = d.stations.map((r) => r[k]);
-  table($("stations"), cols, {
-    cls: (c, k) => (c === "qc" || c === "flags" ? cols.qc[k].split(":")[0] : ""),
-    title: (c, k) => (c === "qc" || c === "flags" ? d.stations[k].title : ""),
-  });
+}
+REDRAW.run = drawRun;
+
+function stationCell(key, v) {
+  if (key === "leg") return tk("cell." + v, v);
+  if (key === "used") return word(v);
+  if (key === "flags") return String(v).split(";").filter(Boolean).map((f) => tk("flag." + f, f)).join("; ");
+  if (key === "qc") {
+    const [status, rules] = String(v).split(":");
+    const words = (rules || "").split(";").filter(Boolean).map((r) => tk("flag." + r, r));
+    const head = tk("verdict." + status, status);
+    return words.length ? `${head}: ${words.join("; ")}` : head;
+  }
+  return v;
+}
+
+// A station's flags and failing rules, each with what it means (the server's English title,
+// or in the page's language from the flags' codes).
+function flagTitle(row) {
+  if (LANG === "en") return row.title;
+  const names = String(row.flags).split(";").filter(Boolean);
+  const [, rules] = String(row.qc).split(":");
+  names.push(...(rules || "").split(";").filter(Boolean));
+  return names.map((n) => `${tk("flag." + n, n)} - ${tk("flagmeaning." + n, n)}`).join("\n") || t("verdict.pass");
 }
 
 // A figure's title and axis titles in the page's language (the server writes English).
@@ -715,6 +865,8 @@ function showWells(d) {
 
 let BORE = null;
 let CLEARANCE = null;
+let CLEARANCE_LINES = [];
+REDRAW.clearanceLines = () => { $("clearance-lines").textContent = CLEARANCE_LINES.map(tr).join("\n"); };
 
 async function showBore(name) {
   const d = await act(null, $("wells-message"), "/api/wellbore?name=" + encodeURIComponent(name));
@@ -736,7 +888,8 @@ function drawBore(d) {
 $("clearance-run").addEventListener("click", () => startTask("clearance", "/api/db/clearance",
   { reference: $("clearance-ref").value, rule: $("clearance-rule").value }));
 TASK_DONE.clearance = async (r) => {
-  $("clearance-lines").textContent = (r.lines || []).join("\n");
+  CLEARANCE_LINES = r.lines_said ?? r.lines ?? [];
+  REDRAW.clearanceLines();
   const d = await act(null, $("clearance-message"), "/api/db/clearance?reference=" + encodeURIComponent(r.reference));
   if (d) drawClearance(d);
 };
@@ -773,6 +926,12 @@ $("add-user").addEventListener("click", () => act($("add-user"), $("users-messag
 // ---- start: everything the server knows comes back after a reload ----
 
 (async () => {
+  applyLanguage(); // the page's own words at once; the server's catalogue follows
+  try {
+    await CODES;
+  } catch {
+    say($("message"), t("codes.failed"), "error");
+  }
   applyLanguage();
   showWho();
   document.querySelectorAll(".survey-only").forEach((el) => { el.hidden = !MAY.survey; });
