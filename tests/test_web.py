@@ -283,8 +283,11 @@ def test_schedule_check_never_waits_for_the_tool(server, monkeypatch, tool) -> N
     post(server, "/api/connect", {"port": tool.pc})
     with server.session.tool_lock:  # another request is talking to the tool
         status, data = post(server, "/api/check", {**FORM, "first_time": soon()})
-    assert status == 200 and data["verdict"] == "ok"
+    assert status == 200 and data["plan"]["ok"]
     assert any("free records" in line for line in data["plan"]["lines"])
+    # Arm would refuse, and says why: the form is not saved on the tool, no job is open
+    assert data["verdict"] == "arm-refuses"
+    assert [b["code"] for b in data["blockers"]] == ["arm.save_first", "arm.no_job"]
 
 
 def test_refused_schedule_gives_the_firmware_reason(server: UiServer) -> None:
@@ -334,6 +337,53 @@ def test_heat_plan_over_the_uploaded_files_and_arm_refuses_a_hot_one(server, tmp
     status, data = post(server, "/api/arm", {"battery_wh": "40"})
     assert status == 400 and "not connected" in data["error"]  # past the heat plan now
     assert request(server, "/api/state")[1]["heat_plan"]["ok"] is True  # kept for a reload
+
+
+def test_the_verdict_says_what_arm_will_do(server, monkeypatch, tool, db_jobs) -> None:
+    """Before a tool is connected, before Save, without a job: the verdict says Arm will
+    refuse, with each reason, and Arm refuses for the same reasons; once all are met the
+    verdict says Arm will start, and it does."""
+    serial_ports(monkeypatch, tool.pc)
+    form = {**FORM, "first_time": soon()}
+    _, d = post(server, "/api/check", form)
+    assert d["verdict"] == "arm-refuses"
+    assert [b["code"] for b in d["blockers"]] == ["not_connected", "arm.no_job"]
+    post(server, "/api/ports", {})
+    post(server, "/api/connect", {"port": tool.pc})
+    _, d = post(server, "/api/check", form)
+    assert [b["code"] for b in d["blockers"]] == ["arm.save_first", "arm.no_job"]
+    status, d = post(server, "/api/arm", form)
+    assert status == 400 and "Save first" in d["error"]
+    assert post(server, "/api/save", form)[0] == 200
+    status, d = post(server, "/api/arm", form)
+    assert status == 400 and "no job is open" in d["error"]
+    shutil.copytree(db_jobs.job, server.session.jobs_dir / "j")
+    post(server, "/api/job/open", {"name": "j"})
+    _, d = post(server, "/api/check", form | {"job": "j"})
+    assert d["verdict"] == "ok" and d["blockers"] == []
+    status, d = post(server, "/api/arm", form | {"job": "j"})
+    assert status == 200 and d["message"].startswith("armed; first measurement")
+
+
+def test_a_half_written_run_folder_is_removed(tmp_path: Path) -> None:
+    """A processing run stopped with the server (its hidden folder changed after the task
+    began) is removed at the stop; one left by a kill, an hour old, at the next start."""
+    from boretrace.web.session import HALF_WRITTEN_AGE_S, remove_half_written
+
+    runs = tmp_path / "ui" / "jobs" / "j" / "runs"
+    old, fresh, done = runs / ".r1.abc", runs / ".r2.def", runs / "r0"
+    for folder in (old, fresh, done):
+        (folder / "report").mkdir(parents=True)
+    past = time.time() - HALF_WRITTEN_AGE_S - 60
+    os.utime(old, (past, past))
+    srv = make_server("127.0.0.1", 0, tmp_path / "ui")
+    try:
+        assert not old.exists() and fresh.exists() and done.exists()
+        assert remove_half_written(runs.parent, since=time.time() - 30) == [fresh]
+        assert done.exists()
+    finally:
+        srv.server_close()
+        srv.session.close()
 
 
 def test_malformed_requests_get_clean_answers_with_the_headers(server: UiServer) -> None:
@@ -447,7 +497,7 @@ def test_other_work_never_waits_behind_a_long_action(server, monkeypatch) -> Non
         status, task = post(server, "/api/calibrate", body)
         assert status == 200 and task["state"] == "running"
         status, data = post(server, "/api/check", {**FORM, "first_time": soon()})
-        assert status == 200 and data["verdict"] == "ok"
+        assert status == 200 and data["plan"]["ok"]
         assert request(server, "/api/tasks")[1]["calibrate"]["state"] == "running"
         again = post(server, "/api/calibrate", body)[1]  # a double click
         assert again["started"] == task["started"]
@@ -732,15 +782,20 @@ def test_a_port_that_is_not_a_tool_is_named_and_never_connected(server, monkeypa
             page = browser.new_page(viewport={"width": 1280, "height": 900})
             problems = _watch(page)
             page.goto(server.open_url)
+            expect(page.locator("#page-calibration")).to_be_visible()  # the guided order
+            expect(page.locator("#guide")).to_contain_text("Step 1 of 3")
+            page.click("button[data-page=device]")
+            expect(page.locator("#arm")).to_be_disabled()  # no link: nothing to arm
             page.click("#scan")
             option = page.locator("#port-list option")
             expect(option).to_have_text(f"{dead_port} (no boretrace tool)")
             expect(option).to_be_disabled()
             expect(page.locator("#connect")).to_be_disabled()
             expect(page.locator("#port-note")).to_contain_text("No port answered")
-            expect(page.locator("#verdict")).to_have_text(
-                "the tool would accept this schedule; Arm will start it"
-            )
+            expect(page.locator("#verdict")).to_have_class("verdict warn")  # not connected
+            expect(page.locator("#warnings")).to_contain_text("not connected")
+            for button in ("#save", "#arm", "#disarm", "#status-btn", "#erase"):
+                expect(page.locator(button)).to_be_disabled()
             assert problems == []
         finally:
             browser.close()
@@ -821,10 +876,9 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             expect(page.locator("#warnings li").first).to_be_visible()
             expect(page.locator("#warnings")).to_contain_text("free records")
             count.fill(good_count)
-            expect(page.locator("#verdict")).to_have_text(
-                "the tool would accept this schedule; Arm will start it"
-            )
-            expect(page.locator("#warnings li")).to_have_count(0)
+            expect(page.locator("#warnings li")).to_have_count(1)  # only: Save first
+            expect(page.locator("#warnings")).to_contain_text("Save first")
+            expect(page.locator("#arm")).to_be_disabled()
             expect(page.locator("#plan")).to_contain_text("measurements")
             page.fill("#heat-limit", "290")  # the demo's flask keeps the module below this
             page.click("#heat-check")
@@ -832,6 +886,11 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             expect(page.locator("#heat-plan")).to_contain_text("module: peak")
             page.click("#save")
             expect(page.locator("#schedule-message")).to_contain_text("saved")
+            expect(page.locator("#schedule-message")).to_contain_text("clock check is recorded")
+            expect(page.locator("#verdict")).to_have_text(
+                "the tool would accept this schedule; Arm will start it"
+            )
+            expect(page.locator("#warnings li")).to_have_count(0)
             mark("schedule checks, heat plan, save")
             expect(page.locator("#info")).not_to_contain_text("NOT SET")  # not stale
             page.dblclick("#arm")  # a double click: armed once, no false failure
@@ -839,6 +898,10 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             expect(page.locator("#schedule-message")).not_to_have_class("msg error")
             expect(page.locator("#info")).to_contain_text("; armed")
             expect(page.locator("#status")).to_contain_text("state done", timeout=120_000)
+            expect(page.locator("#status")).to_contain_text("Disarm the tool, then download")
+            expect(page.locator("#info")).not_to_contain_text("; armed")  # done, not armed
+            next_time = page.locator("input[name=first_time]").input_value()
+            assert next_time > time.strftime("%Y-%m-%dT%H:%M", time.gmtime()), next_time
             mark("arm and the run (simulated at 1500x)")
             page.screenshot(path=str(SHOTS / "device.png"), full_page=True)
 
@@ -949,3 +1012,179 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             browser.close()
     runs = list((server.session.jobs_dir / "demo-job" / "runs").glob("*/report/index.html"))
     assert len(runs) == 1  # the double click processed once
+
+
+ALLOWED_LATIN = {
+    # units
+    "m",
+    "s",
+    "h",
+    "min",
+    "deg",
+    "degC",
+    "Wh",
+    "W",
+    "mV",
+    "J",
+    "K",
+    "ug",
+    "g",
+    "arcsec",
+    "arcmin",
+    "ppm",
+    "pulses",
+    "rts",
+    "ms2",
+    "KiB",
+    "MB",
+    "HTTP",
+    # names: the program, formats, protocol words, abbreviations of the trade, the sensors
+    "boretrace",
+    "English",
+    "INFO",
+    "PT100",
+    "TXT",
+    "CSV",
+    "TVD",
+    "MD",
+    "QC",
+    "SF",
+    "UTC",
+    "ISO",
+    "HH",
+    "MM",
+    "T1",
+    "T24",
+    "X",
+    "Y",
+    "Z",
+    "g1",
+    "g2",
+    "g3",
+    "a1",
+    "a2",
+    "a3",
+    "we",
+    "cos",
+    "L",
+    "k",
+    "f",
+    "w",
+    "wls",
+    "paper",
+    "iscwsa",
+    "mahalanobis",
+    "ISCWSA",
+    "GYRO-NS",
+    "demo-job",
+    "W1",
+    "WELLS",
+    "cal",
+    "sigma",
+}
+"""Latin-script tokens the Chinese page may show: units, names (the program's, the job's,
+the well's, file formats, the protocol's INFO, the sensors' channels, the error models and
+clearance rules by their names), and the trade's abbreviations (MD, TVD, QC, SF) that
+Chinese survey crews use as they are. File names, port paths, times, hex and version
+numbers are allowed by their form (:func:`_latin_words`)."""
+
+_NOT_WORDS = re.compile(
+    r"\S+\.(csv|txt|json|png|html|md|las|xml)\b|/dev/\S+|socket://\S+|"
+    r"\d{4}-\d\d-\d\dT\d\d:\d\d(:\d\d)?(\.\d+)?Z?|0x[0-9a-f]+|\b\d+(\.\d+)+\b|\b[XYZ][+-]"
+)
+
+
+def _latin_words(text: str) -> set[str]:
+    """The Latin-script words of ``text`` outside file names, paths, times and numbers."""
+    rest = _NOT_WORDS.sub(" ", text)
+    words = set(re.findall(r"[A-Za-z][A-Za-z0-9_-]*", rest))
+    return {w for w in words if w not in ALLOWED_LATIN and w.strip("-_") not in ALLOWED_LATIN}
+
+
+@pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian's chromium (/usr/bin/chromium) absent")
+def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
+    """A zh-CN browser opens the page in 简体中文; the whole demo job walked in it (demo on,
+    calibration, job, device, heat plan, save, arm, the run, download, export, depth log,
+    process, the run's tables and figures) shows no Latin-script word outside
+    ALLOWED_LATIN, at every step; and it is usable within 2 s of loading."""
+    from playwright.sync_api import expect, sync_playwright
+
+    expect.set_options(timeout=60_000)
+    serial_ports(monkeypatch)
+    found: dict[str, set[str]] = {}
+    with sync_playwright() as pw:
+        browser = _browser(pw)
+        try:
+            context = browser.new_context(locale="zh-CN", viewport={"width": 1280, "height": 900})
+            page = context.new_page()
+            page.set_default_timeout(60_000)
+            problems = _watch(page)
+
+            def words(step: str) -> None:
+                text = page.evaluate(
+                    "() => document.body.innerText + '\\n' + [...document.querySelectorAll("
+                    "'[title]')].map((e) => e.title).join('\\n')"
+                )
+                latin = _latin_words(text)
+                if latin:
+                    found[step] = latin
+
+            started = time.monotonic()
+            page.goto(server.open_url)
+            expect(page.locator("button[data-page=calibration]")).to_have_text("标定", timeout=2000)
+            expect(page.locator("#guide")).to_contain_text("第 1 步", timeout=2000)
+            usable_s = time.monotonic() - started
+            words("open")
+            page.check("#demo-switch")
+            first_port = page.locator("#port-list option").first
+            expect(first_port).to_contain_text("序列号", timeout=90_000)
+            words("demo on")
+            inputs = server.session.workdir / "demo" / "inputs"
+            page.set_input_files("#six-file", str(inputs / "six_position.csv"))
+            page.set_input_files("#rot-file", str(inputs / "rotation.csv"))
+            page.click("#calibrate")
+            expect(page.locator("#cal-status")).to_have_text("合格")
+            words("calibration")
+            page.click("button[data-page=job]")
+            page.fill("#job-name", "demo-job")
+            page.click("#create-job")
+            expect(page.locator("#job-message")).to_contain_text("已创建作业")
+            words("job")
+            page.click("button[data-page=device]")
+            page.click("#connect")
+            expect(page.locator("#device-message")).to_contain_text("已连接")
+            page.click("#heat-check")
+            expect(page.locator("#heat-message")).to_contain_text("温度计划在限值")
+            page.click("#save")
+            expect(page.locator("#schedule-message")).to_contain_text("已保存")
+            expect(page.locator("#verdict")).to_have_class("verdict good")
+            words("device, heat plan, save")
+            page.click("#arm")
+            expect(page.locator("#status")).to_contain_text("已完成", timeout=120_000)
+            words("the run")
+            page.click("#disarm")
+            expect(page.locator("#schedule-message")).to_contain_text("已停止")
+            page.click("button[data-page=read]")
+            page.click("#download")
+            expect(page.locator("#read-message")).to_contain_text("已下载并校验")
+            page.click("#export-csv")
+            expect(page.locator("#export-link")).to_contain_text("records.csv")
+            words("download and export")
+            page.click("button[data-page=job]")
+            page.set_input_files("#depth-file", str(inputs / "depth_log.csv"))
+            page.click("#add-depth")
+            expect(page.locator("#process-message")).to_contain_text("已添加")
+            page.click("#process")
+            expect(page.locator("#process-message")).to_contain_text("已处理", timeout=120_000)
+            expect(page.locator("#fig-plan .main-svg").first).to_be_visible()
+            words("process and the run")
+            page.click("button[data-page=usage]")
+            words("usage")
+            for name in ("calibration", "job", "device", "read", "usage"):
+                page.click(f"button[data-page={name}]")
+                page.screenshot(path=str(SHOTS / f"{name}-zh.png"), full_page=True)
+            assert problems == [], problems
+        finally:
+            browser.close()
+    print(f"\nthe Chinese page was usable {usable_s:.2f} s after loading")
+    assert found == {}, found

@@ -195,6 +195,44 @@ def test_the_wells_list_the_field_with_status_and_programs(local: UiServer) -> N
     assert c.request("/api/wellbore?name=NOPE")[0] == 400
 
 
+def test_the_wells_come_in_pages_with_their_surveys_cached(local, field_db, monkeypatch):
+    """A page of wells at a time; each definitive survey computed once per program
+    revision (a new revision recomputes that wellbore only); beyond MERGED_ABOVE wellbores
+    the field view is one path trace (names on hover) and one ellipse trace."""
+    from boretrace.web import wells
+
+    c = Client(local)
+    computed: list[str] = []
+    compute = wells._compute_trajectory
+
+    def counting(session, bore, site):
+        computed.append(bore.name)
+        return compute(session, bore, site)
+
+    monkeypatch.setattr(wells, "_compute_trajectory", counting)
+    code, d = c.request("/api/wells?limit=2")
+    (site,) = d["sites"]
+    assert code == 200 and site["total_wells"] == 3 and len(site["wells"]) == 2
+    assert sorted(computed) == sorted([WELL, "OFF-A", "OFF-B"])  # the field view: all three
+    code, d = c.request("/api/wells?limit=2&offset=2")
+    assert [w["name"] for w in d["sites"][0]["wells"]] == ["OFF-B"]
+    assert len(computed) == 3  # nothing recomputed
+    assert c.request("/api/wells?limit=0")[0] == 400
+    assert c.request("/api/wells?offset=x")[0] == 400
+    db = open_database(field_db)
+    set_program(db, "OFF-A", [LegSpec("3")], "bob")  # a new revision of OFF-A's program
+    db.close()
+    c.request("/api/wells")
+    assert computed[3:] == ["OFF-A"]
+    plan = d["sites"][0]["figures"]["plan"]["data"]
+    path = next(t for t in plan if t["name"] == WELL)
+    assert len(path["x"]) <= wells.FIELD_POINTS + 1  # decimated, TD kept
+    monkeypatch.setattr(wells, "MERGED_ABOVE", 1)
+    plan = c.request("/api/wells")[1]["sites"][0]["figures"]["plan"]["data"]
+    assert len(plan) == 2 and plan[0]["name"] == "3 wellbores"
+    assert {WELL, "OFF-A", "OFF-B"} <= set(plan[0]["hovertext"])
+
+
 def test_approval_by_another_user_and_refused_for_the_submitter(team: UiServer) -> None:
     ann, bob, cid = Client(team), Client(team), Client(team)
     for who, c in (("ann", ann), ("bob", bob), ("cid", cid)):

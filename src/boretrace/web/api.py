@@ -8,6 +8,7 @@ tool, or changes anything, is a POST with the CSRF token. Long actions are tasks
 from __future__ import annotations
 
 import dataclasses
+import math
 import shutil
 from collections.abc import Callable
 from pathlib import Path, PurePosixPath
@@ -146,6 +147,7 @@ def defaults(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
         "averaging_s": cfg.averaging_s,
         "battery_wh": 40.0,
         "pc_time": iso(now),
+        "next_first_time": iso(math.ceil((now + 900) / 300) * 300),
         "models": builtin_models(),
         "depth_modes": list(DEPTH_MODES),
         "legs": list(LEGS),
@@ -178,7 +180,9 @@ def _plan(s: Session, cfg: Config, now: int, battery_wh: float) -> dict[str, Any
 
 
 def check(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
-    """The firmware's verdict on the form (Config.problem), the plan and what Arm will do."""
+    """What Arm will do with the form: the firmware's refusal (Config.problem), or every
+    reason Arm will refuse (:func:`arm_blockers`: the plan's warnings among them), or
+    that it will start the run."""
     cfg = config_from_form(body)
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
     now = int(s.pc_now())
@@ -191,8 +195,31 @@ def check(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
             "reason_code": reason,
         }
     plan = _plan(s, cfg, now, battery)
-    verdict = "ok" if plan["ok"] else "arm-refuses"
-    return {"verdict": verdict, "reason": "", "plan": plan}
+    blockers = arm_blockers(s, c, body.get("job"), cfg)
+    verdict = "ok" if plan["ok"] and not blockers else "arm-refuses"
+    return {"verdict": verdict, "reason": "", "plan": plan, "blockers": blockers,
+            "blockers_text": [english(b) for b in blockers]}  # fmt: skip
+
+
+def arm_blockers(s: Session, c: Caller, job: Any, cfg: Config | None) -> list[Any]:
+    """Why Arm would refuse, besides the plan's own warnings: the heat plan's warnings, no
+    link of the caller's, the form not saved on the tool (Arm starts the schedule the tool
+    has), no open job (the run's records and clock checks go into it). :func:`arm` refuses
+    for each of these, so the verdict and Arm agree."""
+    out: list[Any] = []
+    heat = s.heat_plans.get(c.user)
+    if heat is not None and not heat["ok"]:
+        out.append(said("arm.heat_refused", warnings=heat["warnings_said"]))
+    link = s.link
+    if link is None:
+        out.append(said("not_connected"))
+    elif link.owner != c.user:
+        out.append(said("tool.held", port=link.port, user=link.owner))
+    elif cfg is not None and link.saved != cfg:
+        out.append(said("arm.save_first"))
+    if job is None or job != s.open_job_of(c):
+        out.append(said("arm.no_job"))
+    return out
 
 
 def save(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
@@ -206,6 +233,7 @@ def save(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     with s.device(c) as link:
         link.client.set_time(now)
         link.client.set_config(cfg)
+        link.saved = cfg
         job = s.job_dir(c, body["job"]) if body.get("job") is not None else None
         if job is not None:
             clock_check(link.client, job, s.pc_now)
@@ -249,10 +277,12 @@ def heat_plan(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
 
 
 def arm(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
-    """Arm the configured schedule (refused while the plan or the heat plan has warnings,
-    unless forced). Arming an armed tool changes nothing and says so (a double click is
-    harmless)."""
+    """Arm the configured schedule: refused while the plan or the heat plan has warnings
+    (unless forced), while the form (when sent) is not the schedule saved on the tool, and
+    with no open job (:func:`arm_blockers`). Arming an armed tool changes nothing and says
+    so (a double click is harmless)."""
     battery = number(body, "battery_wh", lo=0.1, hi=10000)
+    form = config_from_form(body) if body.get("mode") is not None else None
     heat = s.heat_plans.get(c.user)
     if heat is not None and not heat["ok"] and not body.get("force"):
         raise PageError("arm.heat_refused", field="force", warnings=heat["warnings_said"])
@@ -266,6 +296,9 @@ def arm(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
                 else told("arm.already")
             )
             return s.remember(link) | already
+        if form is not None and link.saved != form:
+            raise PageError("arm.save_first", field="force")
+        s.job_dir(c, body.get("job"))
         cfg, i = link.client.get_config(), link.client.info()
         now, _ = link.client.get_time()
         plan = make_plan(cfg, now, i.capacity, i.records, battery)
@@ -597,9 +630,10 @@ def run(s: Session, query: dict[str, Any], c: Caller) -> dict[str, Any]:
     return run_view(folder, f"{job.name}/runs/{rid}")
 
 
-NEEDS: dict[str, str | None] = {"/api/check": None}
+NEEDS: dict[str, str | None] = {"/api/check": None, "/api/job/open": None}
 """The permission each POST needs (web/auth.py); every other one needs "survey" (a
-surveyor or an admin). The live schedule check only reads."""
+surveyor or an admin). The live schedule check only reads; opening a job in a tab only
+chooses what that tab reads."""
 
 GET: dict[str, Handler] = {
     "/api/state": state,

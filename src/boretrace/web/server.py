@@ -44,7 +44,7 @@ from .auth import (
 from .messages import said_for_page
 from .paths import confined
 from .said import PageError, Refusal, english, said, told
-from .session import TAB, Caller, Session
+from .session import TAB, Caller, Session, remove_half_written
 
 STATIC = resources.files(__package__) / "static"
 MAX_BODY = 50_000_000
@@ -449,6 +449,9 @@ def make_server(
     client (the sign-in's throttle counts per user and client)."""
     workdir.mkdir(parents=True, exist_ok=True)
     session = Session(workdir)
+    for job in sorted(session.jobs_dir.glob("*")):
+        for folder in remove_half_written(job):
+            print(f"removed a half-written run folder: {folder}", file=sys.stderr)
     session.db_url, session.db_create = _database_of(db, workdir)
     team = host not in LOCAL_HOSTS if team is None else team
     if team:

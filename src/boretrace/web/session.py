@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import re
 import secrets
+import shutil
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -53,6 +54,8 @@ class Link:
     status: dict[str, Any] | None = None
     owner: str = ""
     """The user who connected it: only they drive it until they disconnect."""
+    saved: Any = None
+    """The configuration last saved on the tool from the page (Arm starts that one)."""
 
     def view(self) -> dict[str, Any]:
         return {
@@ -118,6 +121,8 @@ class Session:
     db_url: str | None = None
     db_create: bool = False
     auth: Auth = field(default_factory=lambda: Auth(False))
+    trajectories: Any = field(default_factory=lambda: Memo(4096))
+    """The Wells tab's definitive surveys, by program revision (web/wells.py)."""
     tasks: Tasks = field(init=False)
     _db: Any = None
     _db_lock: threading.Lock = field(default_factory=threading.Lock)
@@ -289,7 +294,11 @@ class Session:
     # ---- demo and state ----
 
     def close(self) -> None:
-        """Close the link and stop the demo."""
+        """Close the link and stop the demo; remove what a processing run stopped by the
+        server's end left half-written."""
+        for task in self.tasks.running_tasks("process"):
+            if task.job is not None:
+                remove_half_written(self.jobs_dir / task.job, since=task.started - 1.0)
         self.disconnect()
         self.set_demo(False)
         with self._db_lock:
@@ -328,6 +337,51 @@ class Session:
             "heat_plan": self.heat_plans.get(c.user),
             "tasks": self.tasks.view(c.sid),
         }
+
+
+class Memo:
+    """A bounded cache of values made once per key (the oldest forgotten first); two
+    requests making the same value at once both may compute it, one result is kept."""
+
+    def __init__(self, most: int) -> None:
+        self.most = most
+        self._lock = threading.Lock()
+        self._values: dict[Any, Any] = {}
+
+    def get_or_make(self, key: Any, make: Callable[[], Any]) -> Any:
+        with self._lock:
+            if key in self._values:
+                return self._values[key]
+        value = make()
+        with self._lock:
+            self._values[key] = value
+            while len(self._values) > self.most:
+                del self._values[next(iter(self._values))]
+        return value
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+
+HALF_WRITTEN_AGE_S = 3600.0
+"""A hidden run folder this old at the start is a processing run that was killed (a live
+one, of the command line on the same job, renames its folder well within this)."""
+
+
+def remove_half_written(job: Path, since: float | None = None) -> list[Path]:
+    """Remove the hidden folders a processing run writes before renaming them into
+    ``runs/`` (job/process.py): those changed after ``since`` (the server stopping its own
+    run), or, with None, those older than HALF_WRITTEN_AGE_S (a run killed earlier)."""
+    removed = []
+    for folder in (job / "runs").glob(".*"):
+        if not folder.is_dir():
+            continue
+        mtime = folder.stat().st_mtime
+        stale = mtime >= since if since is not None else time.time() - mtime > HALF_WRITTEN_AGE_S
+        if stale:
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
 
 
 def _folder_of(user: str) -> str:

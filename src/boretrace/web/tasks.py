@@ -96,6 +96,10 @@ class Tasks:
             for key, t in list(self._tasks.items())
         )
 
+    def running_tasks(self, name: str) -> list[Task]:
+        """Every session's running task ``name``."""
+        return [t for k, t in list(self._tasks.items()) if k[1] == name and t.state == "running"]
+
     def get(self, owner: str, name: str) -> Task | None:
         return self._tasks.get((owner, name))
 

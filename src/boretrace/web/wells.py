@@ -42,6 +42,16 @@ from .tasks import Task
 
 CONFIDENCE = 0.95
 GRAY = "rgba(120,120,120,0.7)"
+FIELD_POINTS = 80
+"""Points of each wellbore's path in the field view (its stations decimated, TD kept): the
+figure of a thousand wells stays a few MB; Show draws one wellbore at every station."""
+FIELD_ELLIPSES = 6
+MERGED_ABOVE = 30
+"""Wellbores beyond which the field view draws all paths as one trace (names on hover)
+and all ellipses as another: plotly draws two traces where it would crawl through a
+thousand, and no legend lists them all."""
+PAGE_WELLS = 50
+MAX_PAGE_WELLS = 500
 
 
 # ---- the field: listing and figures ----
@@ -80,7 +90,27 @@ def _program_view(session, bore: Wellbore) -> dict[str, Any] | None:
     }
 
 
-def _trajectory(session, bore: Wellbore, site: Site) -> dict[str, Any]:
+def _field_trajectory(s: Session, session, bore: Wellbore, site: Site) -> dict[str, Any]:
+    """The definitive survey for the field view: FIELD_POINTS of its stations (TD kept)
+    with their ellipses, cached by the wellbore's program revision and the row versions
+    of the wellbore, its well and its site (an edit of any of them, or a new program,
+    recomputes it; an approved run never changes). A thousand of them take a few MB."""
+    well = bore.well
+    key = (s.db_url, bore.id, bore.definitive_revision, bore.version_id, well.id,
+           well.version_id, site.id, site.version_id)  # fmt: skip
+
+    def make() -> dict[str, Any]:
+        t = _compute_trajectory(session, bore, site)
+        k = every_nth(len(t["md"]), None, FIELD_POINTS)
+        return {name: t[name][k] for name in ("md", "north", "east", "tvd")} | {
+            "ellipses": {name: np.asarray(v)[k] for name, v in t["ellipses"].items()},
+            "sigma_td_m": t["sigma_td_m"],
+        }
+
+    return s.trajectories.get_or_make(key, make)
+
+
+def _compute_trajectory(session, bore: Wellbore, site: Site) -> dict[str, Any]:
     """The definitive survey's stations (east, north, TVD from the site's origin) and their
     95 % horizontal ellipses."""
     d = definitive(session, bore, site)
@@ -102,10 +132,11 @@ def _trajectory(session, bore: Wellbore, site: Site) -> dict[str, Any]:
 def _traces(name: str, t: dict[str, Any], most: int, colour: str | None) -> tuple[list, list]:
     """Plan and 3-D traces of one wellbore: its path and ``most`` ellipses."""
     line = {"width": 3} | ({"color": colour} if colour else {})
-    plan = [{"x": t["east"].tolist(), "y": t["north"].tolist(), "mode": "lines", "name": name,
+    east, north, up = t["east"], t["north"], -t["tvd"]
+    plan = [{"x": east.tolist(), "y": north.tolist(), "mode": "lines", "name": name,
              "line": line}]  # fmt: skip
-    cube = [{"type": "scatter3d", "x": t["east"].tolist(), "y": t["north"].tolist(),
-             "z": (-t["tvd"]).tolist(), "mode": "lines", "name": name, "line": line}]  # fmt: skip
+    cube = [{"type": "scatter3d", "x": east.tolist(), "y": north.tolist(),
+             "z": up.tolist(), "mode": "lines", "name": name, "line": line}]  # fmt: skip
     if most:
         e = t["ellipses"]
         for k in every_nth(len(t["md"]), None, most):
@@ -121,6 +152,34 @@ def _traces(name: str, t: dict[str, Any], most: int, colour: str | None) -> tupl
             z = np.full(ex.shape, -t["tvd"][k]).tolist()
             cube.append({"type": "scatter3d", "x": ex.tolist(), "y": ny.tolist(), "z": z, **style})
     return plan, cube
+
+
+def _merged(plan: list, cube: list) -> tuple[list, list]:
+    """The field's traces as one path trace and one ellipse trace per view (gaps between
+    wellbores; each path point's hover names its wellbore)."""
+
+    def merge(traces: list, keys: tuple[str, ...], name: str, style: dict) -> dict:
+        out: dict[str, Any] = {k: [] for k in keys} | {"hovertext": []}
+        for tr in traces:
+            for k in keys:
+                out[k] += [*tr[k], None]
+            label = tr["name"].split(":")[0]
+            out["hovertext"] += [label] * len(tr["x"]) + [None]
+        return out | {"mode": "lines", "name": name, "hoverinfo": "text"} | style
+
+    paths = [t for t in plan if t.get("showlegend") is not False]
+    rings = [t for t in plan if t.get("showlegend") is False]
+    paths3 = [t for t in cube if t.get("showlegend") is not False]
+    rings3 = [t for t in cube if t.get("showlegend") is False]
+    ring_style = {"showlegend": False, "line": {"color": GRAY, "width": 1}}
+    legend = said("legend.wellbores", n=len(paths))
+    path_style = {"line": {"width": 2}, "said": legend}
+    flat = [merge(paths, ("x", "y"), english(legend), path_style)]
+    flat += [merge(rings, ("x", "y"), "ellipses", ring_style)] if rings else []
+    cube3 = [merge(paths3, ("x", "y", "z"), english(legend), path_style) | {"type": "scatter3d"}]
+    cube3 += [merge(rings3, ("x", "y", "z"), "ellipses", ring_style) | {"type": "scatter3d"}
+              ] if rings3 else []  # fmt: skip
+    return flat, cube3
 
 
 def _figures(plan: list, cube: list, title: str) -> dict[str, Any]:
@@ -143,49 +202,83 @@ def _figures(plan: list, cube: list, title: str) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def wells(s: Session, _: dict[str, Any], who: Who | None) -> dict[str, Any]:
-    """Every site with its wells, wellbores, runs (with status) and definitive programs,
-    and the field's plan and 3-D figures (each definitive survey with its ellipses)."""
+def _bore_view(session, bore: Wellbore) -> dict[str, Any]:
+    return {
+        "name": bore.name,
+        "parent": bore.parent.name if bore.parent else None,
+        "kickoff_m": bore.kickoff_md_m,
+        "hole_m": bore.hole_diameter_m,
+        "runs": [_run_view(r) for r in bore.runs],
+        "program": _program_view(session, bore),
+    }
+
+
+def _paging(query: dict[str, Any]) -> tuple[int, int]:
+    """The page of wells asked for: ``offset`` (from 0) and ``limit`` (1 … 500)."""
+    try:
+        offset = int(query.get("offset", 0))
+        limit = int(query.get("limit", PAGE_WELLS))
+    except (TypeError, ValueError):
+        raise PageError("wells.paging", field="offset") from None
+    if offset < 0 or not 1 <= limit <= MAX_PAGE_WELLS:
+        raise PageError("wells.paging", field="offset")
+    return offset, limit
+
+
+def wells(s: Session, query: dict[str, Any], who: Who | None) -> dict[str, Any]:
+    """Every site by name; for the chosen one (``site``, else the first) a page of its
+    wells (``offset``, ``limit``) with their wellbores, runs (with status) and definitive
+    programs, and the whole site's plan and 3-D figures: every definitive survey
+    (decimated to FIELD_POINTS, merged into one trace beyond MERGED_ABOVE wellbores) with
+    its ellipses, each computed once per program revision (:func:`_trajectory`)."""
     db = s.database()
+    offset, limit = _paging(query)
     sites, notes = [], []
     with db.transaction("the wells") as session:
-        for site in session.scalars(select(Site).order_by(Site.name)):
+        all_sites = list(session.scalars(select(Site).order_by(Site.name)))
+        names = [site.name for site in all_sites]
+        chosen = query.get("site") if query.get("site") in names else (names or [None])[0]
+        for site in all_sites:
+            out: dict[str, Any] = {
+                "name": site.name,
+                "location": [site.latitude_deg, site.longitude_deg, site.height_m],
+            }
+            sites.append(out)
+            if site.name != chosen:
+                continue
             plan: list = []
             cube: list = []
-            wells_out = []
-            for well in site.wells:
-                bores = []
+            field_wells = sorted(site.wells, key=lambda w: w.name)
+            for well in field_wells:
                 for bore in well.wellbores:
-                    bores.append(
-                        {
-                            "name": bore.name,
-                            "parent": bore.parent.name if bore.parent else None,
-                            "kickoff_m": bore.kickoff_md_m,
-                            "hole_m": bore.hole_diameter_m,
-                            "runs": [_run_view(r) for r in bore.runs],
-                            "program": _program_view(session, bore),
-                        }
-                    )
                     if bore.definitive_revision is None:
                         continue
                     try:
-                        t = _trajectory(session, bore, site)
+                        t = _field_trajectory(s, session, bore, site)
                     except DbError as exc:
                         notes.append(f"{bore.name}: {exc.args[0]}")
                         continue
-                    p, c = _traces(bore.name, t, 6, None)
+                    p, c = _traces(bore.name, t, FIELD_ELLIPSES, None)
                     plan += p
                     cube += c
-                wells_out.append({"name": well.name, "slot": [well.slot_north_m,
-                                  well.slot_east_m], "wellbores": bores})  # fmt: skip
-            sites.append(
-                {
-                    "name": site.name,
-                    "location": [site.latitude_deg, site.longitude_deg, site.height_m],
-                    "wells": wells_out,
-                    "figures": _figures(plan, cube, site.name) if plan else {},
-                }
-            )
+            bores = sum(1 for t in plan if t.get("showlegend") is not False)
+            if bores > MERGED_ABOVE:
+                plan, cube = _merged(plan, cube)
+            page = field_wells[offset : offset + limit]
+            out |= {
+                "wells": [
+                    {
+                        "name": w.name,
+                        "slot": [w.slot_north_m, w.slot_east_m],
+                        "wellbores": [_bore_view(session, b) for b in w.wellbores],
+                    }
+                    for w in page
+                ],
+                "total_wells": len(field_wells),
+                "offset": offset,
+                "limit": limit,
+                "figures": _figures(plan, cube, site.name) if plan else {},
+            }
     return {
         "sites": sites,
         "notes": notes,
@@ -202,7 +295,7 @@ def wellbore(s: Session, query: dict[str, Any], _: Who | None) -> dict[str, Any]
     with db.transaction(f"wellbore {name}") as session:
         bore = find_wellbore(session, name, "name")
         site = bore.well.site
-        t = _trajectory(session, bore, site)
+        t = _compute_trajectory(session, bore, site)
         plan, cube = _traces(bore.name, t, 12, "#1f3b57")
         for other in session.scalars(
             select(Wellbore).where(Wellbore.id != bore.id, Wellbore.definitive_revision.isnot(None))
@@ -210,7 +303,7 @@ def wellbore(s: Session, query: dict[str, Any], _: Who | None) -> dict[str, Any]
             if other.well.site_id != site.id:
                 continue
             try:
-                p, c = _traces(other.name, _trajectory(session, other, site), 0, GRAY)
+                p, c = _traces(other.name, _field_trajectory(s, session, other, site), 0, GRAY)
             except DbError:
                 continue
             plan += p

@@ -156,6 +156,7 @@ async function act(button, out, path, body, then) {
     return null;
   } finally {
     if (button) button.disabled = false;
+    updateButtons();
   }
 }
 
@@ -203,15 +204,31 @@ async function followTask(name, task) {
     }
   } catch (e) {
     say(TASK_UI[name].out(), e.said ?? e.message, "error");
+    TASK_UI[name].box().hidden = name !== "download"; // no frozen bar after a lost server
   } finally {
     polling[name] = false;
     TASK_UI[name].button().disabled = false;
+    updateButtons();
   }
 }
+
+// What a new run of each task replaces, cleared when it starts.
+const TASK_CLEARS = {
+  calibrate: () => { CAL = null; drawCalibration(); $("cal-plots").innerHTML = ""; },
+  process: () => { RUN = null; $("run-view").hidden = true; },
+  download: () => { RECORDS = null; drawRecords(); $("export-link").innerHTML = ""; },
+  clearance: () => {
+    CLEARANCE_LINES = [];
+    REDRAW.clearanceLines();
+    $("db-sf-banner").hidden = true;
+  },
+};
 
 async function startTask(name, path, body) {
   const ui = TASK_UI[name];
   ui.button().disabled = true;
+  unsay(ui.out());
+  if (TASK_CLEARS[name]) TASK_CLEARS[name]();
   try {
     const task = await call(path, body);
     await followTask(name, task);
@@ -299,12 +316,19 @@ async function refreshState() {
   $("state").textContent = t("state.line", { port: s.link ? s.link.port : "-", job: s.job || "-" });
   $("demo-files").innerHTML = s.demo ? escapeHtml(t("cal.demo_files")) + " " + ["six_position.csv",
     "rotation.csv", "depth_log.csv"].map((f) => `<a href="/demo/${f}" download>${f}</a>`).join(", ") : "";
+  LINK = s.link;
   showPorts(s.ports, s.link);
   showLink(s.link);
   showHeatPlan(s.heat_plan);
   $("heat-demo-box").hidden = !s.demo;
   $("heat-files").hidden = s.demo && $("heat-demo").checked;
+  updateButtons();
   return s;
+}
+
+function openTab(name) {
+  document.querySelectorAll(".tab").forEach((x) => x.classList.toggle("active", x.dataset.page === name));
+  document.querySelectorAll(".page").forEach((p) => p.classList.toggle("active", p.id === "page-" + name));
 }
 
 document.querySelectorAll(".tab").forEach((b) => b.addEventListener("click", () => {
@@ -357,10 +381,13 @@ function showLink(link) {
     return;
   }
   const i = link.info;
+  // The run's state where the tool has said it (a finished run is done, not "armed").
+  const state = link.status ? link.status.state : null;
+  const armed = ["done", "full"].includes(state) ? t("state." + state)
+    : i.armed || ["armed", "measuring"].includes(state) ? t("port.armed") : t("port.not_armed");
   $("info").textContent = t("port.info", {
     firmware: i.firmware, protocol: i.protocol, serial: i.serial, records: i.records,
-    capacity: i.capacity, epoch: i.epoch, clock: link.tool_time || t("port.clock_not_set"),
-    armed: i.armed ? t("port.armed") : t("port.not_armed"),
+    capacity: i.capacity, epoch: i.epoch, clock: link.tool_time || t("port.clock_not_set"), armed,
   });
   if (link.status) showStatus(link.status);
 }
@@ -372,7 +399,7 @@ function showStatus(s) {
     hole: s.borehole_temp_c === null || s.borehole_temp_c === undefined ? "-" : cell(s.borehole_temp_c),
     faults: s.faults.map((f) => tk("fault." + f.replaceAll(" ", "_"), f)).join(", ") || t("status.no_faults"),
     missed: s.missed, damaged: s.damaged,
-  });
+  }) + (["done", "full"].includes(s.state) ? "\n" + t(`state.${s.state}_next`) : "");
 }
 
 async function scan() {
@@ -403,11 +430,14 @@ function form() {
   return out;
 }
 
-// The verdict says what Arm will do: accept and start, refuse (the plan has warnings), or
-// the tool would not even take the configuration. Warnings are shown as warnings.
+// The verdict says what Arm will do: start the run, refuse it (each reason listed: the plan's
+// and the heat plan's warnings, no link, the form not saved, no open job), or the tool would
+// not even take the configuration. Warnings are shown as warnings.
+let VERDICT = null;
 function showVerdict(d) {
+  VERDICT = d.verdict;
   const v = $("verdict");
-  const warnings = d.plan ? d.plan.warnings_said ?? d.plan.warnings : [];
+  const warnings = [...(d.blockers || []), ...(d.plan ? d.plan.warnings_said ?? d.plan.warnings : [])];
   if (d.verdict === "refused") {
     v.textContent = t("verdict.refused", { reason: t("reason." + d.reason_code) });
     v.className = "verdict bad";
@@ -421,6 +451,39 @@ function showVerdict(d) {
   $("warnings").innerHTML = warnings.map((w) => `<li>${escapeHtml(tr(w))}</li>`).join("");
   $("plan").textContent = d.plan ? [...(d.plan.lines_said ?? d.plan.lines),
     ...(d.plan.notes_said ?? d.plan.notes)].map(tr).join("\n") : "";
+  updateButtons();
+}
+
+// Each button is enabled only when it can work: the tool's buttons with a link of the user's
+// own, Arm when the verdict says it will start, the job's buttons with a job open.
+let LINK = null;
+let JOBINFO = null;
+function updateButtons() {
+  const mine = Boolean(LINK && LINK.mine);
+  const running = (name) => Boolean(polling[name]);
+  const set = (id, on) => { $(id).disabled = !on; };
+  set("save", mine && VERDICT !== "refused");
+  set("arm", mine && VERDICT === "ok");
+  for (const id of ["disarm", "status-btn", "erase"]) set(id, mine);
+  set("download", mine && Boolean(JOB) && !running("download"));
+  for (const id of ["export-txt", "export-csv"]) set(id, Boolean(JOBINFO && JOBINFO.has_records));
+  set("save-cal", Boolean(CAL && JOB));
+  set("create-job", Boolean(CAL));
+  set("add-depth", Boolean(JOB));
+  set("process", Boolean(JOBINFO && JOBINFO.has_records) && !running("process"));
+  const runs = Boolean(JOBINFO && JOBINFO.runs.length);
+  set("show-run", runs);
+  set("db-add-run", runs);
+  set("calibrate", !running("calibrate"));
+  showGuide();
+}
+
+// The first visit is walked in order: calibrate, create the job, then the device.
+function showGuide() {
+  if (SIGNIN || !MAY.survey) return;
+  const step = !CAL && !JOB ? "guide.calibrate" : !JOB ? "guide.job" : !LINK ? "guide.device"
+    : !(JOBINFO && JOBINFO.has_records) ? "guide.run" : !(JOBINFO && JOBINFO.runs.length) ? "guide.process" : "";
+  $("guide").textContent = step ? t(step) : "";
 }
 
 let checkTimer = null;
@@ -431,7 +494,7 @@ async function check() {
   $("timed").hidden = mode !== "timed";
   const seq = ++checkSeq;
   try {
-    const d = await call("/api/check", form());
+    const d = await call("/api/check", withJob(form()));
     if (seq === checkSeq) showVerdict(d);
   } catch (e) {
     if (seq !== checkSeq) return;
@@ -463,8 +526,8 @@ async function loadDefaults() {
 const battery = () => ({ battery_wh: $("config").elements.battery_wh.value });
 const linkUpdate = async (d) => { showLink(d); await refreshState(); };
 $("save").addEventListener("click", () => act($("save"), $("schedule-message"), "/api/save", withJob(form()),
-  async (d) => { await linkUpdate(d); showVerdict({ verdict: d.plan.ok ? "ok" : "arm-refuses", plan: d.plan }); }));
-$("arm").addEventListener("click", () => act($("arm"), $("schedule-message"), "/api/arm", battery(),
+  async (d) => { await linkUpdate(d); await check(); }));
+$("arm").addEventListener("click", () => act($("arm"), $("schedule-message"), "/api/arm", withJob(form()),
   async (d) => { await linkUpdate(d); pollStatus(); }));
 $("disarm").addEventListener("click", () => act($("disarm"), $("schedule-message"), "/api/disarm", {}, linkUpdate));
 $("status-btn").addEventListener("click", () => act($("status-btn"), $("schedule-message"), "/api/status", {}, linkUpdate));
@@ -484,6 +547,7 @@ async function pollStatus() {
       if (!d) return;
       showLink(d);
       if (!d.status || !["armed", "measuring"].includes(d.status.state)) {
+        if (d.status && ["done", "full"].includes(d.status.state)) await nextFirstTime();
         await refreshState();
         return;
       }
@@ -492,6 +556,14 @@ async function pollStatus() {
   } finally {
     statusPolling = false;
   }
+}
+
+// After a run the schedule's first time moves to the next sensible one (the server's
+// suggestion: a quarter of an hour ahead, on a five-minute mark), never a time in the past.
+async function nextFirstTime() {
+  const d = await call("/api/defaults");
+  $("config").elements.first_time.value = d.next_first_time;
+  await check();
 }
 
 // ---- heat plan ----
@@ -503,6 +575,8 @@ function showHeatPlan(h) {
 
 $("heat-demo").addEventListener("change", () => { $("heat-files").hidden = $("heat-demo").checked; });
 $("heat-check").addEventListener("click", async () => {
+  showHeatPlan(null);
+  unsay($("heat-message"));
   const useDemo = !$("heat-demo-box").hidden && $("heat-demo").checked;
   const body = { demo: useDemo, limit_c: $("heat-limit").value, ...battery() };
   if (!useDemo) {
@@ -520,7 +594,7 @@ $("heat-check").addEventListener("click", async () => {
 // ---- read data ----
 
 $("download").addEventListener("click", () => startTask("download", "/api/download", withJob()));
-TASK_DONE.download = async () => { await showRecords(); await refreshState(); };
+TASK_DONE.download = async () => { await showRecords(); await showJob(); await refreshState(); };
 
 let RECORDS = null;
 
@@ -635,6 +709,9 @@ async function refreshJobs() {
 }
 
 function showJobInfo(j) {
+  JOBINFO = j;
+  $("job-name").value = j.name; // the fields show the open job, not the form's defaults
+  $("job-well").value = j.well;
   $("job-info").textContent = t("job.info", {
     name: j.name, well: j.well, site: j.site.join(", "),
     records: j.has_records ? t("job.downloaded") : t("job.none"),
@@ -642,6 +719,7 @@ function showJobInfo(j) {
   });
   $("run-list").innerHTML = j.runs.map((r) => `<option>${escapeHtml(r)}</option>`).join("");
   if (j.runs.length) $("run-list").value = j.runs[j.runs.length - 1];
+  updateButtons();
 }
 
 async function showJob() {
@@ -695,6 +773,7 @@ async function showRun(id) {
 async function drawRun() {
   const d = RUN;
   if (!d) return;
+  sfBanner($("run-sf-banner"), d.figures.ladder);
   const keys = Object.keys(d.stations[0] || {}).filter((k) => k !== "title");
   const cols = {};
   for (const k of keys) cols[tk("col." + k, k)] = d.stations.map((r) => stationCell(k, r[k]));
@@ -708,6 +787,37 @@ async function drawRun() {
   }
 }
 REDRAW.run = drawRun;
+
+// The clearance's worst separation factor as it is: an offset below the stop level drawn in
+// red with a red banner, below the warning level an amber one.
+function sfBanner(el, ladder) {
+  if (!ladder) {
+    el.hidden = true;
+    return;
+  }
+  const levels = ladder.data.filter((x) => x.said && x.said.code === "legend.sf")
+    .map((x) => Number(x.said.values.level));
+  const stop = Math.min(...levels);
+  const warn = Math.max(...levels);
+  let worst = null;
+  for (const trace of ladder.data) {
+    if (trace.said) continue;
+    const ys = trace.y.filter((y) => y !== null && Number.isFinite(y));
+    if (!ys.length) continue;
+    const low = Math.min(...ys);
+    if (worst === null || low < worst.sf) worst = { offset: trace.name, sf: low };
+    if (low < stop) trace.line = { ...(trace.line || {}), color: "#d00000", width: 3 };
+  }
+  if (!worst || !(worst.sf < warn)) {
+    el.hidden = true;
+    return;
+  }
+  const level = worst.sf < stop ? "stop" : "warn";
+  el.hidden = false;
+  el.className = "banner " + level;
+  el.textContent = t(`sf.${level}`, { offset: worst.offset, sf: worst.sf.toFixed(2),
+    level: String(level === "stop" ? stop : warn) });
+}
 
 function stationCell(key, v) {
   if (key === "leg") return tk("cell." + v, v);
@@ -781,12 +891,19 @@ $("signout").addEventListener("click", () => act($("signout"), $("message"), "/a
 
 let WELLS = null;
 
+// The chosen site's wells, a page of them at a time (the field view shows the whole site).
+let WELLS_OFFSET = 0;
+const WELLS_PAGE = 50;
 async function loadWells() {
-  const d = await act(null, $("wells-message"), "/api/wells");
+  const site = $("site-list").value;
+  const query = `?offset=${WELLS_OFFSET}&limit=${WELLS_PAGE}` + (site ? "&site=" + encodeURIComponent(site) : "");
+  const d = await act(null, $("wells-message"), "/api/wells" + query);
   if (d) showWells(d);
 }
 $("wells-refresh").addEventListener("click", loadWells);
-$("site-list").addEventListener("change", () => showWells(WELLS));
+$("site-list").addEventListener("change", () => { WELLS_OFFSET = 0; loadWells(); });
+$("wells-prev").addEventListener("click", () => { WELLS_OFFSET = Math.max(0, WELLS_OFFSET - WELLS_PAGE); loadWells(); });
+$("wells-next").addEventListener("click", () => { WELLS_OFFSET += WELLS_PAGE; loadWells(); });
 
 // Plotly keeps (and changes) the objects it is given: each drawing gets copies, so a
 // redraw in the other language starts from the server's figure again.
@@ -805,12 +922,17 @@ function showWells(d) {
   const chosen = $("site-list").value;
   $("site-list").innerHTML = d.sites.map((s) => `<option>${escapeHtml(s.name)}</option>`).join("");
   if (chosen && d.sites.some((s) => s.name === chosen)) $("site-list").value = chosen;
-  const site = d.sites.find((s) => s.name === $("site-list").value) || d.sites[0];
+  const site = d.sites.find((s) => s.wells);
   if (!site) {
     $("wells-list").innerHTML = "";
     say($("wells-message"), t("wells.empty"));
     return;
   }
+  $("site-list").value = site.name;
+  const last = Math.min(site.offset + site.limit, site.total_wells);
+  $("wells-page").textContent = t("wells.page", { from: site.total_wells ? site.offset + 1 : 0, to: last, total: site.total_wells });
+  $("wells-prev").disabled = site.offset === 0;
+  $("wells-next").disabled = last >= site.total_wells;
   const heads = ["wells.col_run", "wells.col_status", "wells.col_job_run", "wells.col_md",
     "wells.col_stations", "wells.col_model", "wells.col_added", "wells.col_submitted",
     "wells.col_decided", "wells.col_comment", "wells.col_actions"];
@@ -896,6 +1018,7 @@ TASK_DONE.clearance = async (r) => {
 
 function drawClearance(d) {
   CLEARANCE = d;
+  sfBanner($("db-sf-banner"), d.figures.ladder);
   for (const [name, fig] of Object.entries(d.figures)) {
     drawPlot("fig-db-" + name, fig.data, translateFigure(name, fig.layout));
   }
@@ -944,11 +1067,14 @@ $("add-user").addEventListener("click", () => act($("add-user"), $("users-messag
     return;
   }
   const s = await refreshState();
+  for (const [name, task] of Object.entries(s.tasks)) { // a reload picks its tasks up at once
+    if (task.state === "running" && TASK_UI[name] && (!task.job || task.job === JOB)) followTask(name, task);
+  }
+  if (MAY.survey && !s.calibration && !s.job) openTab("calibration"); // the guided order
+  else if (MAY.survey && !s.job) openTab("job");
   await loadDefaults();
   if (s.calibration) await showCalibration();
   if (s.job) await refreshJobs().then(restoreJob);
-  for (const [name, task] of Object.entries(s.tasks)) {
-    if (task.state === "running" && TASK_UI[name] && (!task.job || task.job === JOB)) followTask(name, task);
-  }
+  updateButtons();
   if (s.link && s.link.status && ["armed", "measuring"].includes(s.link.status.state)) pollStatus();
 })();

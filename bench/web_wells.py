@@ -1,0 +1,166 @@
+"""Benchmark: the Wells tab of ``boretrace ui`` at field scale.
+
+The field of bench/db.py (N wells on pads of 20, each one approved single-leg program
+over S stations, default 5 000, GYRO-NS) in a SQLite file, served by the page's server on
+this computer (its access token as the browser's cookie). For each size (``--wells
+100,300,1000``):
+
+1. ``GET /api/wells`` cold: the server's first answer, every definitive survey and its
+   covariance computed (then kept, by program revision, decimated to the field view);
+2. ``GET /api/wells`` warm: the answer a reload gets (the goal: under 1 s at 1 000 wells);
+3. the peer, measured in the same run: the answer as the page built it before, every
+   station of every wellbore and every wellbore its own trace, recomputed each time
+   (``--no-peer`` skips it); printed as the ratio peer / warm;
+4. with ``--browser`` (Debian's chromium through Playwright): the Wells tab from a click
+   to its table and its field plan drawn (the goal: within 3 s at 300 wells), the page
+   loaded and plotly.js already parsed by an earlier tab.
+
+Each answer's size is printed too. Run by hand (a few minutes for 1 000 wells, most of it
+building the field): ``PYTHONPATH=src python bench/web_wells.py --wells 100,300,1000
+--browser``; docs/ui.md gives the numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import importlib.util
+import json
+import tempfile
+import threading
+import time
+import urllib.request
+from pathlib import Path
+
+from boretrace.db import workflow
+from boretrace.db.engine import open_database
+from boretrace.db.program import LegSpec, set_program
+from boretrace.db.sites import set_site
+from boretrace.uncertainty.model import MODELS_DIR
+from boretrace.web import wells
+from boretrace.web.server import UiServer, make_server
+
+CHROMIUM = Path("/usr/bin/chromium")
+
+
+def _field_bench():
+    """bench/db.py, for its field (the same wells as the database benchmark)."""
+    spec = importlib.util.spec_from_file_location("bench_db", Path(__file__).with_name("db.py"))
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def build(path: Path, n_wells: int, stations: int) -> float:
+    """The field in a new SQLite file; seconds it took."""
+    fb = _field_bench()
+    start = time.perf_counter()
+    db = open_database(path, create=True)
+    model_file = MODELS_DIR / f"{fb.MODEL}.yaml"
+    model_text = model_file.read_text(encoding="utf-8")
+    model_sha = hashlib.sha256(model_file.read_bytes()).hexdigest()
+    set_site(db, fb.SITE, "bench", latitude_deg=58.0, longitude_deg=2.0, height_m=0.0)
+    for name, slot, well_path in fb.field(n_wells, stations)[:-1]:
+        run = fb.add_well(db, name, slot, well_path, model_text, model_sha, "loader")
+        workflow.submit(db, str(run), "loader", None)
+        workflow.approve(db, str(run), "approver", None)
+        set_program(db, name, [LegSpec(str(run))], "approver")
+    db.close()
+    return time.perf_counter() - start
+
+
+def get(srv: UiServer, path: str) -> tuple[float, int]:
+    """Seconds and bytes of one GET as the page sends it."""
+    req = urllib.request.Request(srv.url.rstrip("/") + path, headers=srv.access_header())
+    start = time.perf_counter()
+    with urllib.request.urlopen(req, timeout=600) as answer:
+        body = answer.read()
+    seconds = time.perf_counter() - start
+    json.loads(body)
+    return seconds, len(body)
+
+
+def peer(srv: UiServer) -> tuple[float, int]:
+    """The earlier page's answer: every station, one trace per wellbore, nothing kept."""
+    saved = wells.FIELD_POINTS, wells.MERGED_ABOVE
+    wells.FIELD_POINTS, wells.MERGED_ABOVE = 10**9, 10**9
+    try:
+        srv.session.trajectories = type(srv.session.trajectories)(4096)
+        return get(srv, "/api/wells")
+    finally:
+        wells.FIELD_POINTS, wells.MERGED_ABOVE = saved
+        srv.session.trajectories = type(srv.session.trajectories)(4096)
+
+
+def browser_seconds(srv: UiServer) -> float:
+    """A fresh page: from the click on the Wells tab to its table and its field plan drawn
+    (plotly.js loaded and parsed on the way, as a user's first look at the tab)."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=["--no-sandbox"])
+        try:
+            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page.goto(srv.open_url)
+            page.wait_for_function("() => document.querySelector('#lang').value !== ''")
+            start = time.perf_counter()
+            page.click("button[data-page=wells]")
+            page.wait_for_function(
+                "() => !!document.querySelector('#wells-list tr[data-run]') && "
+                "!!document.querySelector('#fig-field-plan .main-svg .scatterlayer path')",
+                timeout=600_000,
+            )
+            return time.perf_counter() - start
+        finally:
+            browser.close()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--wells", default="100,300,1000")
+    parser.add_argument("--stations", type=int, default=5000)
+    parser.add_argument("--browser", action="store_true", help="time the tab in chromium")
+    parser.add_argument("--no-peer", action="store_true", help="skip the earlier page's answer")
+    args = parser.parse_args()
+    sizes = [int(w) for w in args.wells.split(",")]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in sizes:
+            path = Path(tmp) / f"field_{n}.db"
+            built = build(path, n, args.stations)
+            srv = make_server("127.0.0.1", 0, Path(tmp) / f"ui_{n}", db=str(path))
+            thread = threading.Thread(target=srv.serve_forever, daemon=True)
+            thread.start()
+            try:
+                cold, cold_bytes = get(srv, "/api/wells")
+                warm = min(get(srv, "/api/wells")[0] for _ in range(3))
+                warm_bytes = get(srv, "/api/wells")[1]
+                before = (None, 0) if args.no_peer else peer(srv)
+                get(srv, "/api/wells")  # the cache again, for the browser
+                tab = browser_seconds(srv) if args.browser and CHROMIUM.exists() else None
+            finally:
+                srv.shutdown()
+                thread.join(timeout=10)
+                srv.session.close()
+            rows.append((n, built, cold, cold_bytes, warm, warm_bytes, before, tab))
+            ratio = f"{before[0] / warm:.0f}x" if before[0] else "-"
+            print(
+                f"{n:5d} wells x {args.stations} stations (built in {built:.0f} s): "
+                f"GET /api/wells cold {cold:.2f} s ({cold_bytes / 1e6:.1f} MB), "
+                f"warm {warm:.3f} s ({warm_bytes / 1e6:.2f} MB); earlier page "
+                + (f"{before[0]:.2f} s ({before[1] / 1e6:.1f} MB), {ratio} the warm answer"
+                   if before[0] else "not measured")
+                + (f"; Wells tab in chromium {tab:.2f} s" if tab is not None else ""),
+                flush=True,
+            )  # fmt: skip
+    goal = [r for r in rows if r[0] >= 1000]
+    if goal:
+        print(f"goal: GET /api/wells under 1 s at 1000 wells: warm {goal[0][4]:.3f} s")
+    shown = [r for r in rows if r[0] == 300 and r[7] is not None]
+    if shown:
+        print(f"goal: the Wells tab within 3 s at 300 wells: {shown[0][7]:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
