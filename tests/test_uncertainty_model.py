@@ -198,7 +198,8 @@ def test_magnetic_model_needs_the_field():
 def test_singular_term_without_vertical_form_is_refused():
     data = {"name": "m", "terms": [term("B", "systematic", azimuth="1 / sin(inc)")]}
     vertical = survey(inc=[0.0, 0, 0, 5, 10, 12, 14])
-    with pytest.raises(InputError, match="not finite at MD 130") as err:
+    # the first station (100 m) carries the course from the surface tie-on
+    with pytest.raises(InputError, match="not finite at MD 100 m") as err:
         position_covariance(vertical, model_from_dict(data, "m.yaml"), SITE)
     assert err.value.field == "B.azimuth"
 
@@ -251,7 +252,8 @@ def test_correlated_modes_match_perturbed_positions():
         term("A", "global", azimuth="cos(azi) * 2"),
         term("M", "systematic", depth="0.01 * md", inclination="0.2", azimuth="-0.5"),
     ]
-    cov = position_covariance(s, model_from_dict({"name": "m", "terms": terms}, "<t>"), SITE)
+    model = model_from_dict({"name": "m", "terms": terms}, "<t>")
+    cov = position_covariance(s, model, SITE, tie_on=None)  # station 1 is the tie-on
     w = {
         "D": np.stack([md, 0 * md, 0 * md], -1),
         "I": np.stack([0 * md, np.sin(inc) + 0.3, 0 * md], -1),
@@ -267,7 +269,8 @@ def test_random_mode_matches_perturbed_positions_station_by_station():
     s = survey()
     inc = np.radians(s.inc_deg)
     terms = [term("I", "random", inclination="cos(inc)"), term("D", "random", depth=1)]
-    cov = position_covariance(s, model_from_dict({"name": "m", "terms": terms}, "<t>"), SITE)
+    model = model_from_dict({"name": "m", "terms": terms}, "<t>")
+    cov = position_covariance(s, model, SITE, tie_on=None)  # station 1 is the tie-on
     n = len(s)
     for k, (name, w) in enumerate(
         [
@@ -284,8 +287,8 @@ def test_survey_legs_decorrelate_systematic_terms_only():
     terms = [term("S", "systematic", inclination=1), term("G", "global", inclination=1)]
     model = model_from_dict({"name": "m", "terms": terms}, "<t>")
     legs = np.array([0, 0, 0, 1, 1, 1, 1])
-    one = position_covariance(s, model, SITE)
-    two = position_covariance(s, model, SITE, legs=legs)
+    one = position_covariance(s, model, SITE, tie_on=None)  # station 1 is the tie-on
+    two = position_covariance(s, model, SITE, legs=legs, tie_on=None)
     assert np.array_equal(one.per_term[1], two.per_term[1])  # global ignores legs
     assert np.array_equal(one.per_term[0, :3], two.per_term[0, :3])  # first leg unchanged
     md, inc, azi = s.md_m, np.radians(s.inc_deg), np.radians(s.azi_deg)

@@ -50,9 +50,9 @@ def test_gyro_model_matches_welleng_per_term(model):
     md, inc, azi = well()
     survey = make_survey("well", md, inc, azi, np.arange(len(md)) + 2, north_reference="true")
     pos, _ = minimum_curvature(md, inc, azi)
-    ours = position_covariance(
-        survey, load_model(model), Site(LATITUDE, 0.0, 9.80665), tvd_m=pos[:, 2]
-    )
+    # welleng takes the first station (MD 15 m) as the error-free tie-on: compare that way
+    site = Site(LATITUDE, 0.0, 9.80665)
+    ours = position_covariance(survey, load_model(model), site, tvd_m=pos[:, 2], tie_on=None)
     theirs, total = welleng_terms(model)
     assert set(theirs) == set(ours.names)
     for k, name in enumerate(ours.names):

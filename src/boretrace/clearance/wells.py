@@ -23,7 +23,7 @@ from ..earth import Site
 from ..errors import InputError
 from ..inputs import check_name, parse_number
 from ..tables import read_csv_rows
-from ..trajectory.compute import SURFACE, first_station_offset
+from ..trajectory.compute import SURFACE, TieOn, first_station_offset
 from ..trajectory.interpolate import Arcs, arcs
 from ..trajectory.north import to_grid_axes
 from ..trajectory.survey import Survey
@@ -89,14 +89,23 @@ def rotate_covariance(c6: NDArray, convergence_deg: float) -> NDArray:
     return np.stack([m[..., a, b] for a, b in ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))], -1)
 
 
-def covariance(survey: Survey, model: ToolModel, env: Uncertainty, tvd_m: NDArray) -> NDArray:
-    """Total NEV covariance (n, 6) of ``survey`` in the wells' north axes, m²."""
+def covariance(
+    survey: Survey,
+    model: ToolModel,
+    env: Uncertainty,
+    tvd_m: NDArray,
+    tie_on: TieOn | None = SURFACE,
+) -> NDArray:
+    """Total NEV covariance (n, 6) of ``survey`` in the wells' north axes, m²: the course
+    from the surface tie-on to the first station propagated as part of the survey, the
+    trajectory's and the uncertainty command's rule (``tie_on=None``: the first station
+    is an error-free tie-on)."""
     true_north = survey
     if survey.north_reference == "grid":
         azi = np.mod(survey.azi_deg + env.convergence_deg, 360.0)
         true_north = replace(survey, azi_deg=azi, north_reference="true")
     cov = position_covariance(
-        true_north, model, env.site, env.magnetic, tvd_m=tvd_m, per_term=False
+        true_north, model, env.site, env.magnetic, tvd_m=tvd_m, per_term=False, tie_on=tie_on
     )
     return rotate_covariance(cov.nev, env.convergence_deg)
 
@@ -115,7 +124,7 @@ def branch_covariance(well: Well, start: int, env: Uncertainty) -> NDArray:
         lines=s.lines[cut],
         extras={},
     )
-    return covariance(sub, well.model, env, well.pos[cut, 2])
+    return covariance(sub, well.model, env, well.pos[cut, 2], tie_on=None)
 
 
 def make_well(

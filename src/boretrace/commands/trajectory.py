@@ -31,9 +31,10 @@ from .common import (
     parse_pair,
     vs_azimuth_option,
 )
+from .tie_on import parse_tie_on
 
 if TYPE_CHECKING:
-    from ..trajectory.compute import Frame, TieOn
+    from ..trajectory.compute import TieOn
     from ..trajectory.listing import Rows
     from ..trajectory.north import Location
     from ..trajectory.survey import Survey
@@ -89,41 +90,6 @@ def _option_files(*options: tuple[str | None, str]) -> list[tuple[Path, str]]:
         except (OSError, ValueError):
             pass
     return found
-
-
-def _tie_on(text: str | None, survey: Survey, frame: Frame) -> tuple[TieOn, str]:
-    """The tie-on from --tie-on, or the default, and the rule used; InputError naming
-    the option.
-
-    - default or ``surface``: vertical at MD 0 on the origin, minimum curvature down to
-      the first station (the usual rule when the first station is deeper);
-    - ``MD,INC,AZI,TVD,NORTH,EAST``: a full tie-on station, minimum curvature from it;
-    - ``MD,TVD,NORTH,EAST``: a known point, straight along the first station's direction.
-    """
-    from ..trajectory.compute import SURFACE, SURFACE_RULE, TieOn
-
-    if text is None or text.strip().lower() == "surface":
-        return SURFACE, SURFACE_RULE
-    expected = "MD,TVD,NORTH,EAST or MD,INC,AZI,TVD,NORTH,EAST (metres, degrees) or surface"
-    try:
-        values = parse_numbers(text)
-    except ValueError:
-        raise InputError(f"expected {expected}, got {text!r}", "--tie-on") from None
-    if len(values) not in (4, 6) or not all(math.isfinite(v) for v in values):
-        raise InputError(f"expected {expected}, got {text!r}", "--tie-on")
-    md = values[0]
-    if md > survey.md_m[0]:
-        raise InputError(
-            f"tie-on MD {md:g} m is below the first station ({survey.md_m[0]:g} m)",
-            "--tie-on",
-        )
-    if len(values) == 4:
-        return TieOn(*values), "known point, straight to the first station"
-    _, inc, azi, tvd, north, east = values
-    if not 0.0 <= inc <= 180.0:
-        raise InputError(f"tie-on inclination {inc:g} deg must lie in [0, 180]", "--tie-on")
-    survey_azi = float(np.mod(azi - frame.rotation_deg, 360.0))
-    return TieOn(md, tvd, north, east, inc, survey_azi), "tie-on station, minimum curvature"
 
 
 def _scale(given: float | None, location: Location | None, north_ref: str) -> float:
@@ -337,7 +303,7 @@ def trajectory(
             frame = compute.frame(survey.north_reference, north_ref, gamma)
         except ValueError as exc:
             raise InputError(str(exc), "--north") from None
-        tie, tie_rule = _tie_on(tie_on, survey, frame)
+        tie, tie_rule = parse_tie_on(tie_on, survey, frame.rotation_deg)
         stations = compute.station_rows(survey, tie, frame, method)
         rows = stations
         if interpolating:

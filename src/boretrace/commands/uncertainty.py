@@ -71,7 +71,25 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
     help="Output lengths: m, ft (international foot) or usft (US survey foot); the column "
     "names say which (md_ft, nn_ft2, ...). Feet in the survey file are read as stated.",
 )
-@out_file_option("Output covariance CSV (one row per station, m² or --units squared).")
+@click.option(
+    "--tie-on",
+    default=None,
+    help="Where the survey starts: 'surface' (the default: vertical at MD 0, the course "
+    "down to the first station propagated like any other), a tie-on station "
+    "MD,INC,AZI,TVD,NORTH,EAST of the survey this one continues (m, deg, the survey's "
+    "north) or a known point MD,TVD,NORTH,EAST. The meta file says which.",
+)
+@click.option(
+    "--tie-on-cov",
+    default=None,
+    help="Covariance of the tie-on's position NN,EE,VV,NE,NV,EV (m², true-north axes), "
+    "e.g. from the covariance file of the survey this one continues; added to every "
+    "station. Default: an error-free tie-on.",
+)
+@out_file_option(
+    "Output covariance CSV (one row per station, m² or --units squared) and its "
+    "OUT.meta.json (model, tie-on, units, confidence)."
+)
 @click.option(
     "--terms-out",
     type=OutputFile(),
@@ -92,6 +110,8 @@ def uncertainty(
     survey_north: str | None,
     convergence: float | None,
     units: str,
+    tie_on: str | None,
+    tie_on_cov: str | None,
     out_file: Path,
     terms_out: Path | None,
 ) -> None:
@@ -100,11 +120,13 @@ def uncertainty(
     horizontal error ellipse at --confidence. The models need true north: a grid-north
     survey is converted with --convergence."""
     from ..importing import read_any_survey
+    from ..trajectory.listing import meta_path
     from ..trajectory.survey import stated_north, to_true_north
     from ..uncertainty.model import load_model
     from ..uncertainty.propagate import position_covariance
-    from ..uncertainty.table import write_covariance, write_terms
+    from ..uncertainty.table import covariance_meta, write_covariance, write_terms
     from ..units import LENGTH_M
+    from .tie_on import parse_tie_on, parse_tie_on_cov
 
     if units not in LENGTH_M:
         raise InputError(f"unknown value {units!r}; choose one of {', '.join(LENGTH_M)}", "--units")
@@ -112,17 +134,25 @@ def uncertainty(
         raise InputError(
             f"confidence must lie strictly between 0 and 1, got {confidence:g}", "--confidence"
         )
-    if Path(model_name).is_file():
-        check_planned([out_file, *([terms_out] if terms_out else [])],
-                      inputs=[(Path(model_name), "--model")])  # fmt: skip
+    outputs = [out_file, meta_path(out_file), *([terms_out] if terms_out else [])]
+    model_file = [(Path(model_name), "--model")] if Path(model_name).is_file() else []
+    check_planned(outputs, inputs=model_file)
+    tie_c6 = parse_tie_on_cov(tie_on_cov)
     site = make_site(latitude, height, gravity)
     model = load_model(model_name)
     magnetic = _magnetic(model, dip, declination, total_field)
     if convergence is not None and not math.isfinite(convergence):
         raise InputError(f"expected a finite number, got {convergence!r}", "--convergence")
-    survey = to_true_north(stated_north(read_any_survey(survey_file), survey_north), convergence)
-    cov = position_covariance(survey, model, site, magnetic, per_term=terms_out is not None)
-    write_covariance(out_file, cov, confidence, units)
+    stated = stated_north(read_any_survey(survey_file), survey_north)
+    survey = to_true_north(stated, convergence)
+    rotation = -convergence if stated.north_reference == "grid" and convergence else 0.0
+    tie, rule = parse_tie_on(tie_on, survey, rotation)
+    cov = position_covariance(
+        survey, model, site, magnetic, per_term=terms_out is not None, tie_on=tie,
+        tie_on_cov=tie_c6,
+    )  # fmt: skip
+    meta = covariance_meta(model, site, tie, rule, cov, confidence, units)
+    write_covariance(out_file, cov, confidence, units, meta)
     if terms_out is not None:
         write_terms(terms_out, cov, units)
     click.echo(

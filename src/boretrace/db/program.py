@@ -298,9 +298,13 @@ def _covariance(
         labels = leg[sub_idx].copy()
         labels[0] = labels[1] if first else labels[0]  # the tie-on opens the group's first leg
         model = load_run_model(legs[group[0]].run)
+        # the first group starts at the surface tie-on (its first course propagated, the
+        # rule of `uncertainty` and `process`); a later one at its own first station
+        tie = SURFACE if first == 0 else None
         cov = position_covariance(
-            sub, model, env, magnetic, legs=labels, tvd_m=pos[sub_idx, 2], per_term=False
-        ).nev
+            sub, model, env, magnetic, legs=labels, tvd_m=pos[sub_idx, 2], per_term=False,
+            tie_on=tie,
+        ).nev  # fmt: skip
         if first == 0:
             total[idx] = cov
         else:

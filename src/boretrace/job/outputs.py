@@ -34,7 +34,7 @@ from ..trajectory.listing import column_units, columns, write_listing
 from ..trajectory.survey import Survey
 from ..uncertainty.model import ToolModel
 from ..uncertainty.propagate import Covariance, full_matrix
-from ..uncertainty.table import write_covariance
+from ..uncertainty.table import covariance_meta, write_covariance
 from .audit import relative
 from .clock import ClockModel
 from .folder import Job, copy_in
@@ -278,6 +278,7 @@ def write_run(
         "listing": Path("listing.csv"),
         "listing_meta": Path("listing.csv.meta.json"),
         "covariance": Path("covariance.csv"),
+        "covariance_meta": Path("covariance.csv.meta.json"),
         "inout": Path("inout.csv"),
         "gradients": Path("gradients.csv"),
         "raw_log": Path("raw_log.las"),
@@ -289,7 +290,10 @@ def write_run(
     listing_cols = _listing(
         out / paths["listing"], job, location, survey, vs_azimuth_deg, tool, calibration
     )
-    write_covariance(out / paths["covariance"], cov, CONFIDENCE)
+    cov_meta = covariance_meta(
+        model, job.site, compute.SURFACE, compute.SURFACE_RULE, cov, CONFIDENCE
+    )
+    write_covariance(out / paths["covariance"], cov, CONFIDENCE, meta=cov_meta)
     _pair_file(out / paths["inout"], comparison)
     tvd, gradients = _gradients(stations, listing_cols, temperature_breaks_m, notes)
     if gradients is None:

@@ -11,11 +11,15 @@ and accumulated by propagation mode: random ``Σ_{j<k} e_j e_jᵀ + e*_k e*_kᵀ
 systematic (within one survey leg), per-well and global ``E_k E_kᵀ`` with
 ``E_k = Σ_{j<k} e_j + e*_k`` (legs are independent for systematic terms; within
 one well per-well and global coincide). At vertical stations a term's singular
-vector replaces its weighting functions (ISCWSA). The first station is the tie-on
-and carries no error; the model's ``tie_on`` rule says whether station 1 carries half
-of the first course (``rev4``, the ISCWSA Rev4 example workbook) or all of it
-(``rev5``, the Rev5 workbook's surface tie-on change). Covariances are kept as their
-six distinct components NN, EE, VV, NE, NV, EV.
+vector replaces its weighting functions (ISCWSA). The first station of the arrays
+propagated is the tie-on and carries no error; the model's ``tie_on`` rule says whether
+the station after it carries half of the first course (``rev4``, the ISCWSA Rev4 example
+workbook) or all of it (``rev5``, the Rev5 workbook's surface tie-on change). A survey
+whose first station lies below its tie-on (by default the surface: vertical at MD 0, the
+trajectory's rule) is propagated with the tie-on put in front of it, so that the course
+down to the first station counts like any other (:func:`with_tie_on`); a known
+covariance of the tie-on is added to every station. Covariances are kept as their six
+distinct components NN, EE, VV, NE, NV, EV.
 
 Two paths give the same covariance to rounding. With every term's covariance kept
 (``per_term=True``) all is vectorised over terms and stations, error vectors stored
@@ -38,7 +42,7 @@ from numpy.typing import NDArray
 
 from ..earth import EARTH_RATE_RAD_S, Site
 from ..errors import InputError
-from ..trajectory.compute import SURFACE, first_station_offset
+from ..trajectory.compute import SURFACE, TieOn, first_station_offset
 from ..trajectory.mincurve import minimum_curvature
 from ..trajectory.survey import Survey
 from .expr import MEMO, SHARED
@@ -69,6 +73,7 @@ class Covariance:
     modes: tuple[str, ...]
     nev: NDArray  # (stations, 6), components in COMPONENTS order
     per_term: NDArray | None = None  # (terms, stations, 6)
+    tie_on_nev: NDArray | None = None  # (6,): the tie-on's covariance, included in nev
 
 
 def outer6(v: NDArray) -> NDArray:
@@ -610,18 +615,84 @@ def _term_vectors(
     return w, e, estar
 
 
+MD_SAME_M = 1e-6
+"""A first station closer to its tie-on than this (m) is the tie-on itself."""
+
+
+def check_tie_on_cov(
+    values: NDArray, source: str = "tie_on_cov", field: str | None = None
+) -> NDArray:
+    """A tie-on covariance NN, EE, VV, NE, NV, EV (m²) checked finite and symmetric
+    positive semi-definite (to rounding); InputError naming ``source`` and ``field``."""
+    c6 = np.asarray(values, dtype=float)
+    if c6.shape != (6,) or not np.isfinite(c6).all():
+        raise InputError("expected six finite numbers NN,EE,VV,NE,NV,EV (m²)", source, field=field)
+    eig = np.linalg.eigvalsh(full_matrix(c6))
+    if eig[0] < -1e-9 * max(1.0, float(np.abs(eig).max())):
+        raise InputError(
+            f"the tie-on covariance is not positive semi-definite (smallest eigenvalue "
+            f"{eig[0]:.4g} m²): check NE, NV, EV against NN, EE, VV",
+            source,
+            field=field,
+        )
+    return c6
+
+
+def with_tie_on(
+    survey: Survey, tie: TieOn | None, tvd_m: NDArray | None = None
+) -> tuple[Survey, NDArray, bool]:
+    """The survey to propagate: ``survey`` with its tie-on station put in front when the
+    first station lies below it (the course from the tie-on counts like any other), its
+    TVD (given ``tvd_m`` for the survey's stations, or minimum curvature from the
+    tie-on), and whether a station was added. ``tie=None``: the first station is the
+    tie-on. A tie-on without a direction runs straight along the first station's."""
+    if tie is None or survey.md_m[0] - tie.md_m < MD_SAME_M:
+        if tie is not None and tie.md_m - survey.md_m[0] > MD_SAME_M:
+            raise InputError(
+                f"the tie-on MD {tie.md_m:g} m is below the first station ({survey.md_m[0]:g} m)",
+                "tie_on",
+            )
+        if tvd_m is None:
+            start = first_station_offset(survey, SURFACE if tie is None else tie)
+            pos, _ = minimum_curvature(survey.md_m, survey.inc_deg, survey.azi_deg, start)
+            tvd_m = pos[:, 2] + (0.0 if tie is None else tie.tvd_m)
+        return survey, np.asarray(tvd_m, dtype=float), False
+    inc0 = survey.inc_deg[0] if tie.inc_deg is None else tie.inc_deg
+    azi0 = survey.azi_deg[0] if tie.azi_deg is None else tie.azi_deg
+    offset = first_station_offset(survey, tie)
+    if tvd_m is None:
+        pos, _ = minimum_curvature(survey.md_m, survey.inc_deg, survey.azi_deg, offset)
+        tvd_m = pos[:, 2] + tie.tvd_m
+    tvd = np.r_[float(tvd_m[0]) - offset[2], tvd_m]
+    ext = Survey(
+        survey.source,
+        np.r_[tie.md_m, survey.md_m],
+        np.r_[inc0, survey.inc_deg],
+        np.r_[azi0, survey.azi_deg],
+        np.r_[0, survey.lines],
+        survey.north_reference,
+    )
+    return ext, tvd, True
+
+
 def survey_error_vectors(
     survey: Survey,
     model: ToolModel,
     site: Site,
     tvd_m: NDArray,
     magnetic: MagneticField | None = None,
+    tie_on: TieOn | None = SURFACE,
 ) -> tuple[NDArray, NDArray]:
     """Every term's signed error vectors e and e* (3, terms, stations, NEV in the survey's
     axes) of ``survey`` under ``model``: what the covariance is built from, kept signed so
-    that wells sharing an error can be correlated (clearance.correlated)."""
-    ns = _namespace(survey, np.asarray(tvd_m, dtype=float), site, magnetic, model)
-    _, e, estar = _term_vectors(survey, model, ns)
+    that wells sharing an error can be correlated (clearance.correlated). The course from
+    ``tie_on`` to the first station is the first station's (as in
+    :func:`position_covariance`)."""
+    ext, tvd, added = with_tie_on(survey, tie_on, tvd_m)
+    ns = _namespace(ext, tvd, site, magnetic, model)
+    _, e, estar = _term_vectors(ext, model, ns)
+    if added:  # the tie-on's own vectors are zero: nothing of it reaches later stations
+        e, estar = e[..., 1:], estar[..., 1:]
     return e, estar
 
 
@@ -633,13 +704,19 @@ def position_covariance(
     legs: NDArray | None = None,
     tvd_m: NDArray | None = None,
     per_term: bool = True,
+    tie_on: TieOn | None = SURFACE,
+    tie_on_cov: NDArray | None = None,
 ) -> Covariance:
     """NEV covariance of every station of ``survey`` under ``model``, total and per term.
 
-    ``tvd_m`` defaults to minimum curvature from the trajectory's default tie-on
-    (vertical at MD 0, a minimum-curvature arc to the first station:
-    trajectory.compute.SURFACE). A magnetic model needs ``magnetic``.
-    ``per_term=False`` keeps only the total (faster, less memory).
+    The course from ``tie_on`` (default the trajectory's: vertical at MD 0 on the origin,
+    trajectory.compute.SURFACE) down to the first station is propagated as part of the
+    survey, exactly as if the tie-on were a station in front of it; ``tie_on=None`` takes
+    the first station itself as the error-free tie-on. ``tie_on_cov`` (NN, EE, VV, NE,
+    NV, EV, m²), the covariance of the tie-on's position, is added to every station (its
+    error carried down as a constant offset). ``tvd_m`` defaults to minimum curvature
+    from the tie-on. A magnetic model needs ``magnetic``. ``per_term=False`` keeps only
+    the total (faster, less memory); per-term covariances never include ``tie_on_cov``.
     """
     if model.magnetic and magnetic is None:
         raise InputError(
@@ -647,12 +724,12 @@ def position_covariance(
             "--dip",
         )
     check_survey(survey, model)
+    given = survey
+    survey, tvd, added = with_tie_on(given, tie_on, tvd_m)
+    if added and legs is not None:
+        legs = np.r_[np.asarray(legs)[:1], legs]
     md = survey.md_m
-    if tvd_m is None:
-        start = first_station_offset(survey, SURFACE)
-        pos, _ = minimum_curvature(md, survey.inc_deg, survey.azi_deg, start)
-        tvd_m = pos[:, 2]
-    ns = _namespace(survey, np.asarray(tvd_m, dtype=float), site, magnetic, model)
+    ns = _namespace(survey, tvd, site, magnetic, model)
     inc, azi = ns["inc"], ns["azi"]
     vertical = np.abs(survey.inc_deg) < model.vertical_inc_limit_deg
     modes = tuple(t.propagation for t in model.terms)
@@ -687,4 +764,11 @@ def position_covariance(
         w, e, estar = _term_vectors(survey, model, ns)
         _check_finite(model, survey, total, e, estar, w, vertical)
     names = tuple(t.name for t in model.terms)
-    return Covariance(md, inc, azi, names, modes, total, terms)
+    if added:
+        total, inc, azi = total[1:], inc[1:], azi[1:]
+        terms = None if terms is None else terms[:, 1:]
+    tie_c6 = None
+    if tie_on_cov is not None:
+        tie_c6 = check_tie_on_cov(tie_on_cov)
+        total = total + tie_c6
+    return Covariance(given.md_m, inc, azi, names, modes, total, terms, tie_c6)

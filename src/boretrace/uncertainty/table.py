@@ -2,20 +2,31 @@
 
 One row per station, in metres and m² or, with ``unit`` ``ft``/``usft``, in that foot
 and its square (the column names say which: ``md_ft``, ``nn_ft2``): NEV covariance,
-HLA covariance, the horizontal ellipse at ``confidence`` and the vertical 1σ. The
-per-term file has one row per station and term with that term's NEV covariance.
+HLA covariance, the horizontal ellipse at ``confidence`` and the vertical 1σ. Beside it
+``cov.csv.meta.json`` states what the numbers are: the model, the tie-on and its
+covariance, the axes' north, units and confidence. The per-term file has one row per
+station and term with that term's NEV covariance.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..fileio import atomic_open
 from ..tables import write_table
+from ..trajectory.listing import meta_path
 from ..units import LENGTH_M
 from .ellipse import hla_covariance, horizontal_ellipse
 from .propagate import COMPONENTS, Covariance
+
+if TYPE_CHECKING:
+    from ..earth import Site
+    from ..trajectory.compute import TieOn
+    from .model import ToolModel
 
 _HLA = ("hh", "ll", "aa", "hl", "ha", "la")
 
@@ -79,9 +90,52 @@ def term_columns(cov: Covariance, unit: str = "m") -> dict[str, np.ndarray]:
     return dict(zip(term_column_names(unit), values, strict=True))
 
 
-def write_covariance(path: str | Path, cov: Covariance, confidence: float, unit: str = "m") -> None:
-    """Write the covariance CSV atomically (lengths in ``unit``: m, ft or usft)."""
-    write_table(path, covariance_columns(cov, confidence, unit))
+def covariance_meta(
+    model: ToolModel,
+    site: Site,
+    tie: TieOn,
+    rule: str,
+    cov: Covariance,
+    confidence: float,
+    unit: str = "m",
+) -> dict[str, Any]:
+    """What the covariance file's numbers are: the meta sidecar's content."""
+    tie_on: dict[str, Any] = {**tie.as_dict(), "rule": rule}
+    tie_on["covariance_m2"] = (
+        None if cov.tie_on_nev is None else dict(zip(COMPONENTS, map(float, cov.tie_on_nev)))
+    )
+    tie_on["first_course"] = "propagated as part of the survey"
+    return {
+        "model": model.name,
+        "model_source": str(model.source),
+        "tie_on_rule_of_model": model.tie_on,
+        "axes": "north, east, vertical (down); true north",
+        "north_reference": "true",
+        "latitude_deg": site.latitude_deg,
+        "length_unit": unit,
+        "covariance": "1 sigma",
+        "ellipse_confidence": confidence,
+        "ellipse": "horizontal (NE) error ellipse, 2-D chi-square scaling",
+        "tie_on": tie_on,
+    }
+
+
+def write_covariance(
+    path: str | Path,
+    cov: Covariance,
+    confidence: float,
+    unit: str = "m",
+    meta: dict[str, Any] | None = None,
+) -> None:
+    """Write the covariance CSV atomically (lengths in ``unit``: m, ft or usft) and,
+    given ``meta``, its sidecar; neither is left behind if either fails."""
+    if meta is None:
+        write_table(path, covariance_columns(cov, confidence, unit))
+        return
+    with atomic_open(meta_path(path)) as handle:
+        json.dump(meta, handle, indent=2)
+        handle.write("\n")
+        write_table(path, covariance_columns(cov, confidence, unit))
 
 
 def write_terms(path: str | Path, cov: Covariance, unit: str = "m") -> None:
