@@ -102,7 +102,9 @@ def covariance_meta(
     """What the covariance file's numbers are: the meta sidecar's content."""
     tie_on: dict[str, Any] = {**tie.as_dict(), "rule": rule}
     tie_on["covariance_m2"] = (
-        None if cov.tie_on_nev is None else dict(zip(COMPONENTS, map(float, cov.tie_on_nev)))
+        None
+        if cov.tie_on_nev is None
+        else dict(zip(COMPONENTS, cov.tie_on_nev.tolist(), strict=True))
     )
     tie_on["first_course"] = "propagated as part of the survey"
     return {
