@@ -18,6 +18,7 @@ import numpy as np
 
 from . import __version__
 from .commands.common import (
+    NAME,
     Integer,
     Number,
     OutputDir,
@@ -320,7 +321,24 @@ def simulate_stations(
     help="Polynomial order in temperature for every coefficient (default: chosen per "
     "coefficient from the data by BIC).",
 )
-@out_file_option("Output cal.json.")
+@click.option(
+    "--serial",
+    type=NAME,
+    default=None,
+    help="The probe's serial number: recorded in cal.json and naming its error model.",
+)
+@click.option(
+    "--previous",
+    "previous",
+    type=click.Path(dir_okay=False, path_type=Path),
+    multiple=True,
+    help="An earlier cal.json of the same probe (repeatable, oldest first): the drift "
+    "between calibrations enters the error model.",
+)
+@out_file_option(
+    "Output cal.json; the probe's error model (boretrace-fog-SERIAL-HASH.yaml) is written "
+    "beside it."
+)
 @click.option(
     "--report",
     "report_dir",
@@ -338,6 +356,8 @@ def calibrate(
     ramps: tuple[Path, ...],
     order: int | None,
     method: str,
+    serial: str | None,
+    previous: tuple[Path, ...],
     out_file: Path,
     report_dir: Path | None,
 ) -> None:
@@ -355,7 +375,8 @@ def calibrate(
             *((report / name, "--report") for name in REPORT_FILES),
         ]
     )
-    run = calibrate_files(six_position, rotation, site, out_file, report, method, order, ramps)
+    run = calibrate_files(six_position, rotation, site, out_file, report, method, order, ramps,
+                          serial=serial, earlier=previous)  # fmt: skip
     cal, thermal, status, page = run.calibration, run.thermal, run.status, run.report_page
     for c in cal.diagnostics.checks:
         if c.status != "pass":
@@ -367,7 +388,7 @@ def calibrate(
             f"temperature model from {len(thermal.temps_c)} steps, {lo:.1f} to {hi:.1f} degC "
             f"({thermal.selection}); highest order per coefficient: {orders}"
         )
-    click.echo(f"calibration {status}; wrote {out_file} and {page}")
+    click.echo(f"calibration {status}; wrote {out_file}, {page} and {run.model_path}")
     if status == "fail":
         click.echo(
             f"error: {out_file}: field 'status': the calibration failed its checks (above); "

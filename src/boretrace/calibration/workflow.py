@@ -8,9 +8,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..calfile import read_json
 from ..earth import Site
 from ..fileio import write_json
 from ..tables import ROTATION, SIX_POSITION, STATIONS, read_table
+from ..uncertainty.tool_model import calibration_sha256, tool_model_document, write_tool_model
 from . import Calibration, calibrate, document
 from .data import rotation_data, six_position_data
 from .report import write_report
@@ -38,6 +40,7 @@ class CalibrationRun:
     thermal: ThermalCalibration | None
     document: dict[str, Any]
     report_page: Path
+    model_path: Path
 
 
 def calibrate_files(
@@ -50,10 +53,15 @@ def calibrate_files(
     order: int | None = None,
     ramps: Sequence[Path] = (),
     progress: Progress | None = None,
+    serial: str | None = None,
+    earlier: Sequence[Path] = (),
 ) -> CalibrationRun:
     """Calibrate from the six-position and rotation tables (a six-position table with
     several chamber temperatures, ramps or an ``order`` give the temperature model of
-    docs/thermal.md), write the report and ``out_file``; bad input is an InputError."""
+    docs/thermal.md), write the report, ``out_file`` and, beside it, the tool's error
+    model (uncertainty.tool_model; ``earlier``: earlier cal.json files of the same
+    ``serial``, oldest first, for the drift); bad input is an InputError."""
+    earlier_docs = [read_json(p) for p in earlier]
     say = progress or (lambda step, done, total: None)
     say("reading the tables", 0, 4)
     six_table = read_table(six_position, SIX_POSITION)
@@ -73,8 +81,14 @@ def calibrate_files(
         say("fitting the calibration", 1, 4)
         cal = calibrate(six_position_data(six_table), rot, site, method)
         doc, status = document(cal, inputs), cal.status
+    doc["tool_serial"] = serial
+    tool_model_document(doc, str(out_file), "0" * 64, earlier_docs)  # refused before writing
     say("writing the report and its plots", 2, 4)
     page = write_report(cal, report_dir, inputs, thermal)
-    say("writing cal.json", 3, 4)
+    say("writing cal.json and the error model", 3, 4)
     write_json(out_file, doc)
-    return CalibrationRun(status, cal, thermal, doc, page)
+    sha = calibration_sha256(out_file)
+    model = tool_model_document(doc, str(out_file), sha, earlier_docs)
+    model_path = out_file.parent / f"{model['name']}.yaml"
+    write_tool_model(model_path, model)
+    return CalibrationRun(status, cal, thermal, doc, page, model_path)

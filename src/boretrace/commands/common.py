@@ -428,18 +428,22 @@ def battery_option(default: float, help_text: str) -> Decorator:
     )
 
 
-def model_option(dest: str = "model", default: str | None = None) -> Decorator:
-    """``--model``: a built-in error model or a model file (required without a default)."""
+def model_option(
+    dest: str = "model", default: str | None = None, own: str | None = None
+) -> Decorator:
+    """``--model``: a built-in error model or a model file (required without a default);
+    ``own``: what the default means where it is not a built-in name."""
     from ..uncertainty.model import builtin_models
 
+    first = f"{default!r}: {own}, " if own else ""
     return click.option(
         "--model",
         dest,
         default=default,
         required=default is None,
         show_default=default is not None,
-        help=f"Error model: a built-in one ({', '.join(builtin_models())}) or a tool-model "
-        "file (YAML or JSON, docs/uncertainty.md).",
+        help=f"Error model: {first}a built-in one ({', '.join(builtin_models())}) or a "
+        "tool-model file (YAML or JSON, docs/uncertainty.md).",
     )
 
 

@@ -168,7 +168,7 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     default=None,
     help="Another cal.json (default: the job's cal/cal.json).",
 )
-@model_option(default="boretrace-fog")
+@model_option(default="calibration", own="the probe's own model, from the calibration")
 @vs_azimuth_option("from true north")
 @click.option(
     "--depth",

@@ -4,7 +4,7 @@ uncertainty, in/out comparison, report and exports.
 The chain: records (checked) → clock correction → depth–time merge → stations solved
 from raw with the calibration → good stations (QC not fail, still, with depth, not a
 duplicate) → survey of one leg → trajectory listing (minimum curvature) → position
-covariance (ISCWSA framework, the ``boretrace-fog`` model by default) → in/out
+covariance (ISCWSA framework, by default the tool's own model from its calibration) → in/out
 comparison → report and exports. Everything is computed and written in a hidden
 folder beside the run folders and renamed into place only when complete, so a failed
 run leaves nothing; a run folder is never overwritten.
@@ -46,6 +46,7 @@ from ..trajectory.north import Location
 from ..trajectory.survey import Survey, make_survey
 from ..uncertainty.model import ToolModel, load_model
 from ..uncertainty.propagate import Covariance, full_matrix, position_covariance
+from ..uncertainty.tool_model import tool_model_for
 from .audit import append_audit, relative, sha256_file
 from .clock import ClockModel, fit_clock
 from .depth import DepthLog, read_depth_log, read_manual
@@ -77,7 +78,8 @@ from .stations import solve_records, station_table
 
 DEPTH_MODES = ("auto", "log", "manual")
 LEGS = ("in", "out")
-DEFAULT_MODEL = "boretrace-fog"
+DEFAULT_MODEL = "calibration"
+"""The tool's own error model, derived from the run's calibration (uncertainty.tool_model)."""
 
 
 @dataclass(frozen=True)
@@ -249,10 +251,14 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     vs = opts.vs_azimuth_deg
     if vs is not None and not math.isfinite(vs):
         raise InputError(f"expected a finite number, got {vs!r}", "--vs-azimuth")
-    tool_model = load_model(opts.model)
     cal_path = Path(opts.cal) if opts.cal is not None else job.file(CAL_FILE)
     sensor, cal_doc = read_calibration(cal_path)
     check_status(cal_doc, cal_path, opts.accept_failed_calibration)
+    if opts.model == DEFAULT_MODEL:
+        serial = None if job.tool_serial is None else str(job.tool_serial)
+        tool_model = tool_model_for(cal_path, serial)
+    else:
+        tool_model = load_model(opts.model)
     noise = noise_from_calibration(cal_doc, str(cal_path))
     download = read_download(job.file(RECORDS_FILE), job.file(DOWNLOAD_FILE), job.tool_serial)
     clock = fit_clock(job.clock_checks, str(job.file(JOB_FILE)))

@@ -81,6 +81,7 @@ _MODEL_KEYS = {
     "inclination_limits_deg",
     "tie_on",
     "terms",
+    "provenance",  # free-form: where the magnitudes come from (a tool's calibration)
 }
 _TERM_KEYS = {
     "name",

@@ -18,21 +18,22 @@
 # errors are systematic over a run except the "R" terms, random per station: white
 # noise over the dwell plus the bias repeatability of each power-up (the controller
 # powers the module only for each measurement). Depth, alignment and course-length terms
-# are those of the OWSG GYRO-NS model. Rates in the formulas are rad/h; earth rate
+# are those of the OWSG GYRO-NS model, except its sag (SAGE: the gravity sag of a drill
+# collar between stabilisers), which a centralised probe on a wire does not have
+# (docs/uncertainty.md, "The tool's own model"). Rates in the formulas are rad/h; earth rate
 # we cos L = earth_rate * cos(latitude). g-sensitivities are per standard g (9.80665).
 name: boretrace-fog
 description: boretrace triaxial FOG + triaxial quartz accelerometer, static gyrocompass
-reference: derived in docs/uncertainty.md; depth and alignment terms from OWSG GYRO-NS
+reference: derived in docs/uncertainty.md; depth and alignment terms from OWSG GYRO-NS (A020Gb rev 5), no SAGE
 tie_on: rev4
 parameters:
   xym_min_course_m: 10.0
   xcl_tortuosity: 5.72614583987641e-4
 terms:
-  # --- depth, alignment, course length (OWSG GYRO-NS) ---
+  # --- depth, alignment, course length (OWSG GYRO-NS; station spacing: XCLA, XCLH) ---
   - {name: DRFR, code: DREF, magnitude: 0.35, unit: m, propagation: random}
   - {name: DSFS, code: DSF, magnitude: 0.00056, unit: "-", propagation: systematic}
   - {name: DSTG, code: DST, magnitude: 2.5e-7, unit: 1/m, propagation: global}
-  - {name: SAGE, code: SAGE, magnitude: 0.2, unit: deg, propagation: systematic}
   - {name: XYM1, code: XYM1, magnitude: 0.1, unit: deg, propagation: systematic}
   - {name: XYM2, code: XYM2, magnitude: 0.1, unit: deg, propagation: systematic}
   - {name: XYM3E, code: XYM3E, magnitude: 0.3, unit: deg, propagation: random}
