@@ -58,7 +58,8 @@ def test_process_adds_the_clearance_to_the_run_and_report(job, tmp_path):
     assert {r["offset"] for r in rows} == {"X1"}
     meta = json.loads((run_dir / "clearance.csv.meta.json").read_text())
     assert meta["reference"] == "GT-7" and meta["summary"][0]["offset"] == "X1"
-    assert meta["models"] == {"GT-7": "boretrace-fog", "X1": "GYRO-NS"}
+    assert meta["models"]["X1"] == "GYRO-NS"  # the job's well: the probe's own model
+    assert meta["models"]["GT-7"].startswith("boretrace-fog-42-")
     page = (run_dir / "report" / "index.html").read_text()
     assert "Clearance against offset wells" in page and "sf_ladder.png" in page
     assert (run_dir / "report" / "sf_ladder.png").read_bytes()[:4] == b"\x89PNG"

@@ -291,8 +291,10 @@ def test_clearance_against_the_database_matches_the_wells_file_scan(db, db_jobs,
     with db.transaction() as s:
         slots = {b.name: (b.well.slot_north_m, b.well.slot_east_m, b.hole_diameter_m)
                  for b in s.scalars(select(runs.Wellbore))}  # fmt: skip
+        # the run's own error model (the probe's, from its calibration), as a file
+        (tmp_path / "run-model.yaml").write_text(s.get(runs.Run, main).model_text)
     rows = [f"{WELL},{db_jobs.survey_in},{slots[WELL][0]!r},{slots[WELL][1]!r},"
-            f"{slots[WELL][2]!r},boretrace-fog,,"]  # fmt: skip
+            f"{slots[WELL][2]!r},{tmp_path / 'run-model.yaml'},,"]  # fmt: skip
     for name, path in db_jobs.offsets.items():
         n, e, dia = slots[name]
         rows.append(f"{name},{path},{n!r},{e!r},{dia!r},GYRO-NS,,")

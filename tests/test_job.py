@@ -117,7 +117,12 @@ def test_in_out_comparison_passes_at_matching_depths(result):
 
 
 def test_covariance_at_td_is_the_models(result):
-    cov = position_covariance(result.survey, load_model("boretrace-fog"), Site(LATITUDE, HEIGHT))
+    # the default model is the probe's own, derived from the job's calibration
+    meta = json.loads((result.run_dir / "covariance.csv.meta.json").read_text())
+    assert meta["model"].startswith("boretrace-fog-") and meta["tie_on"]["md_m"] == 0.0
+    model = load_model(result.run_dir.parents[1] / "cal" / meta["model_file"])
+    assert model.name == meta["model"]
+    cov = position_covariance(result.survey, model, Site(LATITUDE, HEIGHT))
     assert np.allclose(result.covariance_td_m2, full_matrix(cov.nev[-1]), rtol=1e-12)
     assert np.all(np.linalg.eigvalsh(result.covariance_td_m2) > 0)
     run = json.loads(result.outputs["run"].read_text())

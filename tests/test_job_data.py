@@ -147,6 +147,14 @@ def write_cal(path: Path, probe: SensorModel, noise: NoiseSpec, bias_shift: floa
     """A cal.json holding the probe's true coefficients (optionally a gyro bias shifted)."""
     coeffs = model_to_dict(probe)
     coeffs["gyro"]["bias_deg_h"] = [b + bias_shift for b in coeffs["gyro"]["bias_deg_h"]]
+    # the 1σ a six-position calibration states (the error model is made from them)
+    k_a = np.linalg.norm(probe.accel_scale, axis=1)[:, None]
+    k_g = probe.gyro_equivalent[:, None]
+    coeffs["accelerometer"]["bias_sigma"] = (5e-6 * 9.80665 * k_a[:, 0]).tolist()
+    coeffs["accelerometer"]["scale_sigma"] = (np.full((3, 3), 1e-5) * k_a).tolist()
+    coeffs["gyro"]["scale_sigma"] = (np.full((3, 3), 1e-5) * k_g).tolist()
+    coeffs["gyro"]["bias_deg_h_sigma"] = [0.003] * 3
+    coeffs["gyro"]["g_sensitivity_deg_h_per_g_sigma"] = np.full((3, 3), 0.002).tolist()
     write_json(
         path,
         {

@@ -102,7 +102,11 @@ def job_init(
         datum_elevation,
         accept_failed_calibration=accept_failed,
     )
-    click.echo(f"created job {job_dir} for well {well}; wrote job.json and cal/cal.json")
+    models = sorted(p.name for p in (job_dir / "cal").glob("boretrace-fog-*.yaml"))
+    click.echo(
+        f"created job {job_dir} for well {well}; wrote job.json, cal/cal.json and the probe's "
+        f"error model {', '.join(f'cal/{m}' for m in models)} (process uses it by default)"
+    )
 
 
 @job.command("add-depth")

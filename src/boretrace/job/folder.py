@@ -25,6 +25,7 @@ from ..errors import InputError
 from ..fileio import atomic_open, write_json
 from ..inputs import check_name, name_problem
 from ..tables import format_time, parse_time
+from ..uncertainty.tool_model import tool_model_document, tool_model_for
 from .audit import append_audit
 
 if TYPE_CHECKING:
@@ -272,6 +273,8 @@ def init_job(
     check_location(latitude_deg, longitude_deg, height_m, crs)
     _, cal_doc = read_calibration(cal)
     check_status(cal_doc, cal, accept_failed_calibration)
+    serial = None if tool_serial is None else str(tool_serial)
+    tool_model_document(cal_doc, str(cal), "0" * 64, serial=serial)  # refused before writing
     created = format_time(now or datetime.now(UTC))
     job = Job(
         job_dir,
@@ -288,12 +291,13 @@ def init_job(
         datum_elevation_m,
     )
     copy_in(cal, job_dir / CAL_FILE)
+    model = tool_model_for(job_dir / CAL_FILE, serial)  # the default error model of `process`
     write_json(job_dir / JOB_FILE, job_document(job))
     append_audit(
         job_dir,
         "job init",
         [cal],
-        [job_dir / JOB_FILE, job_dir / CAL_FILE],
+        [job_dir / JOB_FILE, job_dir / CAL_FILE, Path(model.source)],
         {
             "well": well,
             "latitude": latitude_deg,

@@ -109,7 +109,7 @@ def covariance_meta(
     tie_on["first_course"] = "propagated as part of the survey"
     return {
         "model": model.name,
-        "model_source": str(model.source),
+        "model_file": Path(str(model.source)).name,
         "tie_on_rule_of_model": model.tie_on,
         "axes": "north, east, vertical (down); true north",
         "north_reference": "true",
