@@ -46,7 +46,7 @@ from scipy.stats import chi2
 from boretrace.attitude import body_from_angles
 from boretrace.calibration import calibrate, document
 from boretrace.calibration.data import rotation_data, six_position_data
-from boretrace.earth import Site
+from boretrace.earth import STANDARD_GRAVITY, Site
 from boretrace.sensors import SensorModel
 from boretrace.sim.probe import NoiseSpec, random_probe
 from boretrace.sim.turntable import Turntable, rotation_table, six_position_table
@@ -85,10 +85,11 @@ def _table(rows: dict[str, list], schema) -> Table:
         return read_table(path, schema)
 
 
-def calibrated_probe(site: Site, seed: int) -> tuple[SensorModel, dict, ToolModel]:
-    """A random probe calibrated on the virtual turntable: (calibration, cal.json, model)."""
-    rng = np.random.default_rng(seed)
-    probe, noise = random_probe(rng), NoiseSpec()
+def virtual_calibration(
+    probe: SensorModel, noise: NoiseSpec, site: Site, rng: np.random.Generator
+) -> tuple[SensorModel, dict, ToolModel]:
+    """One calibration of ``probe`` on a randomly set-up virtual turntable:
+    (calibrated coefficients, cal.json, the tool's error model)."""
     table = Turntable.random(rng)
     six = _table(six_position_table(probe, noise, site, table, rng, 120.0), SIX_POSITION)
     rot = _table(rotation_table(probe, noise, site, table, rng, (60.0, 60.0)), ROTATION)
@@ -97,6 +98,32 @@ def calibrated_probe(site: Site, seed: int) -> tuple[SensorModel, dict, ToolMode
     doc["tool_serial"] = "bench"
     model = model_from_dict(tool_model_document(doc, "bench", "0" * 64, dwell_s=DWELL_S), "bench")
     return cal.model, doc, model
+
+
+def calibrated_probe(site: Site, seed: int) -> tuple[SensorModel, SensorModel, dict, ToolModel]:
+    """A random probe and one calibration of it: (true probe, calibration, cal.json, model)."""
+    rng = np.random.default_rng(seed)
+    probe = random_probe(rng)
+    return probe, *virtual_calibration(probe, NoiseSpec(), site, rng)
+
+
+def measured_noise(doc: dict) -> tuple[NDArray, NDArray]:
+    """Per-station white noise (gyro deg/h, accelerometer m/s², per axis) of the
+    calibration's densities over the dwell: what the model's random terms assume."""
+    root = np.sqrt(DWELL_S)
+    return (
+        np.asarray(doc["noise"]["gyro_density_deg_h_rts"]) / root,
+        np.asarray(doc["noise"]["accel_density_ms2_rts"]) / root,
+    )
+
+
+def simulator_noise(spec: NoiseSpec) -> tuple[NDArray, NDArray]:
+    """Per-station noise of the simulated sensors: white over the dwell and the bias
+    instability (taken independent from station to station)."""
+    root = np.sqrt(DWELL_S)
+    gyro = np.hypot(spec.gyro_density_deg_h_rts / root, spec.gyro_bi_deg_h)
+    accel = np.hypot(spec.accel_density_ms2_rts / root, spec.accel_bi_ug * 1e-6 * STANDARD_GRAVITY)
+    return np.full(3, gyro), np.full(3, accel)
 
 
 def _is_sensor(name: str) -> bool:
@@ -190,15 +217,15 @@ def other_terms_error(sv: Survey, rng: np.random.Generator) -> NDArray:
     )
 
 
-def run_once(sv: Survey, cal: SensorModel, true_probe: SensorModel, doc: dict, site, rng):
-    """One run: the TD position error (3,) against the truth."""
+def run_once(sv: Survey, cal: SensorModel, true_probe: SensorModel, noise, site, rng):
+    """One run: the TD position error (3,) against the truth; ``noise``: per-station 1σ
+    (gyro deg/h, accelerometer m/s²) per axis."""
     n = len(sv.md)
     tf = rng.uniform(0.0, 360.0, n)
     rots = body_from_angles(sv.inc, sv.azi, tf).reshape(-1, 3, 3)
     rate = rots @ site.earth_rate_ned()  # deg/h
     force = rots @ site.specific_force_ned()
-    gyro_d = np.asarray(doc["noise"]["gyro_density_deg_h_rts"]) / np.sqrt(DWELL_S)
-    accel_d = np.asarray(doc["noise"]["accel_density_ms2_rts"]) / np.sqrt(DWELL_S)
+    gyro_d, accel_d = noise
     gyro = true_probe.gyro_output(rate, force) + true_probe.gyro_equivalent * rng.normal(
         0.0, gyro_d, (n, 3)
     )
@@ -226,7 +253,7 @@ def coverage(sv, cal, doc, sigma, site, runs, rng) -> tuple[float, float, NDArra
     inv = np.linalg.inv(sv.cov_td)
     m2 = np.empty(runs)
     for k in range(runs):
-        d = run_once(sv, cal, perturbed(cal, sigma, rng), doc, site, rng)
+        d = run_once(sv, cal, perturbed(cal, sigma, rng), measured_noise(doc), site, rng)
         m2[k] = d @ inv @ d
     return float(np.mean(m2 <= CHI2_95_3D)), float(np.mean(m2)), m2
 
@@ -236,20 +263,37 @@ def six(c: NDArray) -> NDArray:
     return np.array([c[0, 0], c[1, 1], c[2, 2], c[0, 1], c[0, 2], c[1, 2]])
 
 
+def recalibrated(well, spacing, probe, site, runs, rng) -> tuple[float, float]:
+    """The strongest truth: each run calibrates the simulator's probe anew (its own
+    turntable set-up and noise, bias instability included), predicts with the model of
+    that calibration and surveys with the simulator's probe itself."""
+    spec = NoiseSpec()
+    m2 = np.empty(runs)
+    for k in range(runs):
+        cal, _, model = virtual_calibration(probe, spec, site, rng)
+        sv = plan_survey(well, spacing, model, site)
+        d = run_once(sv, cal, probe, simulator_noise(spec), site, rng)
+        m2[k] = d @ np.linalg.solve(sv.cov_td, d)
+    return float(np.mean(m2 <= CHI2_95_3D)), float(np.mean(m2))
+
+
 def semi_major(cov6_td: NDArray) -> float:
     return float(horizontal_ellipse(cov6_td[None], 0.95)["semi_major_m"][0])
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=500)
+    ap.add_argument("--runs", type=int, default=2000, help="runs per case (at least 500)")
     ap.add_argument("--spacing", default="30,100", help="station spacings, m")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument(
+        "--recalibrated", type=int, default=500, help="runs that each calibrate the probe anew"
+    )
     args = ap.parse_args(argv)
     site = Site(34.0, 450.0)
     well = make_well(Profile.random(np.random.default_rng([7, 1]), 3000.0), "GT-7")
     t0 = time.perf_counter()
-    cal, doc, model = calibrated_probe(site, args.seed)
+    probe, cal, doc, model = calibrated_probe(site, args.seed)
     truths = {
         "model's magnitudes": model_sigmas(model, cal),
         "calibration's sigma": coefficient_sigmas(doc, "bench"),
@@ -277,11 +321,16 @@ def main(argv: list[str] | None = None) -> int:
                 f"{a_gyro:>13.2f} {sv.spacing_share:>9.0%}"
             )
             ok &= abs(inside - 0.95) <= 0.02 and abs(mean_m2 - 3.0) <= 0.15
+        inside, mean_m2 = recalibrated(well, spacing, probe, site, args.recalibrated, rng)
+        print(f"{spacing:>7g}m {'new calibration/run':>20} {inside:>10.1%} {mean_m2:>8.3f}")
+        ok &= abs(inside - 0.95) <= 0.02 and abs(mean_m2 - 3.0) <= 0.15
         sensors = sensor_only(sv, model, site)  # not a goal: what the sensor terms alone do
         inside, mean_m2, _ = coverage(sensors, cal, doc, truths["calibration's sigma"], site,
                                       args.runs, rng)  # fmt: skip
         print(f"{spacing:>7g}m {'sensor terms only':>20} {inside:>10.1%} {mean_m2:>8.3f} "
               f"{semi_major(six(sensors.cov_td)):>10.2f}")  # fmt: skip
+    print(f"Monte Carlo sd of 'mean m2': {np.sqrt(6 / args.runs):.3f} at {args.runs} runs, "
+          f"{np.sqrt(6 / max(args.recalibrated, 1)):.3f} at {args.recalibrated}")  # fmt: skip
     print(f"goals (95 +- 2 %, 3 +- 0.15) {'met' if ok else 'NOT met'}; "
           f"{time.perf_counter() - t0:.1f} s")  # fmt: skip
     return 0 if ok else 1

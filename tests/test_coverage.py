@@ -35,7 +35,7 @@ def bench():
 def setup(bench):
     site = Site(34.0, 450.0)
     well = make_well(Profile.random(np.random.default_rng([7, 1]), 3000.0), "GT-7")
-    cal, doc, model = bench.calibrated_probe(site, 1)
+    _, cal, doc, model = bench.calibrated_probe(site, 1)
     return bench, site, well, cal, doc, model
 
 
@@ -69,10 +69,10 @@ def test_the_table_compares_with_gyro_ns_and_reports_station_spacing(setup, caps
     dense = bench.plan_survey(well, 30.0, model, site)
     sparse = bench.plan_survey(well, 100.0, model, site)
     assert 0.0 < dense.spacing_share < sparse.spacing_share < 1.0
-    bench.main(["--runs", "40", "--spacing", "30"])
+    bench.main(["--runs", "40", "--spacing", "30", "--recalibrated", "5"])
     rows = [
         line.split() for line in capsys.readouterr().out.splitlines() if line.startswith("     30m")
     ]
-    assert len(rows) == 3  # two truths and the sensor terms alone
+    assert len(rows) == 4  # two truths, a new calibration per run, the sensor terms alone
     a_tool, a_gyro = float(rows[0][-3]), float(rows[0][-2])
     assert 0.0 < a_tool < a_gyro
