@@ -130,3 +130,51 @@ def test_calibrate_writes_the_model_and_refuses_a_calibration_without_sigma(tmp_
             "--previous", "other.json", "-o", "e/cal.json", cwd=tmp_path)  # fmt: skip
     assert r.returncode == 2 and "tool_serial" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "e").exists() or not any((tmp_path / "e").iterdir())
+
+
+def test_allan_noise_terms_set_the_gyro_random_term():
+    from boretrace.uncertainty.tool_model import allan_gyro_noise
+
+    terms = {
+        "channels": {
+            c: {
+                "angle_random_walk": {"value": 0.004, "unit": "deg/√h"},
+                "bias_instability": {"value": 0.003, "unit": "deg/h"},
+            }
+            for c in ("g1", "g2", "g3")
+        }
+    }
+    allan = allan_gyro_noise(terms, "noise_terms.json")
+    assert allan == pytest.approx((0.004, 0.003))
+    _, mag = magnitudes(cal_doc(), gyro_allan=allan)
+    expected = np.hypot(0.004 * 60.0 / np.sqrt(60.0), 0.003) * np.pi / 180.0
+    assert mag["GR"] == pytest.approx(expected)
+    terms["channels"]["g2"]["bias_instability"]["unit"] = "pulses/s"
+    with pytest.raises(InputError) as err:
+        allan_gyro_noise(terms, "noise_terms.json")
+    assert err.value.field == "g2.bias_instability.unit"
+
+
+def test_calibrate_takes_the_gyro_noise_from_boretrace_allan(tmp_path):
+    rng = np.random.default_rng(4)
+    n, tau0, arw = 20000, 0.1, 0.005  # deg/√h; white rate noise density arw·60 (deg/h)·√s
+    rates = rng.normal(0.0, arw * 60.0 / np.sqrt(tau0), (n, 3))
+    lines = [f"{k * tau0:.1f},{a:.6f},{b:.6f},{c:.6f}" for k, (a, b, c) in enumerate(rates)]
+    (tmp_path / "static.csv").write_text("time_s,g1,g2,g3\n" + "\n".join(lines) + "\n")
+    assert run("allan", "static.csv", "-o", "allan", cwd=tmp_path).returncode == 0
+    site = ["--latitude", "34", "--height", "100"]
+    assert (
+        run("simulate", "calibration", *site, "--seed", "3", "-o", "c", cwd=tmp_path).returncode
+        == 0
+    )
+    r = run("calibrate", "c/six_position.csv", "c/rotation.csv", *site, "--serial", "7",
+            "--noise", "allan/noise_terms.json", "-o", "c/cal.json", cwd=tmp_path)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    model = load_model(next((tmp_path / "c").glob("boretrace-fog-7-*.yaml")))
+    gr = next(t for t in model.terms if t.name == "GR").magnitude * 180.0 / np.pi  # deg/h
+    assert gr == pytest.approx(arw * 60.0 / np.sqrt(60.0), rel=0.15)  # white noise: B ≈ 0
+    r = run("calibrate", "c/six_position.csv", "c/rotation.csv", *site, "--noise",
+            "c/cal.json", "-o", "d/cal.json", cwd=tmp_path)  # fmt: skip
+    assert (
+        r.returncode == 2 and "channels" in r.stderr and not (tmp_path / "d" / "cal.json").exists()
+    )

@@ -335,6 +335,14 @@ def simulate_stations(
     help="An earlier cal.json of the same probe (repeatable, oldest first): the drift "
     "between calibrations enters the error model.",
 )
+@click.option(
+    "--noise",
+    "noise_terms",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="noise_terms.json of `boretrace allan` on a static gyro log (deg/h): its angle "
+    "random walk and bias instability set the error model's per-station gyro noise.",
+)
 @out_file_option(
     "Output cal.json; the probe's error model (boretrace-fog-SERIAL-HASH.yaml) is written "
     "beside it."
@@ -358,6 +366,7 @@ def calibrate(
     method: str,
     serial: str | None,
     previous: tuple[Path, ...],
+    noise_terms: Path | None,
     out_file: Path,
     report_dir: Path | None,
 ) -> None:
@@ -376,7 +385,7 @@ def calibrate(
         ]
     )
     run = calibrate_files(six_position, rotation, site, out_file, report, method, order, ramps,
-                          serial=serial, earlier=previous)  # fmt: skip
+                          serial=serial, earlier=previous, noise_terms=noise_terms)  # fmt: skip
     cal, thermal, status, page = run.calibration, run.thermal, run.status, run.report_page
     for c in cal.diagnostics.checks:
         if c.status != "pass":

@@ -12,7 +12,12 @@ from ..calfile import read_json
 from ..earth import Site
 from ..fileio import write_json
 from ..tables import ROTATION, SIX_POSITION, STATIONS, read_table
-from ..uncertainty.tool_model import calibration_sha256, tool_model_document, write_tool_model
+from ..uncertainty.tool_model import (
+    allan_gyro_noise,
+    calibration_sha256,
+    tool_model_document,
+    write_tool_model,
+)
 from . import Calibration, calibrate, document
 from .data import rotation_data, six_position_data
 from .report import write_report
@@ -55,13 +60,18 @@ def calibrate_files(
     progress: Progress | None = None,
     serial: str | None = None,
     earlier: Sequence[Path] = (),
+    noise_terms: Path | None = None,
 ) -> CalibrationRun:
     """Calibrate from the six-position and rotation tables (a six-position table with
     several chamber temperatures, ramps or an ``order`` give the temperature model of
     docs/thermal.md), write the report, ``out_file`` and, beside it, the tool's error
     model (uncertainty.tool_model; ``earlier``: earlier cal.json files of the same
-    ``serial``, oldest first, for the drift); bad input is an InputError."""
+    ``serial``, oldest first, for the drift; ``noise_terms``: the noise_terms.json of
+    ``boretrace allan`` for the gyros' random term); bad input is an InputError."""
     earlier_docs = [read_json(p) for p in earlier]
+    allan = (
+        None if noise_terms is None else allan_gyro_noise(read_json(noise_terms), str(noise_terms))
+    )
     say = progress or (lambda step, done, total: None)
     say("reading the tables", 0, 4)
     six_table = read_table(six_position, SIX_POSITION)
@@ -82,13 +92,14 @@ def calibrate_files(
         cal = calibrate(six_position_data(six_table), rot, site, method)
         doc, status = document(cal, inputs), cal.status
     doc["tool_serial"] = serial
-    tool_model_document(doc, str(out_file), "0" * 64, earlier_docs)  # refused before writing
+    model_args = {"earlier": earlier_docs, "gyro_allan": allan}
+    tool_model_document(doc, str(out_file), "0" * 64, **model_args)  # refused before writing
     say("writing the report and its plots", 2, 4)
     page = write_report(cal, report_dir, inputs, thermal)
     say("writing cal.json and the error model", 3, 4)
     write_json(out_file, doc)
     sha = calibration_sha256(out_file)
-    model = tool_model_document(doc, str(out_file), sha, earlier_docs)
+    model = tool_model_document(doc, str(out_file), sha, **model_args)
     model_path = out_file.parent / f"{model['name']}.yaml"
     write_tool_model(model_path, model)
     return CalibrationRun(status, cal, thermal, doc, page, model_path)

@@ -13,7 +13,10 @@ term's magnitude from one calibration (``cal.json``):
   (drift over one calibration interval), added in quadrature;
 - random terms (per station, the module is powered for each measurement): the white-noise
   densities the fit's residuals give (the ARW and VRW of cal.json's ``noise`` block)
-  over the station dwell.
+  over the station dwell; or, for the gyros, given the noise terms ``boretrace allan``
+  fitted to a static log (``noise_terms.json``), its angle random walk over the dwell
+  and its bias instability (as the bias's repeatability from one power-up to the next),
+  in quadrature.
 
 A transverse (X/Y) pair takes the RMS of its two axes, as the toolface-independent terms
 assume one magnitude for both. The terms that are not the sensors' (depth, misalignment
@@ -183,7 +186,39 @@ def sensed_sigmas(
     }
 
 
-def _noise(doc: Mapping[str, Any], source: str, dwell_s: float) -> dict[str, float]:
+def allan_gyro_noise(noise_terms: Mapping[str, Any], source: str) -> tuple[float, float]:
+    """(ARW deg/√h, bias instability deg/h), RMS over the channels, from the
+    ``noise_terms.json`` of ``boretrace allan`` (a gyro log in deg/h); InputError naming
+    the field where a channel lacks them or states other units."""
+    channels = noise_terms.get("channels") if isinstance(noise_terms, Mapping) else None
+    if not isinstance(channels, Mapping) or not channels:
+        raise InputError(
+            "expected the noise_terms.json of boretrace allan", source, field="channels"
+        )
+    arw, bi = [], []
+    for name, entry in channels.items():
+        for key, unit, out in (("angle_random_walk", "deg/√h", arw),
+                               ("bias_instability", "deg/h", bi)):  # fmt: skip
+            term = entry.get(key) if isinstance(entry, Mapping) else None
+            value = term.get("value") if isinstance(term, Mapping) else None
+            if not isinstance(value, int | float) or not np.isfinite(value) or value < 0:
+                raise InputError("no finite, non-negative value", source, field=f"{name}.{key}")
+            if term.get("unit") != unit:
+                raise InputError(
+                    f"expected {unit} (a gyro log in deg/h), got {term.get('unit')!r}",
+                    source,
+                    field=f"{name}.{key}.unit",
+                )
+            out.append(float(value))
+    return float(np.sqrt(np.mean(np.square(arw)))), float(np.sqrt(np.mean(np.square(bi))))
+
+
+def _noise(
+    doc: Mapping[str, Any],
+    source: str,
+    dwell_s: float,
+    gyro_allan: tuple[float, float] | None = None,
+) -> dict[str, float]:
     """Per-station random errors over ``dwell_s``: accelerometer µg, gyro deg/h (RMS of axes)."""
     noise = doc.get("noise") or {}
     try:
@@ -196,9 +231,13 @@ def _noise(doc: Mapping[str, Any], source: str, dwell_s: float) -> dict[str, flo
             field="noise",
         ) from None
     root = np.sqrt(dwell_s)
+    gyro_sigma = float(np.sqrt(np.mean(gyro**2)) / root)
+    if gyro_allan is not None:
+        arw_deg_rth, bi_deg_h = gyro_allan
+        gyro_sigma = float(np.hypot(arw_deg_rth * 60.0 / root, bi_deg_h))
     return {
         _ACCEL: float(np.sqrt(np.mean(accel**2)) / root / STANDARD_GRAVITY * 1e6),
-        _GYRO: float(np.sqrt(np.mean(gyro**2)) / root),
+        _GYRO: gyro_sigma,
     }
 
 
@@ -213,11 +252,13 @@ def tool_model_document(
     earlier: Sequence[Mapping[str, Any]] = (),
     dwell_s: float = DEFAULT_DWELL_S,
     serial: str | None = None,
+    gyro_allan: tuple[float, float] | None = None,
 ) -> dict[str, Any]:
     """The tool's error model (a model-file document, docs/uncertainty.md) from the
     calibration ``doc`` (read from ``source``); ``earlier``: earlier calibrations of the
-    same serial, oldest first; ``serial`` where the calibration names none; InputError
-    naming a missing σ or a different serial."""
+    same serial, oldest first; ``serial`` where the calibration names none;
+    ``gyro_allan``: (ARW deg/√h, bias instability deg/h) of :func:`allan_gyro_noise`;
+    InputError naming a missing σ or a different serial."""
     serial = doc.get("tool_serial") or serial
     for k, e in enumerate(earlier):
         if e.get("tool_serial") != serial:
@@ -231,7 +272,7 @@ def tool_model_document(
         raise InputError(f"station dwell must be a positive number of seconds, got {dwell_s}")
     template = yaml.safe_load(TEMPLATE.read_text(encoding="utf-8"))
     sensed = sensed_sigmas(doc, source, earlier)
-    noise = _noise(doc, source, dwell_s)
+    noise = _noise(doc, source, dwell_s, gyro_allan)
     terms = []
     for term in template["terms"]:
         name = term["name"]
@@ -242,9 +283,12 @@ def tool_model_document(
             term["description"] = f"{term.get('description', name)}; from the calibration"
         elif name in _RANDOM_TERMS:
             term["magnitude"] = noise[_RANDOM_TERMS[name]]
-            term["description"] = (
-                f"{term.get('description', name)}; calibration noise density over {dwell_s:g} s"
+            how = (
+                "Allan ARW over the dwell and bias instability"
+                if gyro_allan is not None and _RANDOM_TERMS[name] == _GYRO
+                else f"calibration noise density over {dwell_s:g} s"
             )
+            term["description"] = f"{term.get('description', name)}; {how}"
         terms.append(term)
     drift = f", drift over {len(earlier)} earlier calibration(s)" if earlier else ""
     return {
@@ -264,6 +308,9 @@ def tool_model_document(
             "created": doc.get("created"),
             "station_dwell_s": dwell_s,
             "earlier_calibrations": len(earlier),
+            "gyro_noise": "allan noise terms (ARW, bias instability)"
+            if gyro_allan is not None
+            else "calibration fit residuals (white noise)",
         },
         "terms": terms,
     }
