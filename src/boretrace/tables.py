@@ -35,7 +35,8 @@ ACCEL_COLUMNS = ("a1", "a2", "a3")
 @dataclass(frozen=True)
 class Column:
     """One column of a table schema; a float lies in [``lo``, ``hi``] (by default
-    |value| <= MAX_MAGNITUDE) and, with ``positive``, above zero."""
+    |value| <= MAX_MAGNITUDE) and, with ``positive``, above zero; with ``blank`` an empty
+    float cell reads as NaN (no value there), otherwise it is refused."""
 
     name: str
     kind: str = "float"  # "float", "choice", "text" or "time"
@@ -45,6 +46,7 @@ class Column:
     lo: float = -MAX_MAGNITUDE
     hi: float = MAX_MAGNITUDE
     unit: str = ""
+    blank: bool = False
 
 
 def md_column(name: str = "md_m", optional: bool = False) -> Column:
@@ -266,6 +268,9 @@ def read_table(path: str | Path, schema: Sequence[Column]) -> Table:
         for col in present:
             text = row[index[col.name]].strip()
             if not text:
+                if col.blank and col.kind == "float":
+                    values[col.name].append(np.nan)
+                    continue
                 raise InputError("empty value", source, line, col.name)
             try:
                 values[col.name].append(parsers[col.name](text))

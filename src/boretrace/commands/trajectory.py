@@ -25,18 +25,25 @@ from .common import (
     SURVEY_NORTH_OPTION,
     Number,
     check_planned,
+    confidence_option,
     datum_elevation_option,
     fail_cleanly,
+    magnetic_options,
+    make_site,
     out_file_option,
     parse_pair,
+    site_options,
     vs_azimuth_option,
 )
 
 if TYPE_CHECKING:
+    from ..earth import Site
     from ..trajectory.compute import Frame, TieOn
     from ..trajectory.listing import Rows
     from ..trajectory.north import Location
     from ..trajectory.survey import Survey
+    from ..uncertainty.model import ToolModel
+    from ..uncertainty.propagate import MagneticField
 
 MAX_TURN_DEG = 90.0
 """Largest dogleg between two consecutive positions of `positions-to-survey`: more means
@@ -255,6 +262,18 @@ def _location(
     is_flag=True,
     help="Add the survey stations to the rows of --step/--at-md/--at-tvd.",
 )
+@click.option(
+    "--model",
+    "model_name",
+    default=None,
+    help="Add the position uncertainty at every station under this error model (a built-in "
+    "one or a model file, as `boretrace uncertainty --model`): 1σ covariance nn..ev in the "
+    "listing's axes and unit squared, and the error ellipse at --confidence. Needs the site "
+    "latitude (--latitude, or --lat / a --crs location).",
+)
+@site_options(latitude_required=False)
+@magnetic_options
+@confidence_option(0.95, "the ellipse columns of --model (horizontal 2-D, vertical 1-D)")
 @click.option("--tool", type=NAME, default=None, help="Tool name, recorded in the meta file.")
 @click.option(
     "--calibration", type=NAME, default=None, help="Calibration used, recorded in the meta file."
@@ -281,14 +300,24 @@ def trajectory(
     at_md: str | None,
     at_tvd: str | None,
     with_stations: bool,
+    model_name: str | None,
+    latitude: float | None,
+    height: float,
+    gravity: float | None,
+    dip: float | None,
+    declination: float | None,
+    total_field: float | None,
+    confidence: float,
     tool: str | None,
     calibration: str | None,
     out_file: Path,
 ) -> None:
     """Compute the trajectory listing of a survey (md_m,inc_deg,azi_deg): TVD, TVDSS,
-    north/east, DLS/build/turn, vertical section and closure, in true or grid north."""
+    north/east, DLS/build/turn, vertical section and closure, in true or grid north;
+    with --model also the position uncertainty (covariance and error ellipse) per station."""
     from ..importing import read_any_survey
     from ..trajectory import compute
+    from ..trajectory.covariance import covariance_meta, with_covariance
     from ..trajectory.listing import column_units, columns, write_listing
     from ..trajectory.methods import DEFAULT_METHOD, METHODS
     from ..trajectory.survey import stated_north
@@ -318,7 +347,7 @@ def trajectory(
         raise InputError("--stations adds stations to --step/--at-md/--at-tvd rows", "--stations")
     check_planned(
         [out_file, out_file.with_name(out_file.name + ".meta.json")],
-        inputs=_option_files((at_md, "--at-md"), (at_tvd, "--at-tvd")),
+        inputs=_option_files((at_md, "--at-md"), (at_tvd, "--at-tvd"), (model_name, "--model")),
     )
 
     location = _location(crs, easting, northing, lat, lon)
@@ -330,6 +359,14 @@ def trajectory(
             )
         gamma = _finite(convergence, "--convergence")
     scale = _scale(scale_factor, location, north_ref)
+    uncertainty = _uncertainty_inputs(
+        model_name,
+        (latitude, height, gravity),
+        (dip, declination, total_field),
+        location,
+        interpolating,
+        tie_on,
+    )
 
     def listing(survey: Survey, source: Path) -> tuple[Rows, dict, dict]:
         """The listing rows, columns and meta of one survey, with these options."""
@@ -357,6 +394,9 @@ def trajectory(
         else:
             vs, vs_source = float(np.mod(vs_azimuth, 360.0)), "--vs-azimuth"
         table = columns(rows, north_ref, units, vs, datum_elevation)
+        if uncertainty is not None:
+            block = _covariance_block(survey, uncertainty, gamma, frame, scale)
+            table = with_covariance(table, block.pop("nev6"), confidence, units)
         meta = {
             "units": column_units(list(table)),
             "north_reference": north_ref,
@@ -375,6 +415,8 @@ def trajectory(
             "survey_north_reference": survey.north_reference,
             "rows": "interpolated on the minimum-curvature arcs" if interpolating else "stations",
         }
+        if uncertainty is not None:
+            meta["covariance"] = covariance_meta(uncertainty[0].name, confidence, block)
         return rows, table, meta
 
     if survey_file.is_dir():
@@ -388,6 +430,89 @@ def trajectory(
         f"{len(rows.md_m)} rows ({method}, {north_ref} north); last row MD {rows.md_m[-1]:.2f} m "
         f"TVD {last[2]:.2f} m; wrote {out_file} and {sidecar}"
     )
+
+
+Uncertainty = tuple["ToolModel", "Site", "MagneticField | None"]
+
+
+def _uncertainty_inputs(
+    model_name: str | None,
+    site_values: tuple[float | None, float, float | None],
+    magnetic_values: tuple[float | None, float | None, float | None],
+    location: Location | None,
+    interpolating: bool,
+    tie_on: str | None,
+) -> Uncertainty | None:
+    """The error model, site and magnetic reference of --model, checked (InputError naming
+    the option); None without --model."""
+    from ..uncertainty.model import load_model
+    from .uncertainty import _magnetic
+
+    latitude, height, gravity = site_values
+    if model_name is None:
+        given = {"--latitude": latitude, "--gravity": gravity}
+        given |= dict(zip(("--dip", "--declination", "--total-field"), magnetic_values))
+        for option, value in given.items():
+            if value is not None:
+                raise InputError(f"{option} is for the position uncertainty: give --model", option)
+        return None
+    if interpolating:
+        raise InputError(
+            "--model gives the covariance at the survey stations: not with "
+            "--step/--at-md/--at-tvd (rows between stations have none)",
+            "--model",
+        )
+    if tie_on is not None and tie_on.strip().lower() != "surface":
+        raise InputError(
+            "--model propagates the covariance from the surface tie-on (vertical at MD 0): "
+            "not with another --tie-on",
+            "--tie-on",
+        )
+    if latitude is None and location is not None:
+        latitude = location.latitude
+    if latitude is None:
+        raise InputError(
+            "--model needs the site latitude: give --latitude (or --lat/--lon, or a --crs "
+            "location)",
+            "--latitude",
+        )
+    model = load_model(model_name)
+    site = make_site(latitude, height, gravity)
+    return model, site, _magnetic(model, *magnetic_values)
+
+
+def _covariance_block(
+    survey: Survey, uncertainty: Uncertainty, gamma: float | None, fr: Frame, scale: float
+) -> dict:
+    """The covariance of every station (true north from the engine) in the listing's axes
+    (``nev6``, m²) and what the meta states of how it was computed."""
+    from ..trajectory.covariance import matched_rows, to_listing_axes
+    from ..trajectory.survey import to_true_north
+    from ..uncertainty.propagate import position_covariance
+
+    model, site, magnetic = uncertainty
+    true_survey = to_true_north(survey, gamma if survey.north_reference == "grid" else None)
+    cov = position_covariance(true_survey, model, site, magnetic, per_term=False)
+    # listing azimuth − true azimuth: the frame's rotation, less γ for a grid-north survey
+    rotation = fr.rotation_deg - (gamma if survey.north_reference == "grid" else 0.0)
+    nev = cov.nev[matched_rows(cov.md_m, survey.md_m)]
+    block = {
+        "nev6": to_listing_axes(nev, rotation, scale),
+        "site": {
+            "latitude_deg": site.latitude_deg,
+            "height_m": site.height_m,
+            "gravity_ms2": site.gravity_ms2,
+            "gravity": "measured" if site.gravity_measured else "WGS84 normal gravity",
+        },
+        "tie_on": "surface: vertical at MD 0",
+    }
+    if magnetic is not None:
+        block["magnetic"] = {
+            "dip_deg": magnetic.dip_deg,
+            "declination_deg": magnetic.declination_deg,
+            "total_field_nt": magnetic.total_field_nt,
+        }
+    return block
 
 
 def _desurvey_folder(

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ..fileio import write_json
 from ..tables import write_table
+from ..trajectory.listing import blank_missing
 from .listing import Listing, meta_path
 from .metadata import Identity, meta_document
 
@@ -20,5 +21,5 @@ def write_csv(path: str | Path, listing: Listing, ident: Identity) -> list[Path]
     """Write FILE and FILE.meta.json atomically; return both paths."""
     sidecar = meta_path(path)
     write_json(sidecar, meta_document(listing, ident))
-    write_table(path, {f.name: list(listing[f.role]) for f in listing.fields})
+    write_table(path, {f.name: blank_missing(listing[f.role]) for f in listing.fields})
     return [Path(path), sidecar]

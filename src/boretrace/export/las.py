@@ -1,9 +1,11 @@
 """LAS 2.0 export: a depth-indexed survey log (index DEPT = measured depth), via lasio.
 
 ~Well carries STRT/STOP/STEP (STEP 0: stations are not evenly spaced), NULL, WELL,
-LOC, DATE; ~Curve every numeric listing column with its unit; ~Parameter the north
-reference, convergence, CRS, surface location, datum, VS azimuth, method, tool,
-calibration and source; ~Other the printed header block. Station times become the TIME
+LOC, DATE; ~Curve every numeric listing column with its unit (no value: NULL, e.g. the
+turn rate next to a vertical station); ~Parameter the north reference, convergence, CRS,
+surface location, datum, VS azimuth, method, tool, calibration and source, and with the
+uncertainty curves (CNN … CEV, EMAJ, EMIN, EAZI, EVRT) the error model EMOD and the
+confidence CONF; ~Other the printed header block. Station times become the TIME
 curve in seconds since 1970-01-01 UTC, because LAS 2.0 curves are numbers.
 """
 
@@ -24,6 +26,8 @@ from .metadata import UNKNOWN, Identity, header_items, surface_text
 from .text import DECIMALS
 
 NULL = -999.25
+AT_CONFIDENCE = ("semi_major", "semi_minor", "vertical_half")
+"""Curves whose description states the confidence (the ~Parameter CONF)."""
 TIME_DESCRIPTION = "Station time in seconds since 1970-01-01T00.00.00Z (UTC)"
 """LAS descriptions end at the last colon, so the time of day is written with dots."""
 
@@ -64,6 +68,11 @@ def _parameters(listing: Listing, ident: Identity) -> list[lasio.HeaderItem]:
         ("CALI", "", value(meta.calibration), "Tool calibration"),
         ("SRCE", "", value(meta.source), "Survey source"),
     ]
+    if listing.has("cov_nn"):
+        items += [
+            ("EMOD", "", value(meta.error_model), "Error model of the CNN to EVRT curves"),
+            ("CONF", "", meta.confidence, "Confidence of EMAJ EMIN EVRT (CNN to CEV 1 sigma)"),
+        ]
     return [lasio.HeaderItem(m, u, v, d) for m, u, v, d in items]
 
 
@@ -81,6 +90,8 @@ def build_las(listing: Listing, ident: Identity) -> lasio.LASFile:
         data = epoch_seconds(listing[f.role]) if f.kind == "time" else listing[f.role]
         unit = "s" if f.kind == "time" else f.unit
         descr = TIME_DESCRIPTION if f.kind == "time" else f.description
+        if f.role in AT_CONFIDENCE:
+            descr += f" at {listing.meta.confidence:.0%} confidence"
         las.append_curve(f.mnemonic, np.asarray(data, dtype=float), unit=unit, descr=descr)
     las.params.extend(_parameters(listing, ident))
     las.other = "\n".join(f"{label}: {value}" for label, value in header_items(listing, ident))

@@ -4,7 +4,9 @@ The listing's columns and units are fixed by the lead's format (metres or feet, 
 ``md_m`` or ``md_ft`` in the header); the meta file says where the numbers come from
 (north reference, convergence, CRS, datum, tool, calibration). A listing without its meta
 file is accepted: the north reference then comes from the ``azi_ref`` column, everything
-else is "unknown".
+else is "unknown". The position-uncertainty columns (1σ covariance and the error ellipse,
+``trajectory.covariance``) come all together or not at all, and only with the meta
+file's ``covariance`` block naming the error model and the confidence.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..inputs import MAX_MD_M, name_problem, read_json, read_text
+from ..inputs import MAX_MAGNITUDE, MAX_MD_M, name_problem, read_json, read_text
 from ..tables import Column, read_table
 from ..trajectory.listing import meta_path
 from ..units import LENGTH_M, rate_course
@@ -42,6 +44,7 @@ class Field:
     title: str  # TXT column title
     description: str
     kind: str = "float"  # "float", "time" or "choice"
+    blank: bool = False  # an empty cell means no value (NaN)
 
 
 def fields_for(unit: str) -> tuple[Field, ...]:
@@ -58,15 +61,52 @@ def fields_for(unit: str) -> tuple[Field, ...]:
         Field("east", f"east_{unit}", unit, "EW", "EAST", "East of the surface location"),
         Field("dls", f"dls_deg_{course}", rate, "DLS", "DLS", "Dogleg severity"),
         Field("build", f"build_deg_{course}", rate, "BUILD", "BUILD", "Build rate"),
-        Field("turn", f"turn_deg_{course}", rate, "TURN", "TURN", "Turn rate"),
+        Field("turn", f"turn_deg_{course}", rate, "TURN", "TURN", "Turn rate", blank=True),
         Field("vs", f"vs_{unit}", unit, "VS", "VS", "Vertical section"),
         Field("closure", f"closure_{unit}", unit, "CLOS", "CLOSURE", "Closure distance"),
         Field("closure_azi", "closure_azi_deg", "deg", "CLAZ", "CLOS_AZI", "Closure azimuth"),
         Field("gtf", "gtf_deg", "deg", "GTF", "GTF", "Gravity toolface"),
         Field("time", "time", "UTC", "TIME", "TIME", "Station time, ISO 8601", "time"),
         Field("temp", "temp_c", "degC", "TEMP", "TEMP", "Temperature"),
+        *covariance_fields(unit),
         Field("azi_ref", "azi_ref", "", "AZIREF", "AZI_REF", "Azimuth reference", "choice"),
     )
+
+
+AXES = {"n": "north", "e": "east", "v": "vertical"}
+COMPONENTS = ("nn", "ee", "vv", "ne", "nv", "ev")
+"""Covariance components in the uncertainty engine's order (``trajectory.covariance``)."""
+
+
+def covariance_fields(unit: str) -> tuple[Field, ...]:
+    """The position-uncertainty columns for length unit ``unit`` (trajectory.covariance)."""
+    area = f"{unit}2"
+    cov = tuple(
+        Field(
+            f"cov_{c}",
+            f"{c}_{area}",
+            area,
+            f"C{c.upper()}",
+            c.upper(),
+            f"Position covariance {AXES[c[0]]}-{AXES[c[1]]} (1 sigma)",
+        )
+        for c in COMPONENTS
+    )
+    return (
+        *cov,
+        Field("semi_major", f"semi_major_{unit}", unit, "EMAJ", "SEMI_MAJ",
+              "Horizontal error ellipse semi-major axis"),
+        Field("semi_minor", f"semi_minor_{unit}", unit, "EMIN", "SEMI_MIN",
+              "Horizontal error ellipse semi-minor axis"),
+        Field("major_azi", "major_azi_deg", "deg", "EAZI", "MAJ_AZI",
+              "Azimuth of the ellipse major axis (0 to 180)"),
+        Field("vertical_half", f"vertical_half_{unit}", unit, "EVRT", "VERT_HALF",
+              "Vertical error half-height"),
+    )  # fmt: skip
+
+
+COVARIANCE_ROLES = tuple(f.role for f in covariance_fields("m"))
+"""Roles of the position-uncertainty columns: a listing has all of them or none."""
 
 
 REQUIRED_ROLES = ("md", "inc", "azi", "tvd", "north", "east", "dls", "vs")
@@ -91,6 +131,8 @@ class Meta:
     calibration: str | None
     well: str | None
     wellbore: str | None
+    error_model: str | None = None  # the covariance block's model
+    confidence: float | None = None  # and the confidence of its ellipse columns
 
 
 @dataclass(frozen=True)
@@ -147,13 +189,28 @@ def listing_unit(path: str | Path) -> str:
     return units[0]
 
 
-RANGES = {"inc": (0.0, 180.0), "azi": (0.0, 360.0), "closure_azi": (0.0, 360.0)}
-"""Bounds of the angle columns, degrees (the trajectory's survey checks)."""
+RANGES = {
+    "inc": (0.0, 180.0),
+    "azi": (0.0, 360.0),
+    "closure_azi": (0.0, 360.0),
+    "major_azi": (0.0, 180.0),
+    "cov_nn": (0.0, MAX_MAGNITUDE),
+    "cov_ee": (0.0, MAX_MAGNITUDE),
+    "cov_vv": (0.0, MAX_MAGNITUDE),
+    "cov_ne": (-MAX_MAGNITUDE, MAX_MAGNITUDE),
+    "cov_nv": (-MAX_MAGNITUDE, MAX_MAGNITUDE),
+    "cov_ev": (-MAX_MAGNITUDE, MAX_MAGNITUDE),
+}
+"""Bounds of the angle columns, degrees (the trajectory's survey checks), and of the
+covariance (variances never negative)."""
+NONNEGATIVE = ("semi_major", "semi_minor", "vertical_half")
 
 
 def _limits(f: Field, unit: str) -> tuple[float, float]:
     if f.role in RANGES:
         return RANGES[f.role]
+    if f.role in NONNEGATIVE:
+        return 0.0, MAX_MD_M / LENGTH_M[unit]
     if f.role == "md":
         return 0.0, MAX_MD_M / LENGTH_M[unit]
     if f.unit == unit:  # a length: within the deepest MD either way
@@ -170,7 +227,7 @@ def _schema(fields: tuple[Field, ...], unit: str = "m") -> tuple[Column, ...]:
         if f.kind != "float":
             return Column(f.name, f.kind, optional=optional)
         lo, hi = _limits(f, unit)
-        return Column(f.name, f.kind, optional=optional, lo=lo, hi=hi, unit=f.unit)
+        return Column(f.name, f.kind, optional=optional, lo=lo, hi=hi, unit=f.unit, blank=f.blank)
 
     return tuple(column(f) for f in fields)
 
@@ -197,7 +254,33 @@ def read_listing(path: str | Path) -> Listing:
             int(table.lines[k]),
             f"md_{unit}",
         )
+    _check_covariance(unit, present, meta, source, _header(path)[0])
     return Listing(source, unit, present, values, table.lines, meta)
+
+
+def _check_covariance(
+    unit: str, present: tuple[Field, ...], meta: Meta, source: str, header_line: int
+) -> None:
+    """The uncertainty columns: all or none, and only with the meta's model and confidence."""
+    names = {f.name for f in present}
+    wanted = covariance_fields(unit)
+    if not any(f.name in names for f in wanted):
+        return
+    lacking = [f.name for f in wanted if f.name not in names]
+    if lacking:
+        raise InputError(
+            "the position-uncertainty columns come together: this one is missing",
+            source,
+            header_line,
+            lacking[0],
+        )
+    if meta.error_model is None or meta.confidence is None:
+        raise InputError(
+            "the listing has position-uncertainty columns but its meta file names no error "
+            "model and confidence",
+            meta.path or source,
+            field="covariance",
+        )
 
 
 def _north_from_column(meta: Meta, refs: NDArray, lines: NDArray, source: str) -> Meta:
@@ -241,7 +324,7 @@ def _text(doc: dict[str, Any], key: str, source: str) -> str | None:
     raise InputError(f"expected a string or null, got {value!r}", source, field=key)
 
 
-NAME_KEYS = ("well", "wellbore", "tool", "calibration", "crs", "method")
+NAME_KEYS = ("well", "wellbore", "tool", "calibration", "crs", "method", "model")
 """Meta keys that end up in export headers: no control characters there."""
 
 
@@ -284,4 +367,23 @@ def read_meta(path: str | Path) -> Meta:
         calibration=_text(doc, "calibration", source),
         well=_text(doc, "well", source),
         wellbore=_text(doc, "wellbore", source),
+        **_covariance_block(doc, source),
     )
+
+
+def _covariance_block(doc: dict[str, Any], source: str) -> dict[str, Any]:
+    """``error_model`` and ``confidence`` from the meta's ``covariance`` block (or None)."""
+    block = doc.get("covariance")
+    if block is None:
+        return {}
+    if not isinstance(block, dict):
+        raise InputError("expected an object with model and confidence", source, field="covariance")
+    model = _text(block, "model", source)
+    confidence = _number(block, "confidence", source)
+    if model is None or confidence is None or not 0.0 < confidence < 1.0:
+        raise InputError(
+            "expected a model name and a confidence strictly between 0 and 1",
+            source,
+            field="covariance",
+        )
+    return {"error_model": model, "confidence": confidence}

@@ -90,9 +90,32 @@ def datum_text(listing: Listing) -> str:
     return _fmt(listing.meta.datum_elevation_m, ".2f", "m")
 
 
+def uncertainty_text(listing: Listing) -> str:
+    """What the position-uncertainty columns hold: units, axes, confidence and its factors."""
+    from ..trajectory.covariance import vertical_scale
+    from ..uncertainty.ellipse import chi2_2d_scale
+
+    p = listing.meta.confidence
+    assert p is not None
+    unit = listing.unit
+    return (
+        f"covariance NN EE VV NE NV EV 1 sigma in {unit}2 (listing north, east, vertical "
+        f"down); horizontal ellipse semi-axes in {unit} at {p:.0%} (2-D, "
+        f"{chi2_2d_scale(p):.4f} sigma), major axis azimuth 0-180 deg from listing north; "
+        f"vertical half-height in {unit} at {p:.0%} (1-D, {vertical_scale(p):.4f} sigma)"
+    )
+
+
 def header_items(listing: Listing, ident: Identity) -> list[tuple[str, str]]:
-    """(label, value) pairs, in print order, for every export's header block."""
+    """(label, value) pairs, in print order, for every export's header block (the error
+    model and what the uncertainty columns mean only where the listing has them)."""
     meta = listing.meta
+    uncertainty = []
+    if listing.has("cov_nn"):
+        uncertainty = [
+            ("Error model", meta.error_model or UNKNOWN),
+            ("Position uncertainty", uncertainty_text(listing)),
+        ]
     return [
         ("Well", ident.well),
         ("Wellbore", ident.wellbore),
@@ -110,6 +133,7 @@ def header_items(listing: Listing, ident: Identity) -> list[tuple[str, str]]:
         ("Tool", meta.tool or UNKNOWN),
         ("Calibration", meta.calibration or UNKNOWN),
         ("Survey source", meta.source or UNKNOWN),
+        *uncertainty,
         ("Listing", listing.source),
         ("Created", format_time(ident.created)),
         ("Software", f"boretrace {__version__}"),
@@ -119,6 +143,10 @@ def header_items(listing: Listing, ident: Identity) -> list[tuple[str, str]]:
 def meta_document(listing: Listing, ident: Identity) -> dict[str, object]:
     """The listing's meta file contents, completed with well, wellbore and export time."""
     meta = listing.meta
+    covariance = None
+    if listing.has("cov_nn"):
+        covariance = {"model": meta.error_model, "confidence": meta.confidence}
+        covariance["meaning"] = uncertainty_text(listing)
     return {
         "units": {f.name: f.unit for f in listing.fields if f.unit},
         "north_reference": None if meta.north_reference == "unknown" else meta.north_reference,
@@ -134,6 +162,7 @@ def meta_document(listing: Listing, ident: Identity) -> dict[str, object]:
         "calibration": meta.calibration,
         "well": ident.well,
         "wellbore": ident.wellbore,
+        **({"covariance": covariance} if covariance else {}),
         "listing": listing.source,
         "exported": format_time(ident.created),
         "software": f"boretrace {__version__}",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from .listing import Field
 
 DECIMALS = {
@@ -14,12 +16,17 @@ DECIMALS = {
     "build": 3,
     "turn": 3,
     "temp": 2,
+    **{f"cov_{c}": 4 for c in ("nn", "ee", "vv", "ne", "nv", "ev")},
+    "major_azi": 2,
 }
-"""Decimals printed per role; lengths not named here get 3 (millimetres)."""
+"""Decimals printed per role; lengths not named here get 3 (millimetres), covariance
+4 (0.0001 length unit squared)."""
 
 
 def cell(f: Field, value: object) -> str:
-    """One value as printed: numbers with the role's decimals, text as it is."""
+    """One value as printed: numbers with the role's decimals (no value: empty), text as
+    it is."""
     if f.kind != "float":
         return str(value)
-    return f"{float(value):.{DECIMALS.get(f.role, 3)}f}"  # type: ignore[arg-type]
+    number = float(value)  # type: ignore[arg-type]
+    return "" if math.isnan(number) else f"{number:.{DECIMALS.get(f.role, 3)}f}"

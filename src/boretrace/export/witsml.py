@@ -4,12 +4,17 @@ Elements follow the schema's order (the write schema of WITSML 1.4.1.1, which th
 check with the PyXB bindings): well and wellbore names and uids, mdMn/mdMx, grid
 convergence, VS azimuth, memory survey, aziRef, then one station per listing row with
 md, tvd, incl, azi, gtf, dispNs, dispEw, vertSect, dls, rateTurn, rateBuild (uom on
-each), the station time and the temperature as an extension. The header block goes into
-``commonData/comments``.
+each; a value the listing does not have, such as the turn rate next to a vertical
+station, is left out), the station time and the temperature as an extension. A listing
+with position-uncertainty columns adds, per station, ``iscwsaToolErrorModel`` (the error
+model's name) and ``matrixCov`` (the 1σ NEV covariance, varianceNN … varianceVertVert,
+in the listing's length unit squared; no bias terms), and its ellipse at the stated
+confidence as extensions. The header block goes into ``commonData/comments``.
 """
 
 from __future__ import annotations
 
+import math
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -47,13 +52,44 @@ def uid(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-") or "unnamed"
 
 
+MATRIX_COV = (
+    ("varianceNN", "cov_nn"),
+    ("varianceNE", "cov_ne"),
+    ("varianceNVert", "cov_nv"),
+    ("varianceEE", "cov_ee"),
+    ("varianceEVert", "cov_ev"),
+    ("varianceVertVert", "cov_vv"),
+)
+"""matrixCov element (schema order) and the listing role it holds."""
+EXTENSIONS = (
+    ("temperature", "temp"),
+    ("ellipseSemiMajor", "semi_major"),
+    ("ellipseSemiMinor", "semi_minor"),
+    ("ellipseMajorAzimuth", "major_azi"),
+    ("ellipseVerticalHalfHeight", "vertical_half"),
+)
+"""Station extensions: the temperature, and the error ellipse (WITSML has no element for
+either)."""
+
+
 def _value_uom(value: float, unit: str) -> tuple[float, str]:
     """A listing value and unit as WITSML writes them: ``dega``, ``ftUS`` and, since
-    WITSML has no per-100-US-survey-feet rate, rates per 100 usft as ``dega/100ft``."""
+    WITSML has no per-100-US-survey-feet rate nor square US survey foot, rates per
+    100 usft as ``dega/100ft`` and usft² as ``ft2``."""
     if unit == "deg/100usft":
         return value * FOOT_M / US_SURVEY_FOOT_M, "dega/100ft"
+    if unit == "usft2":
+        return value * (US_SURVEY_FOOT_M / FOOT_M) ** 2, "ft2"
     uom = {"deg": "dega", "usft": "ftUS"}.get(unit, unit.replace("deg/", "dega/"))
     return value, uom
+
+
+def present_values(listing: Listing, pairs: tuple[tuple[str, str], ...], k: int):
+    """(element, value, uom) of row ``k`` for each (element, role) the listing has a
+    value for (a role it lacks, or NaN there, is left out)."""
+    for tag, role in pairs:
+        if listing.has(role) and not math.isnan(listing[role][k]):
+            yield (tag, *_value_uom(listing[role][k], listing.field(role).unit))
 
 
 def _sub(parent: ET.Element, tag: str, text: object = None, **attrs: str) -> ET.Element:
@@ -78,14 +114,18 @@ def _station(parent: ET.Element, listing: Listing, k: int) -> None:
         _sub(station, "typeSurveyTool", meta.tool[:TEXT_MAX])
     if meta.method:
         _sub(station, "calcAlgorithm", meta.method.replace("-", " ")[:TEXT_MAX])
-    for tag, role in STATION_ELEMENTS:
-        if listing.has(role):
-            value, uom = _value_uom(listing[role][k], listing.field(role).unit)
-            _sub(station, tag, value, uom=uom)
-    if listing.has("temp"):
-        ext = _sub(station, "extensionNameValue", uid=f"temp-{k + 1}")
-        _sub(ext, "name", "temperature")
-        _sub(ext, "value", listing["temp"][k], uom="degC")
+    for tag, value, uom in present_values(listing, STATION_ELEMENTS, k):
+        _sub(station, tag, value, uom=uom)
+    if listing.has("cov_nn"):
+        model = meta.error_model or "unknown"
+        _sub(station, "iscwsaToolErrorModel", model, uidRef=uid(model))
+        cov = _sub(station, "matrixCov")
+        for tag, value, uom in present_values(listing, MATRIX_COV, k):
+            _sub(cov, tag, value, uom=uom)
+    for name, value, uom in present_values(listing, EXTENSIONS, k):
+        ext = _sub(station, "extensionNameValue", uid=f"{name}-{k + 1}")
+        _sub(ext, "name", name)
+        _sub(ext, "value", value, uom=uom)
         _sub(ext, "dataType", "double")
 
 

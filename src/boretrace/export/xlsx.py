@@ -7,15 +7,24 @@ frozen above the data.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from openpyxl import Workbook
 from openpyxl.styles import Font
 
 from ..fileio import atomic_open
-from .listing import Listing
+from .listing import Field, Listing
 from .metadata import Identity, header_items
 from .text import DECIMALS
+
+
+def _value(f: Field, value: object) -> float | str | None:
+    """A cell: a number, text, or nothing where the listing has no value."""
+    if f.kind != "float":
+        return str(value)
+    number = float(value)  # type: ignore[arg-type]
+    return None if math.isnan(number) else number
 
 
 def build_workbook(listing: Listing, ident: Identity) -> Workbook:
@@ -27,12 +36,7 @@ def build_workbook(listing: Listing, ident: Identity) -> Workbook:
     sheet.append([f.name for f in listing.fields])
     sheet.append([f.unit for f in listing.fields])
     for k in range(len(listing)):
-        sheet.append(
-            [
-                float(listing[f.role][k]) if f.kind == "float" else str(listing[f.role][k])
-                for f in listing.fields
-            ]
-        )
+        sheet.append([_value(f, listing[f.role][k]) for f in listing.fields])
     for col, f in enumerate(listing.fields, start=1):
         sheet.cell(1, col).font = bold
         sheet.column_dimensions[sheet.cell(1, col).column_letter].width = max(12, len(f.name) + 2)

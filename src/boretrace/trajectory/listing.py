@@ -3,7 +3,8 @@
 Rows are in MD order. Rates belong to the interval from the previous row to this one
 (zero on the first row): dogleg severity from the angle between the two directions,
 build from the change of inclination, turn from the change of azimuth the short way
-round, each per 30 m (``--units m``), per 100 ft (``--units ft``) or per 100 US survey
+round (no value, an empty cell, where either row is vertical: a vertical row's azimuth
+is arbitrary, so a turn from it would be a number made up), each per 30 m (``--units m``), per 100 ft (``--units ft``) or per 100 US survey
 feet (``--units usft``). Vertical section
 and closure are measured from the north/east origin (the slot), TVDSS = TVD − datum
 elevation (the elevation of the depth reference above sea level, so TVDSS is positive
@@ -33,6 +34,9 @@ AZI_REF = {"true": "true_north", "grid": "grid_north"}
 
 EXTRA_UNITS = {"gtf_deg": "deg", "time": "ISO 8601 UTC", "temp_c": "degC"}
 
+VERTICAL_INC_DEG = 1e-6
+"""A row this close to vertical (inclination 0 or 180 deg) has no azimuth to turn from."""
+
 
 @dataclass(frozen=True)
 class Rows:
@@ -49,15 +53,17 @@ class Rows:
 def rates(
     md_m: ArrayLike, inc_deg: ArrayLike, azi_deg: ArrayLike, course_m: float
 ) -> tuple[NDArray, NDArray, NDArray]:
-    """Dogleg severity, build and turn rates per ``course_m`` of MD (deg), first row 0."""
+    """Dogleg severity, build and turn rates per ``course_m`` of MD (deg), first row 0;
+    turn NaN (no value) on an interval that starts or ends at a vertical row."""
     md, inc, azi = (np.asarray(a, dtype=float) for a in (md_m, inc_deg, azi_deg))
     t = unit_tangent(inc, azi)
     per = course_m / np.diff(md)
     zero = np.zeros(1)
     dls = np.concatenate([zero, np.degrees(dogleg(t[:-1], t[1:])) * per])
     build = np.concatenate([zero, np.diff(inc) * per])
-    turn = np.concatenate([zero, wrap_180(np.diff(azi)) * per])
-    return dls, build, turn
+    vertical = (inc < VERTICAL_INC_DEG) | (inc > 180.0 - VERTICAL_INC_DEG)
+    turn = np.where(vertical[:-1] | vertical[1:], np.nan, wrap_180(np.diff(azi)) * per)
+    return dls, build, np.concatenate([zero, turn])
 
 
 def closure(north_m: ArrayLike, east_m: ArrayLike) -> tuple[NDArray, NDArray]:
@@ -122,11 +128,17 @@ def meta_path(listing_path: str | Path) -> Path:
     return path.with_name(path.name + ".meta.json")
 
 
+def blank_missing(values: Any) -> list[object]:
+    """Cells of one column: NaN (no value) as an empty cell, everything else as it is."""
+    return ["" if isinstance(v, float | np.floating) and np.isnan(v) else v for v in values]
+
+
 def write_listing(path: str | Path, table: Mapping[str, Any], meta: Mapping[str, Any]) -> Path:
-    """Write the listing CSV and its sidecar; neither is left behind if either fails."""
+    """Write the listing CSV (no value: an empty cell) and its sidecar; neither is left
+    behind if either fails."""
     sidecar = meta_path(path)
     with atomic_open(sidecar) as handle:
         json.dump(dict(meta), handle, indent=2)
         handle.write("\n")
-        write_table(path, table)
+        write_table(path, {name: blank_missing(col) for name, col in table.items()})
     return sidecar
