@@ -81,7 +81,10 @@ def test_listing_columns_values_and_meta(survey, tmp_path):
     azimuth_td = np.degrees(np.arctan2(p[-1, 1], p[-1, 0]))
     assert num(table, "vs_m")[-1] == pytest.approx(closure[-1], abs=1e-9)  # VS along closure at TD
     assert num(table, "build_deg_30m")[1:] == pytest.approx(np.diff(INC) / np.diff(MD) * 30)
-    assert num(table, "turn_deg_30m")[1:] == pytest.approx(np.diff(AZI) / np.diff(MD) * 30)
+    # the station at MD 0 is vertical: its azimuth is arbitrary, so no turn from it
+    assert table["turn_deg_30m"][1] == ""
+    turn = np.array(table["turn_deg_30m"][2:], dtype=float)
+    assert turn == pytest.approx(np.diff(AZI)[1:] / np.diff(MD)[1:] * 30)
     assert table["time"][1] == "2026-01-01T00:10:00.000Z"
     assert set(table["azi_ref"]) == {"true_north"}
     meta = json.loads((tmp_path / "out" / "listing.csv.meta.json").read_text())
