@@ -19,7 +19,7 @@ from .common import (
     well_options,
 )
 
-EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
+EXPORT_FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "witsml20", "mining")
 IMPORT_FORMATS = ("csv", "txt", "las", "witsml", "mining")
 
 
@@ -35,7 +35,8 @@ COORDINATE = Number(-1e8, 1e8)
     "fmt",
     type=click.Choice(EXPORT_FORMATS),
     default=None,
-    help="Output format (default: from the extension of -o: .txt .csv .xlsx .las .xml).",
+    help="Output format (default: from the extension of -o: .txt .csv .xlsx .las .xml; "
+    ".xml is WITSML 1.4.1.1, give witsml20 for WITSML 2.0).",
 )
 @out_file_option("Output file (mining: FILE_collar.csv and FILE_survey.csv are written).")
 @well_options

@@ -1,5 +1,5 @@
-"""Exports of a trajectory listing (TXT, CSV, Excel, LAS, WITSML, mining tables) and the
-survey importers that read those forms back.
+"""Exports of a trajectory listing (TXT, CSV, Excel, LAS, WITSML 1.4.1.1 and 2.0, mining
+tables) and the survey importers that read those forms back.
 
 Every export states units, north reference, convergence, CRS and datum, tool and
 calibration where the listing's meta file gives them; see ``docs/exports.md``.
@@ -17,9 +17,10 @@ from .metadata import Identity
 from .mining import Collar, write_mining
 from .txt import write_txt
 from .witsml import write_witsml
+from .witsml20 import write_witsml20
 from .xlsx import write_xlsx
 
-FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "mining")
+FORMATS = ("txt", "csv", "xlsx", "las", "witsml", "witsml20", "mining")
 EXTENSIONS = {".txt": "txt", ".csv": "csv", ".xlsx": "xlsx", ".las": "las", ".xml": "witsml"}
 
 
@@ -52,6 +53,12 @@ def export_listing(
         return write_mining(path, listing, ident.well, collar, dip_sign)
     if fmt == "csv":
         return write_csv(path, listing, ident)
-    writer = {"txt": write_txt, "xlsx": write_xlsx, "las": write_las, "witsml": write_witsml}
+    writer = {
+        "txt": write_txt,
+        "xlsx": write_xlsx,
+        "las": write_las,
+        "witsml": write_witsml,
+        "witsml20": write_witsml20,
+    }
     writer[fmt](path, listing, ident)
     return [Path(path)]

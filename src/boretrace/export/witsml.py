@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from ..fileio import write_text
@@ -84,19 +85,41 @@ def _value_uom(value: float, unit: str) -> tuple[float, str]:
     return value, uom
 
 
-def present_values(listing: Listing, pairs: tuple[tuple[str, str], ...], k: int):
+def present_values(
+    listing: Listing,
+    pairs: tuple[tuple[str, str], ...],
+    k: int,
+    value_uom: Callable[[float, str], tuple[float, str]] = _value_uom,
+) -> Iterator[tuple[str, float, str]]:
     """(element, value, uom) of row ``k`` for each (element, role) the listing has a
-    value for (a role it lacks, or NaN there, is left out)."""
+    value for (a role it lacks, or NaN there, is left out); ``value_uom`` writes the unit."""
     for tag, role in pairs:
         if listing.has(role) and not math.isnan(listing[role][k]):
-            yield (tag, *_value_uom(listing[role][k], listing.field(role).unit))
+            yield (tag, *value_uom(listing[role][k], listing.field(role).unit))
 
 
-def _sub(parent: ET.Element, tag: str, text: object = None, **attrs: str) -> ET.Element:
-    child = ET.SubElement(parent, f"{{{NS}}}{tag}", attrs)
+def sub_element(
+    namespace: str, parent: ET.Element, tag: str, text: object = None, **attrs: str
+) -> ET.Element:
+    """A child element in ``namespace``; a number as text in its round-trip form."""
+    child = ET.SubElement(parent, f"{{{namespace}}}{tag}", attrs)
     if text is not None:
         child.text = text if isinstance(text, str) else repr(float(text))  # type: ignore[arg-type]
     return child
+
+
+def _sub(parent: ET.Element, tag: str, text: object = None, **attrs: str) -> ET.Element:
+    return sub_element(NS, parent, tag, text, **attrs)
+
+
+def station_kind(listing: Listing, k: int) -> str:
+    """``typeTrajStation``: the tie-on where the first row is at the tie-on's MD, else a
+    north-seeking gyro station where the tool is known."""
+    meta = listing.meta
+    tie = meta.tie_on is not None and meta.tie_on["md_m"] is not None
+    if k == 0 and tie and abs(listing["md"][0] * listing.to_m - meta.tie_on["md_m"]) < 1e-6:
+        return "tie in point"
+    return "gyro north seeking" if meta.tool else "unknown"
 
 
 def _station(parent: ET.Element, listing: Listing, k: int) -> None:
@@ -104,12 +127,7 @@ def _station(parent: ET.Element, listing: Listing, k: int) -> None:
     station = _sub(parent, "trajectoryStation", uid=f"stn-{k + 1}")
     if listing.has("time"):
         _sub(station, "dTimStn", str(listing["time"][k]))
-    tie = meta.tie_on is not None and meta.tie_on["md_m"] is not None
-    if k == 0 and tie and abs(listing["md"][0] * listing.to_m - meta.tie_on["md_m"]) < 1e-6:
-        kind = "tie in point"
-    else:
-        kind = "gyro north seeking" if meta.tool else "unknown"
-    _sub(station, "typeTrajStation", kind)
+    _sub(station, "typeTrajStation", station_kind(listing, k))
     if meta.tool:
         _sub(station, "typeSurveyTool", meta.tool[:TEXT_MAX])
     if meta.method:
