@@ -451,7 +451,9 @@ def _uncertainty_inputs(
     latitude, height, gravity = site_values
     if model_name is None:
         given = {"--latitude": latitude, "--gravity": gravity}
-        given |= dict(zip(("--dip", "--declination", "--total-field"), magnetic_values))
+        given |= dict(
+            zip(("--dip", "--declination", "--total-field"), magnetic_values, strict=True)
+        )
         for option, value in given.items():
             if value is not None:
                 raise InputError(f"{option} is for the position uncertainty: give --model", option)

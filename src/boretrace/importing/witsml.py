@@ -16,12 +16,14 @@ third-party documents often break the schema in places that do not touch the sta
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..errors import InputError
-from ..units import LENGTH_M, is_angle_unit, length_unit
+from ..units import FOOT_M, LENGTH_M, is_angle_unit, length_unit
 from .survey import Imported, finish, resolve_north
 from .witsml_schema import SchemaUnavailable, first_violation, version_of
 
@@ -34,6 +36,12 @@ _AZI_REF = {
     "magneticnorth": "magnetic",
 }
 _ANGLE_TO_DEG = {"rad": 180.0 / np.pi, "dega": 1.0, "deg": 1.0, "0.001 rad": 0.18 / np.pi}
+
+
+def _length_unit(uom: str | None) -> str | None:
+    """``m``, ``ft`` or ``usft`` for a WITSML length uom (2.0 spells the US survey foot
+    ``ft[US]``, 1.4.1.1 ``ftUS``)."""
+    return "usft" if (uom or "").strip() == "ft[US]" else length_unit(uom)
 
 
 def _local(tag: str) -> str:
@@ -67,8 +75,8 @@ def _measure(station: ET.Element, names: tuple[str, ...], source: str, k: int) -
     )
 
 
-def read_witsml(path: str | Path, north: str | None = None) -> Imported:
-    """The first trajectory in a WITSML 1.4.1.1 or 2.0 document."""
+def _stations(path: str | Path) -> tuple[bytes, ET.Element, ET.Element, list[ET.Element]]:
+    """The document, its root, its first trajectory and that trajectory's stations."""
     source = str(path)
     try:
         document = Path(path).read_bytes()
@@ -88,13 +96,81 @@ def read_witsml(path: str | Path, north: str | None = None) -> Imported:
     stations = [e for e in traj.iter() if _local(e.tag) == "trajectorystation"]
     if not stations:
         raise InputError("the trajectory has no trajectoryStation", source)
+    return document, root, traj, stations
+
+
+AREA_M2 = {"m2": 1.0, "ft2": FOOT_M**2}
+"""Square metres per unit of the variances this reads (WITSML 1.4.1.1 and 2.0 ``uom``)."""
+MATRIX_COV = (
+    "variancenn",
+    "varianceee",
+    "variancevertvert",
+    "variancene",
+    "variancenvert",
+    "varianceevert",
+)
+"""The matrixCov elements in the order NN, EE, VV, NE, NV, EV (lower case)."""
+
+
+@dataclass(frozen=True)
+class StationCovariance:
+    """The per-station covariance of a WITSML trajectory: MD (m), NEV covariance (n, 6:
+    NN, EE, VV, NE, NV, EV, m², in the trajectory's aziRef axes; NaN where a station has
+    no matrixCov) and the error model each station names (None where it names none)."""
+
+    md_m: NDArray
+    nev_m2: NDArray
+    models: list[str | None]
+
+
+def _model_name(station: ET.Element) -> str | None:
+    """The error model a station names: 1.4.1.1 text, 2.0 a reference's Title."""
+    ref = _child(station, "iscwsatoolerrormodel")
+    if ref is None:
+        return _text(station, "modeltoolerror")
+    return _text(ref, "title") or (ref.text.strip() if ref.text and ref.text.strip() else None)
+
+
+def read_witsml_covariance(path: str | Path) -> StationCovariance:
+    """The ``matrixCov`` of every station of the first trajectory (WITSML 1.4.1.1 or 2.0),
+    in m²; InputError naming the station and element for a value or uom it cannot read."""
+    source = str(path)
+    _, _, _, stations = _stations(path)
+    md = np.empty(len(stations))
+    nev = np.full((len(stations), 6), np.nan)
+    models = []
+    for k, st in enumerate(stations):
+        value, uom = _measure(st, ("md",), source, k)
+        unit = _length_unit(uom)
+        md[k] = value * (LENGTH_M[unit] if unit else np.nan)
+        models.append(_model_name(st))
+        cov = _child(st, "matrixcov")
+        if cov is None:
+            continue
+        for c, name in enumerate(MATRIX_COV):
+            number, area = _measure(cov, (name,), source, k)
+            if area not in AREA_M2:
+                raise InputError(
+                    f"variance uom {area!r} is not m2 or ft2",
+                    source,
+                    None,
+                    f"trajectoryStation[{k}]/matrixCov/{name}",
+                )
+            nev[k, c] = number * AREA_M2[area]
+    return StationCovariance(md, nev, models)
+
+
+def read_witsml(path: str | Path, north: str | None = None) -> Imported:
+    """The first trajectory in a WITSML 1.4.1.1 or 2.0 document."""
+    source = str(path)
+    document, root, traj, stations = _stations(path)
     rows = []
     md_unit = None
     for k, st in enumerate(stations):
         md, md_uom = _measure(st, ("md",), source, k)
         inc, inc_uom = _measure(st, ("incl",), source, k)
         azi, azi_uom = _measure(st, ("azi",), source, k)
-        unit = length_unit(md_uom)
+        unit = _length_unit(md_uom)
         if unit is None:
             raise InputError(
                 f"md uom {md_uom!r} is not a length unit this reads (m, ft, ftUS)",
@@ -123,7 +199,7 @@ def read_witsml(path: str | Path, north: str | None = None) -> Imported:
         for role, name in (("tvd", "tvd"), ("north", "dispns"), ("east", "dispew")):
             c = _child(st, name)
             if c is not None and c.text and c.text.strip():
-                u = length_unit(c.get("uom"))
+                u = _length_unit(c.get("uom"))
                 extra[role] = float(c.text) * (LENGTH_M[u] if u else np.nan)
         rows.append(
             (
@@ -153,6 +229,12 @@ def read_witsml(path: str | Path, north: str | None = None) -> Imported:
     tie = [k for k, r in enumerate(rows) if "tie" in r[4]]
     if tie:
         notes.append(f"tie-on station at MD {md[tie[0]]:g} {md_unit}")
+    if any(_child(st, "matrixcov") is not None for st in stations):
+        models = ", ".join(sorted({m for m in map(_model_name, stations) if m}))
+        notes.append(
+            f"the stations carry a covariance (matrixCov, error model {models or 'not named'}): "
+            "the survey table keeps md, inc and azi only"
+        )
     ref = _text(traj, "aziref")
     stated = _AZI_REF.get((ref or "").lower()) if ref else None
     names = {}

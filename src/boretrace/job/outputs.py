@@ -30,6 +30,7 @@ from ..plot.covariance import read_covariance
 from ..survey.files import FORMATS as SURVEY_FORMATS
 from ..tables import Table, format_time, write_table
 from ..trajectory import compute, north
+from ..trajectory.covariance import covariance_meta, matched_rows, with_covariance
 from ..trajectory.listing import column_units, columns, write_listing
 from ..trajectory.survey import Survey
 from ..uncertainty.model import ToolModel
@@ -118,8 +119,11 @@ def _listing(
     vs_azimuth_deg: float | None,
     tool: str,
     calibration: str,
+    cov: Covariance,
+    model: str,
 ) -> dict[str, Any]:
-    """The trajectory listing (minimum curvature, true north, metres) and its meta file."""
+    """The trajectory listing (minimum curvature, true north, metres, the covariance of
+    ``model`` at every station) and its meta file."""
     tie = compute.SURFACE
     frame = compute.frame("true", "true", None)
     rows = compute.station_rows(survey, tie, frame)
@@ -131,6 +135,7 @@ def _listing(
         vs, vs_source = float(np.mod(vs_azimuth_deg, 360.0)), "--vs-azimuth"
     datum = job.datum_elevation_m or 0.0
     table = columns(rows, "true", "m", vs, datum)
+    table = with_covariance(table, cov.nev[matched_rows(cov.md_m, rows.md_m)], CONFIDENCE)
     meta = {
         "units": column_units(list(table)),
         "north_reference": "true",
@@ -149,6 +154,7 @@ def _listing(
         "rows": "stations",
         "well": job.well,
         "wellbore": job.wellbore,
+        "covariance": covariance_meta(model, CONFIDENCE),
     }
     write_listing(path, table, meta)
     return table
@@ -287,8 +293,9 @@ def write_run(
     write_table(out / paths["records"], {c: _blank_nan(stations[c]) for c in RECORD_TABLE})
     _survey_file(out / paths["survey"], survey)
     listing_cols = _listing(
-        out / paths["listing"], job, location, survey, vs_azimuth_deg, tool, calibration
-    )
+        out / paths["listing"], job, location, survey, vs_azimuth_deg, tool, calibration, cov,
+        model.name,
+    )  # fmt: skip
     write_covariance(out / paths["covariance"], cov, CONFIDENCE)
     _pair_file(out / paths["inout"], comparison)
     tvd, gradients = _gradients(stations, listing_cols, temperature_breaks_m, notes)

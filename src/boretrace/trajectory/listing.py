@@ -4,9 +4,9 @@ Rows are in MD order. Rates belong to the interval from the previous row to this
 (zero on the first row): dogleg severity from the angle between the two directions,
 build from the change of inclination, turn from the change of azimuth the short way
 round (no value, an empty cell, where either row is vertical: a vertical row's azimuth
-is arbitrary, so a turn from it would be a number made up), each per 30 m (``--units m``), per 100 ft (``--units ft``) or per 100 US survey
-feet (``--units usft``). Vertical section
-and closure are measured from the north/east origin (the slot), TVDSS = TVD − datum
+is arbitrary, so a turn from it would be a number made up), each per 30 m
+(``--units m``), per 100 ft (``--units ft``) or per 100 US survey feet
+(``--units usft``). Vertical section and closure are measured from the north/east origin (the slot), TVDSS = TVD − datum
 elevation (the elevation of the depth reference above sea level, so TVDSS is positive
 below sea level). The listing CSV and its ``.meta.json`` sidecar are written so that
 neither appears unless both could be written.
