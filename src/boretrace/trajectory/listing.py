@@ -6,8 +6,8 @@ build from the change of inclination, turn from the change of azimuth the short 
 round (no value, an empty cell, where either row is vertical: a vertical row's azimuth
 is arbitrary, so a turn from it would be a number made up), each per 30 m
 (``--units m``), per 100 ft (``--units ft``) or per 100 US survey feet
-(``--units usft``). Vertical section and closure are measured from the north/east origin (the slot), TVDSS = TVD − datum
-elevation (the elevation of the depth reference above sea level, so TVDSS is positive
+(``--units usft``). Vertical section and closure are measured from the north/east
+origin (the slot), TVDSS = TVD − datum elevation (the elevation of the depth reference above sea level, so TVDSS is positive
 below sea level). The listing CSV and its ``.meta.json`` sidecar are written so that
 neither appears unless both could be written.
 """
