@@ -7,9 +7,9 @@ round (no value, an empty cell, where either row is vertical: a vertical row's a
 is arbitrary, so a turn from it would be a number made up), each per 30 m
 (``--units m``), per 100 ft (``--units ft``) or per 100 US survey feet
 (``--units usft``). Vertical section and closure are measured from the north/east
-origin (the slot), TVDSS = TVD − datum elevation (the elevation of the depth reference above sea level, so TVDSS is positive
-below sea level). The listing CSV and its ``.meta.json`` sidecar are written so that
-neither appears unless both could be written.
+origin (the slot), TVDSS = TVD − datum elevation (the elevation of the depth reference
+above sea level, so TVDSS is positive below sea level). The listing CSV and its
+``.meta.json`` sidecar are written so that neither appears unless both could be written.
 """
 
 from __future__ import annotations
