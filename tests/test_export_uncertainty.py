@@ -25,6 +25,7 @@ from boretrace.earth import Site
 from boretrace.export.listing import read_listing
 from boretrace.importing.witsml import read_witsml_covariance
 from boretrace.importing.witsml_schema import first_violation
+from boretrace.trajectory.listing import rates
 from boretrace.trajectory.survey import Survey
 from boretrace.uncertainty.ellipse import horizontal_ellipse
 from boretrace.uncertainty.model import load_model
@@ -378,3 +379,50 @@ def test_a_negative_variance_in_a_listing_is_refused(survey, tmp_path):
     (tmp_path / "bad.csv.meta.json").write_text((tmp_path / "listing.csv.meta.json").read_text())
     result = run(["export", bad, "-o", tmp_path / "bad.las"], code=2)
     assert "bad.csv:5:" in result.output and "vv_m2" in result.output
+
+
+def test_process_writes_the_covariance_into_its_listing_and_exports(tmp_path):
+    """`process`: the listing carries the run's covariance.csv (same model, 95 %), and the
+    run's LAS and WITSML exports carry it on."""
+    from test_job_data import build_job
+
+    from boretrace.job import process_job
+
+    result = process_job(build_job(tmp_path).job_dir)
+    out = result.run_dir
+    listing = rows_of(out / "listing.csv")
+    cov = rows_of(out / "covariance.csv")
+    by_md = {float(r["md_m"]): r for r in cov}
+    for row in listing:
+        ref = by_md[float(row["md_m"])]
+        for name in (*(f"{c}_m2" for c in COV_NAMES), "semi_major_m", "semi_minor_m"):
+            assert float(row[name]) == pytest.approx(float(ref[name]), rel=1e-12, abs=1e-15)
+        assert float(row["vertical_half_m"]) == pytest.approx(
+            norm.ppf(0.975) * float(ref["sigma_vertical_m"]), rel=1e-12, abs=1e-15
+        )
+    meta = json.loads((out / "listing.csv.meta.json").read_text())
+    assert meta["covariance"]["confidence"] == 0.95
+    model = meta["covariance"]["model"]
+    assert model == load_model("boretrace-fog").name  # the job's default model
+    exports = sorted((out / "exports").glob("*.xml"))
+    assert exports
+    xml = exports[0]
+    assert first_violation(xml.read_bytes(), "1.4.1.1") is None
+    back = read_witsml_covariance(xml)
+    assert back.models == [model] * len(listing)
+    las = lasio.read(next((out / "exports").glob("*.las")))
+    assert las["CNN"] == pytest.approx([float(r["nn_m2"]) for r in listing], abs=5e-7)
+
+
+def test_rates_leave_no_turn_next_to_a_vertical_row_down_or_up():
+    md = np.array([0.0, 100, 200, 300, 400, 500, 600])
+    inc = np.array([10.0, 0, 10, 180, 170, 0.01, 0.02])
+    azi = np.array([30.0, 200, 60, 10, 90, 100, 110])
+    dls, build, turn = rates(md, inc, azi, 30.0)
+    assert turn[0] == 0.0
+    assert np.isnan(turn[1:5]).all()  # each interval touches the vertical rows 1 or 3
+    # 0.01° is not vertical: its azimuth is a measurement, so its turn is a value
+    assert turn[5] == pytest.approx(10.0 / 100.0 * 30.0)
+    assert turn[6] == pytest.approx(10.0 / 100.0 * 30.0)
+    assert np.all(np.isfinite(dls)) and np.all(np.isfinite(build))
+    assert build[1] == pytest.approx(-10.0 / 100.0 * 30.0)

@@ -183,11 +183,15 @@ def build_witsml(listing: Listing, ident: Identity) -> ET.Element:
     return root
 
 
-def render_witsml(listing: Listing, ident: Identity) -> str:
-    """The WITSML document as indented XML text with its declaration."""
-    root = build_witsml(listing, ident)
+def xml_text(root: ET.Element) -> str:
+    """An element tree as indented XML text with its declaration (1.4.1.1 and 2.0)."""
     ET.indent(root)
     return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def render_witsml(listing: Listing, ident: Identity) -> str:
+    """The WITSML document as indented XML text with its declaration."""
+    return xml_text(build_witsml(listing, ident))
 
 
 def write_witsml(path: str | Path, listing: Listing, ident: Identity) -> None:

@@ -36,6 +36,7 @@ from .witsml import (
     present_values,
     station_kind,
     sub_element,
+    xml_text,
 )
 
 NS = "http://www.energistics.org/energyml/data/witsmlv2"
@@ -162,13 +163,6 @@ def build_witsml20(listing: Listing, ident: Identity) -> ET.Element:
     return root
 
 
-def render_witsml20(listing: Listing, ident: Identity) -> str:
-    """The WITSML 2.0 document as indented XML text with its declaration."""
-    root = build_witsml20(listing, ident)
-    ET.indent(root)
-    return ET.tostring(root, encoding="unicode", xml_declaration=True) + "\n"
-
-
 def write_witsml20(path: str | Path, listing: Listing, ident: Identity) -> None:
-    """Write the WITSML 2.0 file atomically (UTF-8)."""
-    write_text(path, render_witsml20(listing, ident))
+    """Write the WITSML 2.0 file atomically (UTF-8, indented, with its declaration)."""
+    write_text(path, xml_text(build_witsml20(listing, ident)))
