@@ -105,10 +105,6 @@ def covariance_fields(unit: str) -> tuple[Field, ...]:
     )  # fmt: skip
 
 
-COVARIANCE_ROLES = tuple(f.role for f in covariance_fields("m"))
-"""Roles of the position-uncertainty columns: a listing has all of them or none."""
-
-
 REQUIRED_ROLES = ("md", "inc", "azi", "tvd", "north", "east", "dls", "vs")
 """Roles a listing must have; the others are carried through when present."""
 
@@ -180,13 +176,17 @@ def _header(path: str | Path) -> tuple[int, list[str]]:
 
 def listing_unit(path: str | Path) -> str:
     """``m``, ``ft`` or ``usft``, from whether the header has ``md_m``, ``md_ft`` or ``md_usft``."""
+    return _unit_and_header_line(path)[0]
+
+
+def _unit_and_header_line(path: str | Path) -> tuple[str, int]:
     line, header = _header(path)
     units = [u for u in LENGTH_UNITS if f"md_{u}" in header]
     if len(units) != 1:
         raise InputError(
             "the header must have exactly one of md_m, md_ft or md_usft", str(path), line, "md_m"
         )
-    return units[0]
+    return units[0], line
 
 
 RANGES = {
@@ -203,15 +203,14 @@ RANGES = {
 }
 """Bounds of the angle columns, degrees (the trajectory's survey checks), and of the
 covariance (variances never negative)."""
-NONNEGATIVE = ("semi_major", "semi_minor", "vertical_half")
+NONNEGATIVE = ("md", "semi_major", "semi_minor", "vertical_half")
+"""Lengths that lie between 0 and the deepest MD."""
 
 
 def _limits(f: Field, unit: str) -> tuple[float, float]:
     if f.role in RANGES:
         return RANGES[f.role]
     if f.role in NONNEGATIVE:
-        return 0.0, MAX_MD_M / LENGTH_M[unit]
-    if f.role == "md":
         return 0.0, MAX_MD_M / LENGTH_M[unit]
     if f.unit == unit:  # a length: within the deepest MD either way
         deepest = MAX_MD_M / LENGTH_M[unit]
@@ -235,7 +234,7 @@ def _schema(fields: tuple[Field, ...], unit: str = "m") -> tuple[Column, ...]:
 def read_listing(path: str | Path) -> Listing:
     """Read and check a listing and its meta file; raise InputError naming file, line, field."""
     source = str(path)
-    unit = listing_unit(path)
+    unit, header_line = _unit_and_header_line(path)
     table = read_table(path, _schema(fields_for(unit), unit))
     present = tuple(f for f in fields_for(unit) if table.has(f.name))
     values = {f.role: table[f.name] for f in present}
@@ -254,7 +253,7 @@ def read_listing(path: str | Path) -> Listing:
             int(table.lines[k]),
             f"md_{unit}",
         )
-    _check_covariance(unit, present, meta, source, _header(path)[0])
+    _check_covariance(unit, present, meta, source, header_line)
     return Listing(source, unit, present, values, table.lines, meta)
 
 

@@ -128,9 +128,13 @@ def meta_path(listing_path: str | Path) -> Path:
     return path.with_name(path.name + ".meta.json")
 
 
-def blank_missing(values: Any) -> list[object]:
-    """Cells of one column: NaN (no value) as an empty cell, everything else as it is."""
-    return ["" if isinstance(v, float | np.floating) and np.isnan(v) else v for v in values]
+def blank_missing(values: Any) -> Any:
+    """Cells of one column: NaN (no value) as an empty cell, everything else as it is (a
+    column without NaN is returned unchanged)."""
+    column = np.asarray(values)
+    if column.dtype.kind != "f" or not np.isnan(column).any():
+        return values
+    return ["" if np.isnan(v) else v for v in column.tolist()]
 
 
 def write_listing(path: str | Path, table: Mapping[str, Any], meta: Mapping[str, Any]) -> Path:
