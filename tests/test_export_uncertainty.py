@@ -426,3 +426,13 @@ def test_rates_leave_no_turn_next_to_a_vertical_row_down_or_up():
     assert turn[6] == pytest.approx(10.0 / 100.0 * 30.0)
     assert np.all(np.isfinite(dls)) and np.all(np.isfinite(build))
     assert build[1] == pytest.approx(-10.0 / 100.0 * 30.0)
+
+
+def test_the_listing_agrees_with_boretrace_uncertainty_on_the_same_survey(survey, tmp_path):
+    listing = rows_of(make(tmp_path, survey))
+    cov_csv = tmp_path / "cov.csv"
+    run(["uncertainty", survey, "--model", "GYRO-NS", "--latitude", LATITUDE, "-o", cov_csv])
+    cov = rows_of(cov_csv)
+    assert column(cov, "md_m") == pytest.approx(MD)
+    for name in (*(f"{c}_m2" for c in COV_NAMES), "semi_major_m", "semi_minor_m"):
+        assert column(listing, name) == pytest.approx(column(cov, name), rel=1e-12, abs=1e-15)
