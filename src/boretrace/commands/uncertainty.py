@@ -124,7 +124,7 @@ def uncertainty(
     from ..trajectory.survey import stated_north, to_true_north
     from ..uncertainty.model import load_model
     from ..uncertainty.propagate import position_covariance
-    from ..uncertainty.table import covariance_meta, write_covariance, write_terms
+    from ..uncertainty.table import covariance_file_meta, write_covariance, write_terms
     from ..units import LENGTH_M
     from .tie_on import parse_tie_on, parse_tie_on_cov
 
@@ -151,7 +151,7 @@ def uncertainty(
         survey, model, site, magnetic, per_term=terms_out is not None, tie_on=tie,
         tie_on_cov=tie_c6,
     )  # fmt: skip
-    meta = covariance_meta(model, site, tie, rule, cov, confidence, units)
+    meta = covariance_file_meta(model, site, tie, rule, cov, confidence, units)
     write_covariance(out_file, cov, confidence, units, meta)
     if terms_out is not None:
         write_terms(terms_out, cov, units)

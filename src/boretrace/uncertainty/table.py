@@ -90,7 +90,7 @@ def term_columns(cov: Covariance, unit: str = "m") -> dict[str, np.ndarray]:
     return dict(zip(term_column_names(unit), values, strict=True))
 
 
-def covariance_meta(
+def covariance_file_meta(
     model: ToolModel,
     site: Site,
     tie: TieOn,
