@@ -403,7 +403,8 @@ def test_process_writes_the_covariance_into_its_listing_and_exports(tmp_path):
     meta = json.loads((out / "listing.csv.meta.json").read_text())
     assert meta["covariance"]["confidence"] == 0.95
     model = meta["covariance"]["model"]
-    assert model == load_model("boretrace-fog").name  # the job's default model
+    # the job's default model: the probe's own, from its calibration (serial 42)
+    assert model.startswith("boretrace-fog-42-")
     exports = sorted((out / "exports").glob("*.xml"))
     assert exports
     xml = exports[0]

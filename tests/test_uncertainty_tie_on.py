@@ -133,3 +133,19 @@ def test_cli_first_course_tie_on_and_bad_input(tmp_path):
         assert "Traceback" not in r.stderr
         assert not (tmp_path / "bad.csv").exists()
         assert not (tmp_path / "bad.csv.meta.json").exists()
+
+
+def test_trajectory_listing_and_uncertainty_agree_from_a_tie_on_station(tmp_path):
+    (tmp_path / "s.csv").write_text("md_m,inc_deg,azi_deg\n600,15,40\n900,20,45\n1200,25,50\n")
+    tie = ["--tie-on", "300,10,35,290,12,9"]
+    common = ["--model", "GYRO-NS", "--latitude", "34"]
+    r = run_cli("uncertainty", "s.csv", *common, *tie, "-o", "c.csv", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    r = run_cli("trajectory", "s.csv", *common, *tie, "-o", "l.csv", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    cov = np.genfromtxt(tmp_path / "c.csv", delimiter=",", names=True)
+    listing = np.genfromtxt(tmp_path / "l.csv", delimiter=",", names=True, dtype=None)
+    for c in ("nn_m2", "ee_m2", "vv_m2", "ne_m2"):
+        np.testing.assert_allclose(listing[c], cov[c], rtol=1e-12)
+    meta = json.loads((tmp_path / "l.csv.meta.json").read_text())
+    assert meta["covariance"]["tie_on"].startswith("tie-on station")

@@ -447,6 +447,34 @@ def model_option(
     )
 
 
+def magnetic_field(
+    model: Any, dip: float | None, declination: float | None, total_field: float | None
+) -> Any:
+    """The magnetic reference from the options, checked; None for a non-magnetic model."""
+    from ..uncertainty.propagate import MagneticField
+
+    if not model.magnetic:
+        return None
+    given = {"--dip": dip, "--declination": declination, "--total-field": total_field}
+    for option, value in given.items():
+        if value is None:
+            raise InputError(
+                f"model {model.name} is magnetic: it needs --dip, --declination and --total-field",
+                option,
+            )
+        if not math.isfinite(value):
+            raise InputError(f"not a finite number: {value!r}", option)
+    if not -90.0 < dip < 90.0:
+        raise InputError(f"dip {dip:g} deg must lie in (-90, 90)", "--dip")
+    if not -180.0 <= declination <= 180.0:
+        raise InputError(
+            f"declination {declination:g} deg must lie in [-180, 180]", "--declination"
+        )
+    if not 0.0 < total_field < 1e6:
+        raise InputError(f"total field {total_field:g} nT must lie in (0, 1e6)", "--total-field")
+    return MagneticField(dip, declination, total_field)
+
+
 def magnetic_options(func: Callable[..., Any]) -> Callable[..., Any]:
     """``--dip``, ``--declination`` and ``--total-field``: the geomagnetic reference that
     magnetic error models need."""
@@ -512,6 +540,7 @@ __all__ = [
     "datum_elevation_option",
     "fail_cleanly",
     "job_option",
+    "magnetic_field",
     "magnetic_options",
     "make_site",
     "model_option",

@@ -28,6 +28,7 @@ from .common import (
     confidence_option,
     datum_elevation_option,
     fail_cleanly,
+    magnetic_field,
     magnetic_options,
     make_site,
     out_file_option,
@@ -331,7 +332,6 @@ def trajectory(
         (dip, declination, total_field),
         location,
         interpolating,
-        tie_on,
     )
 
     def listing(survey: Survey, source: Path) -> tuple[Rows, dict, dict]:
@@ -361,7 +361,7 @@ def trajectory(
             vs, vs_source = float(np.mod(vs_azimuth, 360.0)), "--vs-azimuth"
         table = columns(rows, north_ref, units, vs, datum_elevation)
         if uncertainty is not None:
-            block = _covariance_block(survey, uncertainty, gamma, frame, scale)
+            block = _covariance_block(survey, uncertainty, gamma, frame, scale, tie, tie_rule)
             table = with_covariance(table, block.pop("nev6"), confidence, units)
         meta = {
             "units": column_units(list(table)),
@@ -407,12 +407,10 @@ def _uncertainty_inputs(
     magnetic_values: tuple[float | None, float | None, float | None],
     location: Location | None,
     interpolating: bool,
-    tie_on: str | None,
 ) -> Uncertainty | None:
     """The error model, site and magnetic reference of --model, checked (InputError naming
     the option); None without --model."""
     from ..uncertainty.model import load_model
-    from .uncertainty import _magnetic
 
     latitude, height, gravity = site_values
     if model_name is None:
@@ -430,12 +428,6 @@ def _uncertainty_inputs(
             "--step/--at-md/--at-tvd (rows between stations have none)",
             "--model",
         )
-    if tie_on is not None and tie_on.strip().lower() != "surface":
-        raise InputError(
-            "--model propagates the covariance from the surface tie-on (vertical at MD 0): "
-            "not with another --tie-on",
-            "--tie-on",
-        )
     if latitude is None and location is not None:
         latitude = location.latitude
     if latitude is None:
@@ -446,21 +438,31 @@ def _uncertainty_inputs(
         )
     model = load_model(model_name)
     site = make_site(latitude, height, gravity)
-    return model, site, _magnetic(model, *magnetic_values)
+    return model, site, magnetic_field(model, *magnetic_values)
 
 
 def _covariance_block(
-    survey: Survey, uncertainty: Uncertainty, gamma: float | None, fr: Frame, scale: float
+    survey: Survey,
+    uncertainty: Uncertainty,
+    gamma: float | None,
+    fr: Frame,
+    scale: float,
+    tie: TieOn,
+    tie_rule: str,
 ) -> dict:
-    """The covariance of every station (true north from the engine) in the listing's axes
-    (``nev6``, m²) and what the meta states of how it was computed."""
+    """The covariance of every station (true north from the engine, the course from the
+    tie-on propagated) in the listing's axes (``nev6``, m²) and what the meta states of
+    how it was computed."""
     from ..trajectory.covariance import matched_rows, to_listing_axes
     from ..trajectory.survey import to_true_north
     from ..uncertainty.propagate import position_covariance
 
     model, site, magnetic = uncertainty
-    true_survey = to_true_north(survey, gamma if survey.north_reference == "grid" else None)
-    cov = position_covariance(true_survey, model, site, magnetic, per_term=False)
+    grid = survey.north_reference == "grid"
+    true_survey = to_true_north(survey, gamma if grid else None)
+    if grid and tie.azi_deg is not None:  # the tie-on's azimuth is in the survey's north
+        tie = replace(tie, azi_deg=float(np.mod(tie.azi_deg + gamma, 360.0)))
+    cov = position_covariance(true_survey, model, site, magnetic, per_term=False, tie_on=tie)
     # listing azimuth − true azimuth: the frame's rotation, less γ for a grid-north survey
     rotation = fr.rotation_deg - (gamma if survey.north_reference == "grid" else 0.0)
     nev = cov.nev[matched_rows(cov.md_m, survey.md_m)]
@@ -472,7 +474,7 @@ def _covariance_block(
             "gravity_ms2": site.gravity_ms2,
             "gravity": "measured" if site.gravity_measured else "WGS84 normal gravity",
         },
-        "tie_on": "surface: vertical at MD 0",
+        "tie_on": f"{tie_rule}; the course from the tie-on propagated (an error-free tie-on)",
     }
     if magnetic is not None:
         block["magnetic"] = {

@@ -14,38 +14,13 @@ from .common import (
     check_planned,
     confidence_option,
     fail_cleanly,
+    magnetic_field,
     magnetic_options,
     make_site,
     model_option,
     out_file_option,
     site_options,
 )
-
-
-def _magnetic(model, dip: float | None, declination: float | None, total_field: float | None):
-    """The magnetic reference from the options, checked; None for a non-magnetic model."""
-    from ..uncertainty.propagate import MagneticField
-
-    if not model.magnetic:
-        return None
-    given = {"--dip": dip, "--declination": declination, "--total-field": total_field}
-    for option, value in given.items():
-        if value is None:
-            raise InputError(
-                f"model {model.name} is magnetic: it needs --dip, --declination and --total-field",
-                option,
-            )
-        if not math.isfinite(value):
-            raise InputError(f"not a finite number: {value!r}", option)
-    if not -90.0 < dip < 90.0:
-        raise InputError(f"dip {dip:g} deg must lie in (-90, 90)", "--dip")
-    if not -180.0 <= declination <= 180.0:
-        raise InputError(
-            f"declination {declination:g} deg must lie in [-180, 180]", "--declination"
-        )
-    if not 0.0 < total_field < 1e6:
-        raise InputError(f"total field {total_field:g} nT must lie in (0, 1e6)", "--total-field")
-    return MagneticField(dip, declination, total_field)
 
 
 @click.command("uncertainty")
@@ -140,7 +115,7 @@ def uncertainty(
     tie_c6 = parse_tie_on_cov(tie_on_cov)
     site = make_site(latitude, height, gravity)
     model = load_model(model_name)
-    magnetic = _magnetic(model, dip, declination, total_field)
+    magnetic = magnetic_field(model, dip, declination, total_field)
     if convergence is not None and not math.isfinite(convergence):
         raise InputError(f"expected a finite number, got {convergence!r}", "--convergence")
     stated = stated_north(read_any_survey(survey_file), survey_north)
