@@ -207,9 +207,16 @@ def _read_document(path: Path) -> Any:
 
 
 def read_model_file(path: str | Path) -> ToolModel:
-    """Read and check a tool-model file (YAML, or JSON by its ``.json`` suffix)."""
+    """Read and check a tool-model file (YAML, or JSON by its ``.json`` suffix: the
+    boretrace format or an ISCWSA error-model JSON document, :mod:`.iscwsa_json`)."""
     path = Path(path)
-    return model_from_dict(_read_document(path), str(path))
+    data = _read_document(path)
+    if path.suffix.lower() == ".json":
+        from .iscwsa_json import is_iscwsa_document, model_dict_from_iscwsa
+
+        if is_iscwsa_document(data):
+            data = model_dict_from_iscwsa(data, str(path))
+    return model_from_dict(data, str(path))
 
 
 @functools.cache
