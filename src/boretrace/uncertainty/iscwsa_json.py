@@ -193,10 +193,10 @@ _REFUSED_FUNCTIONS = {
 
 
 def _number(value: float) -> str:
-    """A finite number as formula text (integers without a decimal point)."""
-    if value.is_integer() and abs(value) < 1e15:
-        return str(int(value))
-    return repr(value)
+    """A finite number as formula text, always a float literal (``2.0``): welleng's
+    interpreter evaluates numbers in Python, where an integer literal would make integer
+    arithmetic (``Abs(2) ^ -1`` refused, ``10 ^ 30`` wrapping in numpy integers)."""
+    return repr(float(value))
 
 
 def _paren(text: str, prec: int, need: bool) -> str:
@@ -561,7 +561,9 @@ def _import_term(
         ours["code"] = name
         return ours
     for key, field in _WEIGHTS:
-        ours[key] = _import_formula(_need(spec, field, source, where), variables, source, name, field)
+        text = _import_formula(_need(spec, field, source, where), variables, source, name, field)
+        if text != "0":  # a missing weighting function is 0 in the boretrace format
+            ours[key] = text
     if any(spec.get(f) is not None for _, f in _SINGULAR):
         ours["singular"] = {
             key: _import_formula(spec.get(field) or "0", variables, source, name, field)
@@ -621,6 +623,33 @@ def model_dict_from_iscwsa(data: Mapping[str, Any], source: str) -> dict[str, An
     if "vertical_inc_limit_deg" in tagged:
         out["vertical_inc_limit_deg"] = float(tagged["vertical_inc_limit_deg"])
     return out
+
+
+def read_iscwsa_file(path: Path) -> dict[str, Any]:
+    """The boretrace tool-model dict of an ISCWSA error-model JSON file."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            data = json.load(handle)
+    except FileNotFoundError:
+        raise InputError("file not found", path) from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"not valid JSON: {exc.msg}", path, exc.lineno) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the file: {exc}", path) from None
+    if not is_iscwsa_document(data):
+        raise InputError("not an ISCWSA error-model document (no 'metadata')", path)
+    return model_dict_from_iscwsa(data, str(path))
+
+
+def write_model_yaml(path: Path, data: Mapping[str, Any]) -> None:
+    """Write a tool-model dict as a boretrace model file (YAML), atomically."""
+    import yaml
+
+    from ..fileio import atomic_open
+
+    with atomic_open(path) as handle:
+        handle.write("# boretrace tool model (docs/uncertainty.md), imported from ISCWSA JSON\n")
+        yaml.safe_dump(dict(data), handle, sort_keys=False, allow_unicode=True, width=100)
 
 
 def write_document(path: Path, document: Mapping[str, Any]) -> None:
