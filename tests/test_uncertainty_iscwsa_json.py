@@ -382,3 +382,143 @@ def test_import_of_wellengs_mwd_srgm_file_matches_welleng(iscwsa1):
         ref = theirs.err.errors.errors[name].cov_NEV
         assert relative(full_matrix(ours.per_term[k]), ref) < 1e-10, name
     assert relative(full_matrix(ours.nev), theirs.cov_nev) < 1e-10
+
+
+# --- what the format cannot hold ----------------------------------------------------
+
+
+def one_term_model(**term):
+    spec = {"name": "T1", "magnitude": 0.1, "unit": "deg", "propagation": "systematic", **term}
+    return model_from_dict({"name": "m", "parameters": {"k": 2.0}, "terms": [spec]}, "m.yaml")
+
+
+@pytest.mark.parametrize(
+    ("term", "field", "words"),
+    [
+        ({"azimuth": "where(inc > 0.1, 1, 0)"}, "T1.azimuth", "where()"),
+        ({"azimuth": "cumsum(md - md_prev)"}, "T1.azimuth", "cumsum()"),
+        ({"inclination": "mod(azi, pi)"}, "T1.inclination", "mod()"),
+        ({"inclination": "atan2(inc, azi)"}, "T1.inclination", "atan2()"),
+        ({"inclination": "sign(azi - pi)"}, "T1.inclination", "sign()"),
+        ({"azimuth": "(inc > 0.1) * k"}, "T1.azimuth", "comparison"),
+        ({"azimuth": "declination * 2"}, "T1.azimuth", "'declination'"),
+        ({"inclination": "inc - inc_prev", "interval": "tangential"}, "T1.interval", "tangential"),
+        ({"azimuth": "1", "singular": {"north": "where(inc < 1, 1, 0)"}}, "T1.singular.north", "where()"),
+    ],
+)
+def test_export_refuses_what_the_format_cannot_hold(term, field, words):
+    with pytest.raises(InputError) as caught:
+        export_document(one_term_model(**term))
+    assert caught.value.field == field and words in str(caught.value), str(caught.value)
+
+
+def test_export_refuses_the_continuous_gyro_model_by_term():
+    with pytest.raises(InputError) as caught:
+        export_document(load_model("GYRO-NS-CT"))
+    assert caught.value.field == "GXY-GD.azimuth"
+
+
+def test_export_refuses_an_inclination_range_without_a_whole_degree():
+    model = replace(one_term_model(inclination="1"), inclination_limits_deg=(10.2, 10.8))
+    with pytest.raises(InputError) as caught:
+        export_document(model)
+    assert caught.value.field == "inclination_limits_deg"
+
+
+def test_export_of_a_non_integer_range_narrows_it_and_keeps_it_exactly(tmp_path):
+    model = replace(one_term_model(inclination="1"), inclination_limits_deg=(0.5, 84.5))
+    document = export_document(model)
+    assert document["parameters"] == {"inc_min": 1, "inc_max": 84}
+    path = tmp_path / "m.json"
+    write_document(path, document)
+    assert read_model_file(path).inclination_limits_deg == (0.5, 84.5)
+
+
+def exported_file(tmp_path, change) -> Path:
+    document = export_document(load_model("GYRO-NS"))
+    change(document)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(document))
+    return path
+
+
+def _set(key, value, term=12):
+    return lambda d: d["terms"][term].__setitem__(key, value)
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "words"),
+    [
+        (_set("azimuth_formula", "Sin(TF) / EarthRate"), "AXYZ-ZB.azimuth_formula", "'TF'"),
+        (_set("azimuth_formula", "Foo(Inc)"), "AXYZ-ZB.azimuth_formula", "'Foo'"),
+        (_set("azimuth_formula", "Sin(Inc) +"), "AXYZ-ZB.azimuth_formula", "does not parse"),
+        (_set("azimuth_formula", "Inc > 1"), "AXYZ-ZB.azimuth_formula", "Compare"),
+        (_set("azimuth_formula", ""), "AXYZ-ZB.azimuth_formula", "formula text"),
+        (_set("units", "furlong"), "AXYZ-ZB.units", "unknown unit"),
+        (_set("inc_max_deg", 15), "AXYZ-ZB.inc_max_deg", "gating"),
+        (_set("colour", "red"), "AXYZ-ZB.colour", "unknown key"),
+        (_set("value", -1.0), "AXYZ-ZB.magnitude", "negative"),
+        (_set("propagation_mode", "Sometimes"), "AXYZ-ZB.propagation", "propagation"),
+        (lambda d: d["terms"][12].pop("value"), "AXYZ-ZB.value", "missing"),
+        (lambda d: d.__setitem__("terms", []), "terms", "non-empty"),
+        (lambda d: d["parameters"].__setitem__("mode", "fast"), "parameters.mode", "not a number"),
+    ],
+)
+def test_import_refuses_a_bad_file_naming_term_and_field(tmp_path, change, field, words):
+    path = exported_file(tmp_path, change)
+    with pytest.raises(InputError) as caught:
+        read_model_file(path)
+    assert caught.value.field == field and words in str(caught.value), str(caught.value)
+    assert caught.value.source == str(path)
+
+
+# --- the command --------------------------------------------------------------------
+
+
+def cli(*args, code=0):
+    result = CliRunner().invoke(main, [str(a) for a in args])
+    assert result.exit_code == code, result.output + str(result.exception)
+    assert "Traceback" not in result.output
+    return result
+
+
+def test_cli_export_import_and_a_json_model_in_uncertainty(tmp_path):
+    exported, imported = tmp_path / "fog.json", tmp_path / "fog.yaml"
+    out = cli("error-model", "export", "boretrace-fog", "--format", "iscwsa-json", "-o", exported)
+    assert "framework ISCWSA Rev4" in out.output
+    assert schema_errors(json.loads(exported.read_text())) == []
+    cli("error-model", "import", exported, "-o", imported)
+    assert imported.read_text().startswith("# boretrace tool model")
+    survey = tmp_path / "s.csv"
+    survey.write_text("md_m,inc_deg,azi_deg\n0,0,0\n600,15,40\n900,20,45\n1200,25,50\n")
+    tables = []
+    for model in ("boretrace-fog", exported, imported):
+        target = tmp_path / f"c{len(tables)}.csv"
+        cli("uncertainty", survey, "--model", model, "--latitude", 34, "-o", target)
+        tables.append(np.loadtxt(target, delimiter=",", skiprows=1))
+    assert np.allclose(tables[1], tables[0], rtol=1e-12, atol=0)
+    assert np.allclose(tables[2], tables[0], rtol=1e-12, atol=0)
+    again = tmp_path / "again.json"  # an exported file exports again, term for term
+    cli("error-model", "export", exported, "-o", again)
+    first, second = (json.loads(p.read_text())["terms"] for p in (exported, again))
+    assert first == second
+
+
+def test_cli_refuses_with_exit_2_and_writes_nothing(tmp_path):
+    target = tmp_path / "ct.json"
+    out = cli("error-model", "export", "GYRO-NS-CT", "-o", target, code=2)
+    assert "GXY-GD.azimuth" in out.output and "where()" in out.output
+    assert not target.exists()
+    out = cli("error-model", "export", "no-such-model", "-o", target, code=2)
+    assert "no built-in model" in out.output and not target.exists()
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"metadata": {}, "terms": [}')
+    out = cli("error-model", "import", bad, "-o", tmp_path / "m.yaml", code=2)
+    assert "bad.json:1" in out.output and "not valid JSON" in out.output
+    own = tmp_path / "own.json"
+    own.write_text(json.dumps({"name": "x", "terms": []}))
+    out = cli("error-model", "import", own, "-o", tmp_path / "m.yaml", code=2)
+    assert "not an ISCWSA error-model document" in out.output
+    assert not (tmp_path / "m.yaml").exists()
+    out = cli("error-model", "import", bad, "-o", bad, code=2)  # the input is not replaced
+    assert bad.read_text() == '{"metadata": {}, "terms": [}'
