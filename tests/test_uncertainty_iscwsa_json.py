@@ -83,15 +83,24 @@ def welleng_survey(survey, model, tie_on_header: bool = False, latitude: float =
         rev5 = model["metadata"].get("framework") == "ISCWSA Rev5"
         options = {"tie_on": True, "first_station_allowance": rev5}
     header = we.survey.SurveyHeader(
-        latitude=latitude, longitude=0.0098, b_total=50000.0, dip=72.0, declination=-4.0,
-        G=9.80665, azi_reference="true", **options,
-    )  # fmt: skip
+        latitude=latitude,
+        longitude=0.0098,
+        b_total=50000.0,
+        dip=72.0,
+        declination=-4.0,
+        G=9.80665,
+        azi_reference="true",
+        **options,
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # numpy's 0/0 at vertical stations
         result = we.survey.Survey(
-            md=survey.md_m, inc=survey.inc_deg, azi=survey.azi_deg, header=header,
+            md=survey.md_m,
+            inc=survey.inc_deg,
+            azi=survey.azi_deg,
+            header=header,
             error_model=model,
-        )  # fmt: skip
+        )
     assert result.err.errors.dropped_terms == []
     return result
 
@@ -109,13 +118,17 @@ def wellengs_validator():
     """A validator over welleng's own copy of the schema files."""
     root = WELLENG_ERRORS / "iscwsa_schema"
     resources = [
-        (SCHEMA_BASE + p.relative_to(root).as_posix(), Resource.from_contents(json.loads(p.read_text())))
+        (
+            SCHEMA_BASE + p.relative_to(root).as_posix(),
+            Resource.from_contents(json.loads(p.read_text())),
+        )
         for p in root.rglob("*.json")
-    ]  # fmt: skip
+    ]
     schema = json.loads((root / "draft.json").read_text())
     cls = jsonschema.validators.validator_for(schema)
-    return cls(schema, registry=Registry().with_resources(resources),
-               format_checker=cls.FORMAT_CHECKER)  # fmt: skip
+    return cls(
+        schema, registry=Registry().with_resources(resources), format_checker=cls.FORMAT_CHECKER
+    )
 
 
 def test_vendored_schema_is_the_one_welleng_ships():
@@ -218,8 +231,6 @@ def welleng_rules(survey, model, vertical_station_one_rev4: bool):
     return total, per_term
 
 
-
-
 def test_welleng_computes_the_fog_export_as_boretrace_does(iscwsa1):
     """boretrace-fog on well ISCWSA #1: welleng's interpreter from the exported file
     against boretrace. Where the two differ, boretrace with welleng's rules
@@ -268,7 +279,12 @@ def test_export_then_import_gives_the_same_covariances(name, well, iscwsa1, tmp_
     assert back.inclination_limits_deg == model.inclination_limits_deg
     assert back.vertical_inc_limit_deg == model.vertical_inc_limit_deg
     for a, b in zip(model.terms, back.terms, strict=True):
-        assert (a.name, a.unit, a.propagation, a.tangential) == (b.name, b.unit, b.propagation, b.tangential)
+        assert (a.name, a.unit, a.propagation, a.tangential) == (
+            b.name,
+            b.unit,
+            b.propagation,
+            b.tangential,
+        )
         assert b.magnitude == pytest.approx(a.magnitude, rel=1e-15)
     survey = iscwsa1 if well == "ISCWSA#1" else bench()
     site = SITE if well == "ISCWSA#1" else Site(52.0, 0.0, 9.80665)
@@ -281,8 +297,23 @@ def test_export_then_import_gives_the_same_covariances(name, well, iscwsa1, tmp_
 
 # --- formulas -----------------------------------------------------------------------
 
-_NAMES = ["md", "tvd", "inc", "azi", "md_prev", "inc_prev", "azi_prev", "latitude", "gravity",
-          "dip", "total_field", "azm", "earth_rate", "pi", "k1"]  # fmt: skip
+_NAMES = [
+    "md",
+    "tvd",
+    "inc",
+    "azi",
+    "md_prev",
+    "inc_prev",
+    "azi_prev",
+    "latitude",
+    "gravity",
+    "dip",
+    "total_field",
+    "azm",
+    "earth_rate",
+    "pi",
+    "k1",
+]
 _FUNCS = ["sin", "cos", "tan", "sqrt", "abs", "exp", "atan", "min", "max"]
 
 
@@ -312,12 +343,31 @@ def test_translated_formulas_evaluate_alike_in_welleng():
     rng = np.random.default_rng(18)
     n = 7
     ns = {name: rng.uniform(0.1, 1.4, n) for name in ("inc", "azi", "inc_prev", "azi_prev", "azm")}
-    ns |= {"md": np.linspace(30, 3000, n), "tvd": np.linspace(29, 2500, n),
-           "md_prev": np.linspace(0, 2970, n), "latitude": 0.6, "gravity": 9.81, "dip": 1.2,
-           "total_field": 50000.0, "earth_rate": 7.292115e-5 * 3600.0, "k1": -0.75}  # fmt: skip
-    bindings = {"MD": ns["md"], "TVD": ns["tvd"], "Inc": ns["inc"], "AzT": ns["azi"],
-                "MDPrev": ns["md_prev"], "IncPrev": ns["inc_prev"], "AzTPrev": ns["azi_prev"],
-                "Latitude": 0.6, "GField": 9.81, "Dip": 1.2, "BField": 50000.0, "AzM": ns["azm"]}  # fmt: skip
+    ns |= {
+        "md": np.linspace(30, 3000, n),
+        "tvd": np.linspace(29, 2500, n),
+        "md_prev": np.linspace(0, 2970, n),
+        "latitude": 0.6,
+        "gravity": 9.81,
+        "dip": 1.2,
+        "total_field": 50000.0,
+        "earth_rate": 7.292115e-5 * 3600.0,
+        "k1": -0.75,
+    }
+    bindings = {
+        "MD": ns["md"],
+        "TVD": ns["tvd"],
+        "Inc": ns["inc"],
+        "AzT": ns["azi"],
+        "MDPrev": ns["md_prev"],
+        "IncPrev": ns["inc_prev"],
+        "AzTPrev": ns["azi_prev"],
+        "Latitude": 0.6,
+        "GField": 9.81,
+        "Dip": 1.2,
+        "BField": 50000.0,
+        "AzM": ns["azm"],
+    }
     allowed = BASE_NAMES | {"k1"}
     checked = raised = 0
     for _ in range(500):
@@ -403,7 +453,11 @@ def one_term_model(**term):
         ({"azimuth": "(inc > 0.1) * k"}, "T1.azimuth", "comparison"),
         ({"azimuth": "declination * 2"}, "T1.azimuth", "'declination'"),
         ({"inclination": "inc - inc_prev", "interval": "tangential"}, "T1.interval", "tangential"),
-        ({"azimuth": "1", "singular": {"north": "where(inc < 1, 1, 0)"}}, "T1.singular.north", "where()"),
+        (
+            {"azimuth": "1", "singular": {"north": "where(inc < 1, 1, 0)"}},
+            "T1.singular.north",
+            "where()",
+        ),
     ],
 )
 def test_export_refuses_what_the_format_cannot_hold(term, field, words):

@@ -27,7 +27,7 @@ from typing import Any
 
 from .. import __version__
 from ..errors import InputError
-from .model import PROPAGATION, UNITS, ToolModel
+from .model import PROPAGATION, UNITS, Term, ToolModel
 
 SCHEMA_DIR = Path(__file__).with_name("iscwsa_schema")
 SCHEMA_BASE = "https://github.com/iscwsa/error-models/blob/main/schemas/"
@@ -169,10 +169,16 @@ _PARAMETER_NAMES_IN = {
 NOISE_REDUCTION_DEFAULT = 1.0
 """``NoiseReductionFactor`` where a file gives none (welleng's default; OWSG GYRO-NS
 states none)."""
-_WEIGHTS = (("depth", "depth_formula"), ("inclination", "inclination_formula"),
-            ("azimuth", "azimuth_formula"))  # fmt: skip
-_SINGULAR = (("north", "north_singularity"), ("east", "east_singularity"),
-             ("vertical", "vertical_singularity"))  # fmt: skip
+_WEIGHTS = (
+    ("depth", "depth_formula"),
+    ("inclination", "inclination_formula"),
+    ("azimuth", "azimuth_formula"),
+)
+_SINGULAR = (
+    ("north", "north_singularity"),
+    ("east", "east_singularity"),
+    ("vertical", "vertical_singularity"),
+)
 
 
 class Untranslatable(ValueError):
@@ -199,7 +205,7 @@ def _number(value: float) -> str:
     return repr(float(value))
 
 
-def _paren(text: str, prec: int, need: bool) -> str:
+def _paren(text: str, need: bool) -> str:
     return f"({text})" if need else text
 
 
@@ -220,17 +226,17 @@ def _emit(node: ast.AST, constants: Mapping[str, float]) -> tuple[str, int]:
         left, lp = _emit(node.left, constants)
         right, rp = _emit(node.right, constants)
         if isinstance(node.op, ast.Pow):  # base and exponent must be primaries
-            return f"{_paren(left, lp, lp < _ATOM)} ^ {_paren(right, rp, rp < _ATOM)}", _POWER
+            return f"{_paren(left, lp < _ATOM)} ^ {_paren(right, rp < _ATOM)}", _POWER
         symbol, prec = _BINARY[type(node.op)]
         # keep the tree exactly (a + (b + c) keeps its parentheses) and bracket signs
-        left = _paren(left, lp, lp < prec or lp == _UNARY)
-        right = _paren(right, rp, rp <= prec or rp == _UNARY)
+        left = _paren(left, lp < prec or lp == _UNARY)
+        right = _paren(right, rp <= prec or rp == _UNARY)
         return f"{left} {symbol} {right}", prec
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.UAdd | ast.USub):
         operand, op = _emit(node.operand, constants)
         if isinstance(node.op, ast.UAdd):
             return operand, op
-        return f"-{_paren(operand, op, op < _ATOM)}", _UNARY
+        return f"-{_paren(operand, op < _ATOM)}", _UNARY
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
         name = node.func.id
         if name in _REFUSED_FUNCTIONS:
@@ -260,9 +266,21 @@ def formula_to_iscwsa(text: str, constants: Mapping[str, float]) -> str:
 
 
 _ALLOWED_IN = (
-    ast.Expression, ast.BinOp, ast.UnaryOp, ast.Constant, ast.Name, ast.Call, ast.Load,
-    ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow, ast.UAdd, ast.USub,
-)  # fmt: skip
+    ast.Expression,
+    ast.BinOp,
+    ast.UnaryOp,
+    ast.Constant,
+    ast.Name,
+    ast.Call,
+    ast.Load,
+    ast.Add,
+    ast.Sub,
+    ast.Mult,
+    ast.Div,
+    ast.Pow,
+    ast.UAdd,
+    ast.USub,
+)
 
 
 class _Importer(ast.NodeTransformer):
@@ -354,12 +372,12 @@ def _shortest(value: float, factor: float) -> float:
     return short if short * factor == value * factor else value
 
 
-def _term(term: Any, model: ToolModel, tags: list[str]) -> dict[str, Any]:
+def _term(term: Term, model: ToolModel, tags: list[str]) -> dict[str, Any]:
     """One exported term (without uuid and hash)."""
     if term.unit not in _UNITS_OUT:
         raise InputError(f"unit {term.unit!r} has no ISCWSA unit", model.source, field=term.name)
     unit = _UNITS_OUT[term.unit]
-    factor = UNITS[unit.replace("deg/hr", "deg/h").replace("deg/nT", "deg.nT")]
+    factor = UNITS[_UNITS_IN[unit]]
     value = _shortest(term.magnitude / factor, factor)
     if _UNITS_IN[unit] != term.unit:  # record what the schema's unit list loses
         original = _shortest(term.magnitude / UNITS[term.unit], UNITS[term.unit])
@@ -417,7 +435,7 @@ def _tool_type(model: ToolModel) -> str:
     return "Unknown"
 
 
-def export_document(model: ToolModel, today: datetime.date | None = None) -> dict[str, Any]:
+def export_document(model: ToolModel) -> dict[str, Any]:
     """The ISCWSA error-model JSON document of ``model``, checked against the schema.
 
     Raises :class:`InputError` naming the term and field of the first construct the
@@ -432,8 +450,11 @@ def export_document(model: ToolModel, today: datetime.date | None = None) -> dic
         core = _term(term, model, tags)
         digest = _sha256(core)
         terms.append(
-            {"uuid": str(uuid.uuid5(uuid.NAMESPACE_URL, f"boretrace:term:{digest}")),
-             **core, "hash_value": digest}  # fmt: skip
+            {
+                "uuid": str(uuid.uuid5(uuid.NAMESPACE_URL, f"boretrace:term:{digest}")),
+                **core,
+                "hash_value": digest,
+            }
         )
     parameters = {"inc_min": math.ceil(lo), "inc_max": math.floor(hi)}
     if not 0 <= parameters["inc_min"] <= parameters["inc_max"] <= 180:
@@ -444,7 +465,7 @@ def export_document(model: ToolModel, today: datetime.date | None = None) -> dic
         )
     revision = 5 if model.tie_on == "rev5" else 4
     content = _sha256({"name": model.name, "parameters": parameters, "terms": terms})
-    date = today or datetime.datetime.now(datetime.UTC).date()
+    date = datetime.datetime.now(datetime.UTC).date()
     document = {
         "$schema": SCHEMA_BASE + "draft.json",
         "metadata": {
@@ -535,9 +556,10 @@ def _import_term(
     gating = sorted(set(spec) & _GATING_KEYS)
     if gating:
         raise InputError(
-            f"inclination gating ({', '.join(gating)}) has no boretrace form", source,
+            f"inclination gating ({', '.join(gating)}) has no boretrace form",
+            source,
             field=f"{name}.{gating[0]}",
-        )  # fmt: skip
+        )
     extra = sorted(k for k in set(spec) - _TERM_KEYS if not k.startswith("x_"))
     if extra:
         raise InputError(f"unknown key(s) {extra}", source, field=f"{name}.{extra[0]}")
@@ -617,7 +639,9 @@ def model_dict_from_iscwsa(data: Mapping[str, Any], source: str) -> dict[str, An
     }
     block = data.get("parameters") or {}
     if "inclination_limits_deg" in tagged:
-        out["inclination_limits_deg"] = [float(v) for v in tagged["inclination_limits_deg"].split(",")]
+        out["inclination_limits_deg"] = [
+            float(v) for v in tagged["inclination_limits_deg"].split(",")
+        ]
     elif "inc_min" in block or "inc_max" in block:
         out["inclination_limits_deg"] = [block.get("inc_min", 0), block.get("inc_max", 180)]
     if "vertical_inc_limit_deg" in tagged:
