@@ -515,6 +515,18 @@ def _set(key, value, term=12):
         (_set("propagation_mode", "Sometimes"), "AXYZ-ZB.propagation", "propagation"),
         (lambda d: d["terms"][12].pop("value"), "AXYZ-ZB.value", "missing"),
         (lambda d: d.__setitem__("terms", []), "terms", "non-empty"),
+        (
+            _set("azimuth_formula", "-" * 100000 + "Inc"),
+            "AXYZ-ZB.azimuth_formula",
+            "deep",
+        ),
+        (_set("value", "0.3"), "AXYZ-ZB.magnitude", "finite number"),
+        (
+            lambda d: d["metadata"]["tags"].append("boretrace:vertical_inc_limit_deg=x"),
+            "metadata.tags",
+            "not a number",
+        ),
+        (lambda d: d["metadata"]["tags"].__setitem__(1, "boretrace:tie_on=rev9"), "tie_on", "rev9"),
         (lambda d: d["parameters"].__setitem__("mode", "fast"), "parameters.mode", "not a number"),
     ],
 )

@@ -314,6 +314,8 @@ def formula_from_iscwsa(text: str, parameters: Mapping[str, str]) -> str:
         tree = ast.parse(text.strip().replace("^", "**"), mode="eval")
     except SyntaxError as exc:
         raise Untranslatable(f"text that does not parse ({exc.msg})") from None
+    except (RecursionError, MemoryError):
+        raise Untranslatable("text nested too deeply") from None
     for node in ast.walk(tree):
         if not isinstance(node, _ALLOWED_IN):
             raise Untranslatable(f"the construct {type(node).__name__}")
@@ -508,6 +510,16 @@ def _tag_values(tags: list[Any]) -> dict[str, str]:
     }
 
 
+def _tag_number(text: str, key: str, source: str) -> float:
+    """A number carried by a ``boretrace:key=value`` tag."""
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(
+            f"tag {TAG}:{key} holds {text!r}, not a number", source, field="metadata.tags"
+        ) from None
+
+
 def _need(mapping: Mapping[str, Any], key: str, source: str, where: str) -> Any:
     if key not in mapping:
         raise InputError(f"missing {key!r}", source, field=f"{where}{key}")
@@ -522,10 +534,7 @@ def _model_parameters(
     values: dict[str, float] = {}
     for key, text in tagged.items():
         if key.startswith("parameter:"):
-            try:
-                values[key.removeprefix("parameter:")] = float(text)
-            except ValueError:
-                raise InputError(f"not a number: {text!r}", source, field="metadata.tags") from None
+            values[key.removeprefix("parameter:")] = _tag_number(text, key, source)
     block = data.get("parameters") or {}
     if not isinstance(block, Mapping):
         raise InputError("parameters must be an object", source, field="parameters")
@@ -571,12 +580,11 @@ def _import_term(
     ours = {"name": name, "magnitude": value, "unit": _UNITS_IN[unit]}
     original = tagged.get(f"unit:{name}")
     if original and isinstance(value, int | float):
-        old_unit, _, old_value = original.rpartition(":")
+        old_unit, _, text = original.rpartition(":")
+        old_value = _tag_number(text, f"unit:{name}", source)
         exported = value * UNITS[_UNITS_IN[unit]]
-        if old_unit in UNITS and math.isclose(
-            float(old_value) * UNITS[old_unit], exported, rel_tol=1e-12
-        ):
-            ours.update(magnitude=float(old_value), unit=old_unit)
+        if old_unit in UNITS and math.isclose(old_value * UNITS[old_unit], exported, rel_tol=1e-12):
+            ours.update(magnitude=old_value, unit=old_unit)
     mode = str(_need(spec, "propagation_mode", source, where))
     ours["propagation"] = PROPAGATION.get(mode.lower(), mode)
     if name in XCL_TERMS:  # identified by name, as the format does
@@ -602,8 +610,9 @@ def _import_formula(
     try:
         return formula_from_iscwsa(text, variables)
     except Untranslatable as exc:
+        shown = text if len(text) <= 120 else text[:117] + "..."
         raise InputError(
-            f"formula {text!r} cannot be read: {exc}", source, field=f"{term}.{field}"
+            f"formula {shown!r} cannot be read: {exc}", source, field=f"{term}.{field}"
         ) from None
 
 
@@ -640,12 +649,15 @@ def model_dict_from_iscwsa(data: Mapping[str, Any], source: str) -> dict[str, An
     block = data.get("parameters") or {}
     if "inclination_limits_deg" in tagged:
         out["inclination_limits_deg"] = [
-            float(v) for v in tagged["inclination_limits_deg"].split(",")
+            _tag_number(v, "inclination_limits_deg", source)
+            for v in tagged["inclination_limits_deg"].split(",")
         ]
     elif "inc_min" in block or "inc_max" in block:
         out["inclination_limits_deg"] = [block.get("inc_min", 0), block.get("inc_max", 180)]
     if "vertical_inc_limit_deg" in tagged:
-        out["vertical_inc_limit_deg"] = float(tagged["vertical_inc_limit_deg"])
+        out["vertical_inc_limit_deg"] = _tag_number(
+            tagged["vertical_inc_limit_deg"], "vertical_inc_limit_deg", source
+        )
     return out
 
 
