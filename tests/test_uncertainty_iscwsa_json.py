@@ -214,11 +214,25 @@ def welleng_rules(survey, model, vertical_station_one_rev4: bool):
     e, estar = survey_error_vectors(survey, welleng_model, SITE, mincurve_tvd(survey), FIELD)
     md = survey.md_m
     if md[0] == 0.0:
-        down = np.array([0.0, 0.0, 1.0])
+        inc, azi = np.radians(survey.inc_deg[0]), np.radians(survey.azi_deg[0])
+        tangent = np.array([np.sin(inc) * np.cos(azi), np.sin(inc) * np.sin(azi), np.cos(inc)])
+        surface = {
+            **model.parameters,
+            "md": 0.0,
+            "tvd": 0.0,
+            "md_prev": 0.0,
+            "inc": inc,
+            "azi": azi,
+            "inc_prev": inc,
+            "azi_prev": azi,
+            "latitude": np.radians(60.0),
+            "gravity": 9.80665,
+            "earth_rate": 7.292115e-5 * 3600.0,
+        }
         for t, term in enumerate(model.terms):
             if not term.depth.is_zero:
-                weight = term.depth({"md": np.zeros(1), "tvd": np.zeros(1)})
-                estar[:, t, 0] = term.magnitude * np.asarray(weight).ravel()[0] * down
+                weight = float(np.asarray(term.depth(surface)).ravel()[0])
+                estar[:, t, 0] = term.magnitude * weight * tangent
     if abs(survey.inc_deg[1]) < model.vertical_inc_limit_deg:
         d1, d2 = md[1] - md[0], md[2] - md[1]
         own = d1 if model.tie_on == "rev5" else d1 / 2
@@ -400,19 +414,19 @@ def test_translated_formulas_evaluate_alike_in_welleng():
 
 def test_import_of_wellengs_gyro_ns_file_matches_welleng():
     """welleng's own GYRO-NS.json (generated from the OWSG sheet; not schema-valid: unit
-    "-", an XCLTortuosity parameter) read by boretrace and by welleng, bench well from MD
-    15 m, every term at every station. welleng's rule below surface is the Rev4 one
-    (station 1 is 0.3° off vertical), so the import, framework ISCWSA Rev5, is compared
-    with the rev4 rule."""
+    "-", an XCLTortuosity parameter) read by boretrace and by welleng, every term at every
+    station, on the bench well with a surface station in front (so station 1, at 15 m,
+    is vertical) and the tie-on header. Framework ISCWSA Rev5: the rev5 rule, as
+    welleng's at a surface station."""
     path = WELLENG_ERRORS / "iscwsa_json" / "owsg_a" / "GYRO-NS.json"
     model = read_model_file(path)
     assert model.tie_on == "rev5" and len(model) == 18
     assert model.parameters["NoiseReductionFactor"] == 1.0
-    survey = bench()
-    site = Site(52.0, 0.0, 9.80665)
-    theirs = welleng_survey(survey, json.loads(path.read_text()), latitude=52.0)
-    # welleng puts the first station at TVD 0 whatever its MD (docs/uncertainty.md)
-    ours = position_covariance(survey, replace(model, tie_on="rev4"), site, tvd_m=theirs.tvd)
+    md, inc, azi = (np.r_[0.0, v] for v in bench_well())
+    survey = make_survey("bench", md, inc, azi, np.arange(len(md)) + 2, north_reference="true")
+    document = json.loads(path.read_text())
+    theirs = welleng_survey(survey, document, tie_on_header=True, latitude=52.0)
+    ours = position_covariance(survey, model, Site(52.0, 0.0, 9.80665))
     for k, name in enumerate(ours.names):
         ref = theirs.err.errors.errors[name].cov_NEV
         assert relative(full_matrix(ours.per_term[k]), ref) < 1e-10, name
@@ -588,3 +602,15 @@ def test_cli_refuses_with_exit_2_and_writes_nothing(tmp_path):
     assert not (tmp_path / "m.yaml").exists()
     out = cli("error-model", "import", bad, "-o", bad, code=2)  # the input is not replaced
     assert bad.read_text() == '{"metadata": {}, "terms": [}'
+
+
+def test_an_edited_export_reads_the_edited_value(tmp_path):
+    """A magnitude changed in the file after export is read as the file says (the tag
+    with the original unit then no longer applies)."""
+    document = export_document(load_model("boretrace-fog"))
+    term = next(t for t in document["terms"] if t["name"] == "ABXY-TI1")
+    term["value"] = 0.001
+    path = tmp_path / "edited.json"
+    path.write_text(json.dumps(document))
+    edited = next(t for t in read_model_file(path).terms if t.name == "ABXY-TI1")
+    assert (edited.unit, edited.magnitude) == ("m/s2", 0.001)
