@@ -245,12 +245,14 @@ def welleng_rules(survey, model, vertical_station_one_rev4: bool):
     return total, per_term
 
 
-def test_welleng_computes_the_fog_export_as_boretrace_does(iscwsa1):
-    """boretrace-fog on well ISCWSA #1: welleng's interpreter from the exported file
-    against boretrace. Where the two differ, boretrace with welleng's rules
-    (:func:`welleng_rules`) gives welleng's result to 1e-12 at every station, term by
-    term and in total; every other term agrees as it stands."""
-    model = load_model("boretrace-fog")
+@pytest.mark.parametrize("name", ["boretrace-fog", "iscwsa-mwd-rev4"])
+def test_welleng_computes_a_rev4_export_with_its_own_rules(iscwsa1, name):
+    """boretrace-fog (and, alike, iscwsa-mwd-rev4) on well ISCWSA #1: welleng's
+    interpreter from the exported file against boretrace. Where the two differ,
+    boretrace with welleng's rules (:func:`welleng_rules`) gives welleng's result to
+    1e-12 at every station, term by term and in total; every other term agrees as it
+    stands."""
+    model = load_model(name)
     document = export_document(model)
     ours = position_covariance(iscwsa1, model, SITE, FIELD)
     theirs = welleng_survey(iscwsa1, document)
@@ -271,7 +273,8 @@ def test_welleng_computes_the_fog_export_as_boretrace_does(iscwsa1):
     # and with the tie-on header and the model's own tortuosity only the vertical
     # station-1 rule remains
     tied = copy.deepcopy(document)
-    tied["parameters"]["XCLTortuosity"] = model.parameters["xcl_tortuosity"]  # welleng's extension
+    if "xcl_tortuosity" in model.parameters:  # welleng's extension of the schema
+        tied["parameters"]["XCLTortuosity"] = model.parameters["xcl_tortuosity"]
     theirs = welleng_survey(iscwsa1, tied, tie_on_header=True)
     for k, name in enumerate(ours.names):
         ref = theirs.err.errors.errors[name].cov_NEV
