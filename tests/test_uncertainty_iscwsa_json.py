@@ -79,8 +79,12 @@ def welleng_survey(survey, model, tie_on_header: bool = False, latitude: float =
     ``tie_on_header`` the header says the first station is a tie-on that carries no
     error, with the first-station allowance of the model's framework."""
     options = {}
-    if tie_on_header:
-        rev5 = model["metadata"].get("framework") == "ISCWSA Rev5"
+    if tie_on_header:  # the allowance as welleng decides it for a surface station
+        meta = model["metadata"]
+        revision = meta.get("revision_number")
+        rev5 = str(meta.get("framework", "")).lower().startswith("iscwsa") and (
+            revision is None or revision >= 5
+        )
         options = {"tie_on": True, "first_station_allowance": rev5}
     header = we.survey.SurveyHeader(
         latitude=latitude,
@@ -198,19 +202,23 @@ def mincurve_tvd(survey):
     return pos[:, 2]
 
 
-def welleng_rules(survey, model, vertical_station_one_rev4: bool):
+def welleng_rules(
+    survey, model, vertical_station_one_rev4: bool, tortuosity: float = XCL_TORTUOSITY_DEFAULT
+):
     """boretrace's per-term and total covariance with welleng's three rules where they
     differ from boretrace's (docs/uncertainty.md, *ISCWSA error-model JSON*):
 
     - DRFR-like terms (a depth weight at MD 0) carry their depth error at a surface
       station;
-    - XCLA/XCLH use welleng's tortuosity 0.000572615 rad/m (a schema-valid file has no
-      place for the model's own);
+    - XCLA/XCLH use welleng's ``tortuosity``: its default 0.000572615 rad/m where the file
+      has no ``XCLTortuosity`` (a schema-valid file has no place for the model's own);
     - a vertical station 1 of a singular-form term carries e* over ΔD₁ (Rev5, eq. 34,
       unless the model's name ends in "rev4") and e over ΔD₁ + ½ΔD₂ (eq. 33, always).
     """
-    tortuosity = {**model.parameters, "xcl_tortuosity": XCL_TORTUOSITY_DEFAULT}
-    welleng_model = replace(model, parameters=tortuosity)
+    if "xcl_tortuosity" in model.parameters:
+        parameters = {**model.parameters, "xcl_tortuosity": tortuosity}
+        model = replace(model, parameters=parameters)
+    welleng_model = model
     e, estar = survey_error_vectors(survey, welleng_model, SITE, mincurve_tvd(survey), FIELD)
     md = survey.md_m
     if md[0] == 0.0:
@@ -617,3 +625,37 @@ def test_an_edited_export_reads_the_edited_value(tmp_path):
     path.write_text(json.dumps(document))
     edited = next(t for t in read_model_file(path).terms if t.name == "ABXY-TI1")
     assert (edited.unit, edited.magnitude) == ("m/s2", 0.001)
+
+
+def test_every_model_welleng_ships_imports_or_is_refused_by_name(iscwsa1):
+    """All of welleng's shipped ISCWSA JSON models (OWSG sets A and B, 101 files): each
+    either imports and then gives, on well ISCWSA #1 (up to the model's inclination
+    limit), welleng's own result from the same file to 1e-12 once boretrace applies
+    welleng's rules (:func:`welleng_rules`), or is refused naming the term and the
+    continuous-gyro recurrence variable it reads."""
+    files = sorted((WELLENG_ERRORS / "iscwsa_json").rglob("*.json"))
+    refused, compared = [], 0
+    for path in files:
+        try:
+            model = read_model_file(path)
+        except InputError as exc:
+            assert "_Gyro_Drift" in str(exc) and exc.field.endswith("azimuth_formula"), str(exc)
+            refused.append(path.name)
+            continue
+        lo, hi = model.inclination_limits_deg
+        inside = (iscwsa1.inc_deg >= lo) & (iscwsa1.inc_deg < hi)
+        n = len(inside) if inside.all() else int(np.argmin(inside))
+        survey = make_survey(
+            "ISCWSA#1", iscwsa1.md_m[:n], iscwsa1.inc_deg[:n], iscwsa1.azi_deg[:n],
+            np.arange(n) + 2, north_reference="true",
+        )  # fmt: skip
+        document = json.loads(path.read_text())
+        theirs = welleng_survey(survey, document)
+        tortuosity = document["parameters"].get("XCLTortuosity", XCL_TORTUOSITY_DEFAULT)
+        total, per_term = welleng_rules(survey, model, False, tortuosity)
+        for k, term in enumerate(model.terms):
+            ref = theirs.err.errors.errors[term.name].cov_NEV
+            assert relative(full_matrix(per_term[k]), ref) < 1e-12, (path.name, term.name)
+        assert relative(full_matrix(total), theirs.cov_nev) < 1e-12, path.name
+        compared += n > 10
+    assert len(files) == 101 and len(refused) == 6 and compared == 95
