@@ -210,13 +210,17 @@ def read_model_file(path: str | Path) -> ToolModel:
     """Read and check a tool-model file (YAML, or JSON by its ``.json`` suffix: the
     boretrace format or an ISCWSA error-model JSON document, :mod:`.iscwsa_json`)."""
     path = Path(path)
-    data = _read_document(path)
-    if path.suffix.lower() == ".json":
-        from .iscwsa_json import is_iscwsa_document, model_dict_from_iscwsa
+    return model_from_document(_read_document(path), str(path))
 
-        if is_iscwsa_document(data):
-            data = model_dict_from_iscwsa(data, str(path))
-    return model_from_dict(data, str(path))
+
+def model_from_document(data: Any, source: str) -> ToolModel:
+    """A parsed model document, boretrace's or ISCWSA error-model JSON (recognised by
+    its ``metadata``), checked and compiled."""
+    from .iscwsa_json import is_iscwsa_document, model_dict_from_iscwsa
+
+    if is_iscwsa_document(data):
+        data = model_dict_from_iscwsa(data, source)
+    return model_from_dict(data, source)
 
 
 @functools.cache
