@@ -254,9 +254,10 @@ def welleng_rules(
 
 
 @pytest.mark.parametrize("name", ["boretrace-fog", "iscwsa-mwd-rev4"])
-def test_welleng_computes_a_rev4_export_with_its_own_rules(iscwsa1, name):
+def test_welleng_computes_the_export_under_its_own_rules(iscwsa1, name):
     """boretrace-fog (and, alike, iscwsa-mwd-rev4) on well ISCWSA #1: welleng's
-    interpreter from the exported file against boretrace. Where the two differ,
+    interpreter from the exported file against boretrace, whatever the model's terms and
+    first-station rule. Where the two differ,
     boretrace with welleng's rules (:func:`welleng_rules`) gives welleng's result to
     1e-12 at every station, term by term and in total; every other term agrees as it
     stands."""
