@@ -102,7 +102,11 @@ def job_init(
         datum_elevation,
         accept_failed_calibration=accept_failed,
     )
-    click.echo(f"created job {job_dir} for well {well}; wrote job.json and cal/cal.json")
+    models = sorted(p.name for p in (job_dir / "cal").glob("boretrace-fog-*.yaml"))
+    click.echo(
+        f"created job {job_dir} for well {well}; wrote job.json, cal/cal.json and the probe's "
+        f"error model {', '.join(f'cal/{m}' for m in models)} (process uses it by default)"
+    )
 
 
 @job.command("add-depth")
@@ -168,7 +172,7 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     default=None,
     help="Another cal.json (default: the job's cal/cal.json).",
 )
-@model_option(default="boretrace-fog")
+@model_option(default="calibration", own="the probe's own model, from the calibration")
 @vs_azimuth_option("from true north")
 @click.option(
     "--depth",

@@ -81,6 +81,7 @@ _MODEL_KEYS = {
     "inclination_limits_deg",
     "tie_on",
     "terms",
+    "provenance",  # free-form: where the magnitudes come from (a tool's calibration)
 }
 _TERM_KEYS = {
     "name",
@@ -207,9 +208,20 @@ def _read_document(path: Path) -> Any:
 
 
 def read_model_file(path: str | Path) -> ToolModel:
-    """Read and check a tool-model file (YAML, or JSON by its ``.json`` suffix)."""
+    """Read and check a tool-model file (YAML, or JSON by its ``.json`` suffix: the
+    boretrace format or an ISCWSA error-model JSON document, :mod:`.iscwsa_json`)."""
     path = Path(path)
-    return model_from_dict(_read_document(path), str(path))
+    return model_from_document(_read_document(path), str(path))
+
+
+def model_from_document(data: Any, source: str) -> ToolModel:
+    """A parsed model document, boretrace's or ISCWSA error-model JSON (recognised by
+    its ``metadata``), checked and compiled."""
+    from .iscwsa_json import is_iscwsa_document, model_dict_from_iscwsa
+
+    if is_iscwsa_document(data):
+        data = model_dict_from_iscwsa(data, source)
+    return model_from_dict(data, source)
 
 
 @functools.cache
