@@ -248,10 +248,22 @@ def test_a_field_exports_and_imports_whole(db, db_jobs, db_url, tmp_path):
     result = field.import_field(other, json.loads(path.read_text()), "carl", str(path))
     assert result["runs"] == 3 and result["programs"] == 3
     again = field.export_field(other)
-    for key in ("site", "wells", "wellbores", "runs", "programs"):
+    for key in ("site", "wells", "wellbores", "programs"):
         assert again[key] == doc[key], key
-    assert again["history"][:-1] == doc["history"]
-    assert again["history"][-1]["action"] == "import"
+    # the approvals made elsewhere are kept as such, not as approvals of this database
+    local = {"status", "elsewhere", *field.WORKFLOW_KEYS}
+    for before, after in zip(doc["runs"], again["runs"], strict=True):
+        assert {k: v for k, v in after.items() if k not in local} == {
+            k: v for k, v in before.items() if k not in local
+        }
+        assert after["status"] == "imported" and after["decided_by"] is None
+        assert after["elsewhere"]["approved_by"] == "bob"
+    assert [e["action"] for e in again["history"][-7:]] == ["import run"] * 3 + [
+        "import program"
+    ] * 3 + ["import"]
+    assert [{k: v for k, v in e.items() if k != "db_user"} for e in again["history"][:-7]] == [
+        {k: v for k, v in e.items() if k != "db_user"} for e in doc["history"]
+    ]
     np.testing.assert_allclose(definitive_of(other, WELL).cov, definitive_of(db, WELL).cov)
     with pytest.raises(DbError, match="site field is already in the database"):
         field.import_field(other, doc, "carl", str(path))

@@ -49,7 +49,10 @@ def backup(db: Database, out: str | Path) -> Backup:
 
 
 def _sqlite(db: Database, out: Path) -> Backup:
-    source = Path(db.url.removeprefix("sqlite:///"))
+    return _sqlite_file(Path(db.url.removeprefix("sqlite:///")), out)
+
+
+def _sqlite_file(source: Path, out: Path) -> Backup:
     if out.resolve() == source.resolve():
         raise DbError("the backup must not replace the database itself", out)
     part = out.with_name(f".{out.name}.part")
@@ -72,6 +75,21 @@ def _sqlite(db: Database, out: Path) -> Backup:
     return Backup(out, "sqlite-backup-api", runs, events)
 
 
+def backup_url(url: str, out: Path) -> Backup:
+    """Back up the database at ``url`` whatever its schema revision (before a migration):
+    the SQLite backup API, or pg_dump (needed here: the field JSON needs the newest
+    schema)."""
+    if url.startswith("sqlite"):
+        return _sqlite_file(Path(url.removeprefix("sqlite:///")), Path(out))
+    if pg_dump_path() is None:
+        raise DbError(
+            "no pg_dump to back the database up before the upgrade: install "
+            "postgresql-client (or give --no-backup); nothing was changed",
+            shown(url),
+        )
+    return _postgres_url(url, Path(out))
+
+
 def pg_dump_path() -> Path | None:
     """pg_dump on the PATH, else the newest of Debian's server packages, or None."""
     found = shutil.which("pg_dump")
@@ -84,10 +102,14 @@ def pg_dump_path() -> Path | None:
 
 
 def _postgres(db: Database, out: Path) -> Backup:
-    dump = pg_dump_path()
-    if dump is None:
+    if pg_dump_path() is None:
         return _field_json(db, out)
-    url = make_url(db.url).set(drivername="postgresql")
+    return _postgres_url(db.url, out)
+
+
+def _postgres_url(db_url: str, out: Path) -> Backup:
+    dump = pg_dump_path()
+    url = make_url(db_url).set(drivername="postgresql")
     env = dict(os.environ)
     if url.password:
         env["PGPASSWORD"] = str(url.password)
@@ -103,7 +125,7 @@ def _postgres(db: Database, out: Path) -> Backup:
         )
         if done.returncode != 0:
             last = (done.stderr.strip().splitlines() or ["no message"])[-1]
-            raise DbError(f"pg_dump failed ({last}); nothing was kept", shown(db.url))
+            raise DbError(f"pg_dump failed ({last}); nothing was kept", shown(db_url))
         os.replace(part, out)
     finally:
         part.unlink(missing_ok=True)

@@ -7,8 +7,9 @@ and migrations, and transactions that turn every fault into one clear error.
 - ``postgresql://user@host:port/name`` (or ``postgres://``): PostgreSQL through psycopg 3.
 
 The schema is built and upgraded by the Alembic migrations in ``db/migrations`` (run from
-here, no ``alembic.ini``). Opening a database whose schema revision this software does
-not know (made by a newer boretrace) is refused; an older one is upgraded.
+here, no ``alembic.ini``), only by ``db init`` and ``db upgrade`` (:func:`migrate`: a
+backup first, under a lock). Every other command refuses an older schema, naming the
+command to run, and a newer one (made by a newer boretrace).
 """
 
 from __future__ import annotations
@@ -16,9 +17,12 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 
 from sqlalchemy import Engine, create_engine, event, inspect
+from sqlalchemy import text as sa_text
 from sqlalchemy.engine import make_url
 from sqlalchemy.exc import DBAPIError, IntegrityError, OperationalError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
@@ -160,21 +164,50 @@ def _first_line(exc: SQLAlchemyError) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def current_revision(engine: Engine) -> str | None:
-    """The schema revision stored in the database (None: no boretrace schema)."""
+def current_revision(bind) -> str | None:
+    """The schema revision stored in the database (None: no boretrace schema); ``bind``
+    an engine or an open connection."""
     from alembic.runtime.migration import MigrationContext
 
-    with engine.connect() as conn:
-        return MigrationContext.configure(conn).get_current_revision()
+    if isinstance(bind, Engine):
+        with bind.connect() as conn:
+            return MigrationContext.configure(conn).get_current_revision()
+    return MigrationContext.configure(bind).get_current_revision()
+
+
+def _check_revision(bind, where: str, create: bool) -> str | None:
+    """The stored revision, after refusing what is not a boretrace database (or is one
+    of a newer boretrace)."""
+    revision = current_revision(bind)
+    if revision is None:
+        tables = inspect(bind).get_table_names()
+        if tables and VERSION_TABLE not in tables:
+            raise DbError(
+                f"not a boretrace database (it has tables: {', '.join(sorted(tables)[:5])})",
+                where,
+            )
+        if not create:
+            raise DbError("no boretrace schema here: run `boretrace db init`", where)
+    elif not _known(revision):
+        raise DbError(
+            f"the database's schema revision {revision} is newer than this boretrace "
+            f"knows (up to {head_revision()}): use a newer boretrace; nothing was changed",
+            where,
+        )
+    return revision
 
 
 def open_database(text: str | Path | None, create: bool = False) -> Database:
-    """Open ``--db``: with ``create`` (``db init``) build the schema in an empty database;
-    otherwise it must be a boretrace database. A newer schema is refused, an older one
-    upgraded. Faults are :class:`DbError`."""
+    """Open ``--db``. With ``create`` (``db init``) build the schema in an empty database
+    or upgrade an older one (:func:`migrate`: backup first, under a lock); otherwise it
+    must be a boretrace database at this software's schema revision: an older one is
+    refused with the command to run (``db upgrade``), a newer one too. Faults are
+    :class:`DbError`."""
     url = database_url(text)
     where = shown(url)
-    if url.startswith("sqlite:///") and not create:
+    if create:
+        migrate(url)
+    elif url.startswith("sqlite:///"):
         path = Path(url.removeprefix("sqlite:///"))
         if not path.exists():
             raise DbError(
@@ -182,24 +215,14 @@ def open_database(text: str | Path | None, create: bool = False) -> Database:
             )
     engine = make_engine(url)
     try:
-        revision = current_revision(engine)
-        if revision is None:
-            tables = inspect(engine).get_table_names()
-            if tables and VERSION_TABLE not in tables:
-                raise DbError(
-                    f"not a boretrace database (it has tables: {', '.join(sorted(tables)[:5])})",
-                    where,
-                )
-            if not create:
-                raise DbError("no boretrace schema here: run `boretrace db init`", where)
-        elif not _known(revision):
+        revision = _check_revision(engine, where, create)
+        if revision != head_revision():
             raise DbError(
-                f"the database's schema revision {revision} is newer than this boretrace "
-                f"knows (up to {head_revision()}): use a newer boretrace; nothing was changed",
+                f"the database's schema is revision {revision}, this boretrace needs "
+                f"{head_revision()}: run `boretrace db upgrade` (it backs the database up "
+                "first); nothing was changed",
                 where,
             )
-        if revision != head_revision():
-            upgrade(engine)
     except DbError:
         engine.dispose()
         raise
@@ -209,8 +232,110 @@ def open_database(text: str | Path | None, create: bool = False) -> Database:
     return Database(url, engine)
 
 
+MIGRATION_LOCK = 0x626F72657472  # the PostgreSQL advisory lock of migrations ("boretr")
+
+
+@dataclass(frozen=True)
+class Migration:
+    """What :func:`migrate` did: the revisions before and after (None before: a new
+    schema) and the backup made first (None: nothing to back up, or nothing to do)."""
+
+    before: str | None
+    after: str
+    backup: Path | None
+
+
+def _migration_engine(url: str) -> Engine:
+    """An engine for migrations: on SQLite foreign keys off (a table rebuild must not
+    cascade) and transactions begun with BEGIN IMMEDIATE (the file's write lock first,
+    so two migrations wait for each other instead of both starting)."""
+    if not url.startswith("sqlite"):
+        return make_engine(url)
+    engine = create_engine(url, connect_args={"timeout": 30, "isolation_level": None})
+
+    @event.listens_for(engine, "connect")
+    def _no_foreign_keys(dbapi_connection, _record) -> None:
+        dbapi_connection.execute("PRAGMA foreign_keys=OFF")
+
+    @event.listens_for(engine, "begin")
+    def _immediate(conn) -> None:
+        conn.exec_driver_sql("BEGIN IMMEDIATE")
+
+    return engine
+
+
+def migrate(
+    text: str | Path | None,
+    backup_to: Path | None = None,
+    backup: bool = True,
+    app_role: str | None = None,
+) -> Migration:
+    """Build or upgrade the schema to the newest revision (``db init``, ``db upgrade``),
+    in one transaction under a lock (SQLite: BEGIN IMMEDIATE; PostgreSQL: an advisory
+    lock), after backing up a database that has a schema (``backup_to``, default beside
+    an SQLite file, in the current folder for PostgreSQL). Several at once: one migrates,
+    the others then find nothing to do. On PostgreSQL ``app_role`` is given the
+    application's rights afterwards (db/rules.py)."""
+    from alembic import command
+
+    url = database_url(text)
+    where = shown(url)
+    engine = _migration_engine(url)
+    head = head_revision()
+    try:
+        with engine.begin() as conn:
+            if conn.dialect.name == "postgresql":
+                conn.execute(sa_text("SELECT pg_advisory_xact_lock(:k)"), {"k": MIGRATION_LOCK})
+            before = _check_revision(conn, where, True)
+            saved = None
+            if before != head:
+                if before is not None and backup:
+                    saved = _backup_before(url, before, backup_to)
+                command.upgrade(alembic_config(conn), "head")
+                if conn.dialect.name == "sqlite":
+                    broken = conn.exec_driver_sql("PRAGMA foreign_key_check").fetchall()
+                    if broken:
+                        raise DbError(
+                            f"the upgrade would break {len(broken)} references "
+                            f"(first: table {broken[0][0]}); nothing was changed",
+                            where,
+                        )
+            if app_role is not None:
+                if conn.dialect.name != "postgresql":
+                    raise DbError("--app-role is for PostgreSQL", "--app-role")
+                from .rules import grant_app_role
+
+                grant_app_role(conn, app_role)
+    except DbError:
+        raise
+    except SQLAlchemyError as exc:
+        raise DbError(
+            f"the schema upgrade failed ({_first_line(exc)}); the database is as it was",
+            where,
+        ) from None
+    finally:
+        engine.dispose()
+    return Migration(before, head, saved)
+
+
+def _backup_before(url: str, revision: str, out: Path | None) -> Path:
+    """A copy of the database before migrating it from ``revision`` (db/backup.py)."""
+    from .backup import backup_url
+
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+    if out is None:
+        if url.startswith("sqlite:///"):
+            path = Path(url.removeprefix("sqlite:///"))
+            out = path.with_name(f"{path.name}.rev{revision}-{stamp}.bak")
+        else:
+            name = make_url(url).database or "database"
+            out = Path.cwd() / f"{name}.rev{revision}-{stamp}.dump"
+    return backup_url(url, out).path
+
+
 def upgrade(engine: Engine, revision: str = "head") -> None:
-    """Run the migrations up to ``revision``, in one transaction."""
+    """Run the migrations up to ``revision`` in one transaction, without lock or backup
+    (the tests build older schemas with it; people use :func:`migrate`)."""
     from alembic import command
 
     with engine.begin() as conn:

@@ -1,15 +1,29 @@
 """Export and import of a whole field (one site): JSON following ``field.schema.json``.
 
 The export names rows by their natural keys (site, well and wellbore names, run uids),
-never by the database's row numbers, so it reads into any database: ``import_field``
-checks the document against the schema and against what the database already holds
-(the site, a wellbore or a run already there is refused), then writes everything in one
-transaction (all or nothing), history included, and adds an ``import`` event.
+never by the database's row numbers, so it reads into any database. ``import_field``
+trusts nothing the file says that the workflow would not accept:
+
+- the document is checked against the schema (the stations, most of a field's bulk, by
+  numpy rather than JSON Schema: the same rules, fast), names as everywhere else;
+- every run's stations must match its ``stations_sha256``, and be a survey;
+- an approval made elsewhere is kept only as status ``imported`` ("imported, approved
+  elsewhere by X"; a self-approval by the file's own account is refused); any other
+  run comes in as a draft, its status elsewhere noted;
+- programs are checked by the code of ``db program`` (db/program.py), and a wellbore's
+  ``definitive_revision`` must name one of them;
+- history is accepted only for the site, wells and wellbores the file creates;
+- parent and supersedes cycles are refused.
+
+Everything is written in one transaction (all or nothing), with an ``import run`` event
+per run, an ``import program`` event per program and an ``import`` event.
 """
 
 from __future__ import annotations
 
+import copy
 import json
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -17,13 +31,15 @@ import numpy as np
 from sqlalchemy import or_, select
 
 from .. import __version__
+from .digests import stations_sha256
 from .engine import Database, head_revision
 from .errors import DbError
-from .history import ensure_user, event_dict, now_text, record
-from .runs import insert_stations, station_arrays
-from .schema import Event, Program, ProgramLeg, Run, Site, Well, Wellbore
+from .history import check_name, ensure_user, event_dict, now_text, record
+from .program import LegSpec, check_program, write_program
+from .runs import insert_stations, station_arrays, station_problem
+from .schema import FINAL_STATUSES, Event, Program, Run, Site, Well, Wellbore
 
-FORMAT, VERSION = "boretrace-field", 1
+FORMAT, VERSION = "boretrace-field", 2
 SCHEMA_FILE = Path(__file__).with_name("field.schema.json")
 SITE_KEYS = ("name", "latitude_deg", "longitude_deg", "height_m", "crs", "north_reference",
              "gravity_m_s2", "magnetic_dip_deg", "magnetic_declination_deg",
@@ -33,7 +49,8 @@ RUN_KEYS = ("uid", "source", "job_run_id", "job_path", "tool_serial", "calibrati
             "inputs_digest", "results_digest", "qc", "audit_log", "manifest", "processed_at",
             "md_top_m", "md_bottom_m", "station_count", "status", "added_by", "added_at",
             "submitted_by", "submitted_at", "decided_by", "decided_at",
-            "decision_comment")  # fmt: skip
+            "decision_comment", "stations_sha256", "elsewhere")  # fmt: skip
+WORKFLOW_KEYS = ("submitted_by", "submitted_at", "decided_by", "decided_at", "decision_comment")
 LEG_KEYS = ("md_from_m", "md_to_m", "tie_md_m", "tie_inc_deg", "tie_azi_deg")
 
 
@@ -132,28 +149,125 @@ def write_field(doc: dict[str, Any], path: Path) -> None:
 
 
 def check_document(doc: Any, source: str) -> None:
-    """Check a field document against the schema: DbError naming the first bad place."""
+    """Check a field document against the schema: DbError naming the first bad place.
+    The stations are checked by numpy (:func:`_check_stations_of`), the rest by JSON
+    Schema."""
     import jsonschema
 
     if (
         isinstance(doc, dict)
         and doc.get("format") == FORMAT
         and isinstance(doc.get("version"), int)
-        and doc["version"] > VERSION
     ):
-        raise DbError(
-            f"a field export of version {doc['version']}, newer than this boretrace reads "
-            f"({VERSION}): use a newer boretrace",
-            source,
-            field="version",
-        )
-    schema = json.loads(SCHEMA_FILE.read_text(encoding="utf-8"))
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(doc), key=lambda e: list(e.absolute_path))
+        if doc["version"] > VERSION:
+            raise DbError(
+                f"a field export of version {doc['version']}, newer than this boretrace reads "
+                f"({VERSION}): use a newer boretrace",
+                source,
+                field="version",
+            )
+        if doc["version"] < VERSION:
+            raise DbError(
+                f"a field export of version {doc['version']}, without stations digests: "
+                "upgrade the database it came from (`boretrace db upgrade`) and export again",
+                source,
+                field="version",
+            )
+    errors = sorted(_validator().iter_errors(doc), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]
         where = "/".join(str(p) for p in err.absolute_path) or "(top)"
         raise DbError(f"not a valid field export: {err.message[:200]}", source, field=where)
+    for k, run in enumerate(doc["runs"]):
+        _check_stations_of(run["stations"], source, f"runs/{k}/stations")
+
+
+@lru_cache(maxsize=1)
+def _validator():
+    """The schema's validator with the stations' items left to numpy."""
+    import jsonschema
+
+    schema = json.loads(SCHEMA_FILE.read_text(encoding="utf-8"))
+    fast = copy.deepcopy(schema)
+    stations = fast["properties"]["runs"]["items"]["properties"]["stations"]
+    stations.pop("items", None)
+    return jsonschema.Draft202012Validator(fast)
+
+
+def _check_stations_of(rows: list, source: str, where: str) -> np.ndarray:
+    """The stations as an (n, 3) array: numbers (not booleans), 3 a row, a survey."""
+    try:
+        values = np.array(rows, dtype=float)
+    except (TypeError, ValueError):
+        values = None
+    if values is None or values.ndim != 2 or values.shape[1] != 3 or _has_non_numbers(rows):
+        k = next((j for j, r in enumerate(rows) if not _is_row(r)), 0)
+        raise DbError("a station is [MD m, inclination deg, azimuth deg]", source,
+                      field=f"{where}/{k}")  # fmt: skip
+    problem = station_problem(values[:, 0], values[:, 1], values[:, 2])
+    if problem is not None:
+        raise DbError(problem, source, field=where)
+    return values
+
+
+def _is_row(row: Any) -> bool:
+    return (
+        isinstance(row, list)
+        and len(row) == 3
+        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in row)
+    )
+
+
+def _has_non_numbers(rows: list) -> bool:
+    """True if a value is a boolean or a string numpy took for a number."""
+    return any(not _is_row(r) for r in rows) if len(rows) < 64 else not all(map(_is_row, rows))
+
+
+def _fail(source: str, where: str, message: str) -> DbError:
+    return DbError(message, source, field=where)
+
+
+def _order(names: list[str], parent_of: dict[str, str | None], what: str, source: str,
+           where: str) -> list[str]:  # fmt: skip
+    """``names`` with each one's parent before it; a cycle refused in one line."""
+    done: list[str] = []
+    seen: set[str] = set()
+    for name in names:
+        path: list[str] = []
+        node: str | None = name
+        while node is not None and node not in seen:
+            if node in path:
+                cycle = " → ".join([*path[path.index(node) :], node])
+                raise _fail(source, where, f"the {what} form a cycle: {cycle}")
+            path.append(node)
+            node = parent_of.get(node)
+        for node in reversed(path):
+            seen.add(node)
+            done.append(node)
+    return done
+
+
+def _elsewhere(r: dict[str, Any], source: str, where: str) -> tuple[str, dict[str, Any]]:
+    """The local status of an exported run and what happened to it elsewhere."""
+    before = r.get("elsewhere") or {}
+    if r["status"] == "imported":
+        if not before.get("approved_by"):
+            raise _fail(source, where, "an imported run names who approved it elsewhere")
+        return "imported", before
+    if r["status"] == "approved":
+        by, submitted = r.get("decided_by"), r.get("submitted_by")
+        if not by or not submitted:
+            raise _fail(source, where, "an approved run names its submitter and approver")
+        if by in (submitted, r["added_by"]):
+            raise _fail(
+                source, where,
+                f"approved by {by}, its own {'submitter' if by == submitted else 'author'}: "
+                "not an approval (four eyes)",
+            )  # fmt: skip
+        return "imported", {"approved_by": by, "approved_at": r.get("decided_at"),
+                            "submitted_by": submitted, "added_by": r["added_by"],
+                            "comment": r.get("decision_comment")}  # fmt: skip
+    return "draft", {"status": r["status"], **{k: r.get(k) for k in WORKFLOW_KEYS if r.get(k)}}
 
 
 def import_field(db: Database, doc: dict[str, Any], user: str, source: str) -> dict[str, int]:
@@ -161,149 +275,182 @@ def import_field(db: Database, doc: dict[str, Any], user: str, source: str) -> d
     check_document(doc, source)
     with db.transaction(f"import {source}") as session:
         ensure_user(session, user)
-        s = doc["site"]
-        if session.scalar(select(Site).where(Site.name == s["name"])) is not None:
-            raise DbError(f"site {s['name']} is already in the database", source, field="site")
-        site = Site(**{k: s.get(k) for k in SITE_KEYS})
-        site.created_at = site.created_at or now_text()
-        session.add(site)
-        wells: dict[str, Well] = {}
-        for w in doc["wells"]:
-            if w["name"] in wells:
-                raise DbError(f"well {w['name']} is listed twice", source, field="wells")
-            wells[w["name"]] = Well(
-                site=site,
-                name=w["name"],
-                slot_north_m=w["slot_north_m"],
-                slot_east_m=w["slot_east_m"],
-                created_at=w.get("created_at") or now_text(),
+        counts = _import(session, doc, user, source)
+        record(session, user, "import", "site", doc["site"]["name"], None,
+               {"file": source, "runs": counts["runs"], "wellbores": counts["wellbores"],
+                "exported": doc.get("exported"), "software": doc.get("software")})  # fmt: skip
+        return counts
+
+
+def _import(session, doc: dict[str, Any], user: str, source: str) -> dict[str, int]:
+    s = doc["site"]
+    if session.scalar(select(Site).where(Site.name == s["name"])) is not None:
+        raise _fail(source, "site", f"site {s['name']} is already in the database")
+    site = Site(**{k: s.get(k) for k in SITE_KEYS})
+    site.created_at = site.created_at or now_text()
+    session.add(site)
+    wells: dict[str, Well] = {}
+    for k, w in enumerate(doc["wells"]):
+        if w["name"] in wells:
+            raise _fail(source, f"wells/{k}", f"well {w['name']} is listed twice")
+        wells[w["name"]] = Well(site=site, name=w["name"], slot_north_m=w["slot_north_m"],
+                                slot_east_m=w["slot_east_m"],
+                                created_at=w.get("created_at") or now_text())  # fmt: skip
+        session.add(wells[w["name"]])
+    listed = {b["name"]: (k, b) for k, b in enumerate(doc["wellbores"])}
+    if len(listed) != len(doc["wellbores"]):
+        raise _fail(source, "wellbores", "a wellbore is listed twice")
+    for name, (k, b) in listed.items():
+        if b["well"] not in wells:
+            raise _fail(
+                source, f"wellbores/{k}", f"wellbore {name}: no well {b['well']} in the export"
             )
-            session.add(wells[w["name"]])
-        bores: dict[str, Wellbore] = {}
-        for b in doc["wellbores"]:
-            if b["well"] not in wells:
-                raise DbError(
-                    f"wellbore {b['name']}: no well {b['well']} in the export",
-                    source,
-                    field="wellbores",
-                )
-            if session.scalar(select(Wellbore).where(Wellbore.name == b["name"])) is not None:
-                raise DbError(
-                    f"wellbore {b['name']} is already in the database", source, field="wellbores"
-                )
-            bores[b["name"]] = Wellbore(
-                well=wells[b["well"]],
-                name=b["name"],
-                kickoff_md_m=b.get("kickoff_md_m"),
-                hole_diameter_m=b["hole_diameter_m"],
-                definitive_revision=b.get("definitive_revision"),
-                created_at=b.get("created_at") or now_text(),
-            )
-            session.add(bores[b["name"]])
-        for b in doc["wellbores"]:
-            if b.get("parent"):
-                if b["parent"] not in bores:
-                    raise DbError(
-                        f"wellbore {b['name']}: its parent {b['parent']} is not in the export",
-                        source,
-                        field="wellbores",
-                    )
-                bores[b["name"]].parent = bores[b["parent"]]
-        runs: dict[str, Run] = {}
-        for r in doc["runs"]:
-            if r["wellbore"] not in bores:
-                raise DbError(
-                    f"run {r['uid']}: no wellbore {r['wellbore']} in the export",
-                    source,
-                    field="runs",
-                )
-            if session.scalar(
-                select(Run).where(
-                    (Run.uid == r["uid"]) | (Run.results_digest == r["results_digest"])
-                )
-            ):
-                raise DbError(
-                    f"run {r['uid']} (results {r['results_digest'][:12]}…) is "
-                    "already in the database",
-                    source,
-                    field="runs",
-                )
-            run = Run(
-                **{k: r.get(k) for k in RUN_KEYS},
-                wellbore=bores[r["wellbore"]],
-            )
-            run.md_top_m = r.get("md_top_m", r["stations"][0][0])
-            run.md_bottom_m = r.get("md_bottom_m", r["stations"][-1][0])
-            run.station_count = len(r["stations"])
-            runs[r["uid"]] = run
-            session.add(run)
-        for r in doc["runs"]:
-            if r.get("supersedes"):
-                if r["supersedes"] not in runs:
-                    raise DbError(
-                        f"run {r['uid']} supersedes {r['supersedes']}, not in the export",
-                        source,
-                        field="runs",
-                    )
-                runs[r["uid"]].supersedes = runs[r["supersedes"]]
-        for p in doc["programs"]:
-            if p["wellbore"] not in bores:
-                raise DbError(
-                    f"program of {p['wellbore']}: no such wellbore in the export",
-                    source,
-                    field="programs",
-                )
-            legs = []
-            for k, g in enumerate(p["legs"]):
-                if g["run"] not in runs:
-                    raise DbError(
-                        f"program {p['wellbore']} revision {p['revision']}: run "
-                        f"{g['run']} is not in the export",
-                        source,
-                        field="programs",
-                    )
-                legs.append(
-                    ProgramLeg(position=k, run=runs[g["run"]], **{key: g[key] for key in LEG_KEYS})
-                )
-            session.add(
-                Program(
-                    wellbore=bores[p["wellbore"]],
-                    revision=p["revision"],
-                    created_by=p["created_by"],
-                    created_at=p["created_at"],
-                    comment=p.get("comment"),
-                    legs=legs,
-                )
-            )
-        session.flush()
-        for r in doc["runs"]:
-            md, inc, azi = zip(*r["stations"], strict=True) if r["stations"] else ((), (), ())
-            insert_stations(session, runs[r["uid"]].id, md, inc, azi)
-        for e in doc["history"]:
-            record(
-                session,
-                e["user"],
-                e["action"],
-                e["subject"],
-                e.get("key"),
-                e.get("wellbore"),
-                e["details"],
-                e["time"],
-            )
-        record(
-            session,
-            user,
-            "import",
-            "site",
-            site.name,
-            None,
-            {
-                "file": source,
-                "runs": len(runs),
-                "wellbores": len(bores),
-                "exported": doc.get("exported"),
-                "software": doc.get("software"),
-            },
+        if b.get("parent") and b["parent"] not in listed:
+            raise _fail(source, f"wellbores/{k}",
+                        f"wellbore {name}: its parent {b['parent']} is not in the export")  # fmt: skip
+        if session.scalar(select(Wellbore).where(Wellbore.name == name)) is not None:
+            raise _fail(source, f"wellbores/{k}", f"wellbore {name} is already in the database")
+    order = _order(list(listed), {n: b.get("parent") for n, (_, b) in listed.items()},
+                   "wellbores' parents", source, "wellbores")  # fmt: skip
+    bores: dict[str, Wellbore] = {}
+    for name in order:
+        _, b = listed[name]
+        bores[name] = Wellbore(well=wells[b["well"]], name=name, kickoff_md_m=b.get("kickoff_md_m"),
+                               hole_diameter_m=b["hole_diameter_m"],
+                               parent=bores[b["parent"]] if b.get("parent") else None,
+                               created_at=b.get("created_at") or now_text())  # fmt: skip
+        session.add(bores[name])
+    _import_history(session, doc, set(bores), set(wells), source)
+    runs = _import_runs(session, doc, bores, user, source)
+    session.flush()
+    programs = _import_programs(session, doc, order, listed, bores, runs, user, source)
+    return {"wells": len(wells), "wellbores": len(bores), "runs": len(runs),
+            "programs": programs, "events": len(doc["history"])}  # fmt: skip
+
+
+def _import_history(session, doc, bores: set[str], wells: set[str], source: str) -> None:
+    """The file's events, only those of the site, wells and wellbores it creates."""
+    site = doc["site"]["name"]
+    for k, e in enumerate(doc["history"]):
+        ours = (
+            e.get("wellbore") in bores
+            if e.get("wellbore") is not None
+            else (e["subject"] == "site" and e.get("key") == site)
+            or (e["subject"] == "well" and e.get("key") in wells)
         )
-        return {"wells": len(wells), "wellbores": len(bores), "runs": len(runs),
-                "programs": len(doc["programs"]), "events": len(doc["history"])}  # fmt: skip
+        if not ours:
+            raise _fail(
+                source, f"history/{k}",
+                f"event {e['action']!r} of {e.get('wellbore') or e.get('key')!r}: the file "
+                "brings history only for the site, wells and wellbores it creates",
+            )  # fmt: skip
+        record(session, e["user"], e["action"], e["subject"], e.get("key"), e.get("wellbore"),
+               e["details"], e["time"])  # fmt: skip
+
+
+def _import_runs(
+    session, doc, bores: dict[str, Wellbore], user: str, source: str
+) -> dict[str, Run]:
+    """The runs as drafts with their stations (digests checked), then their status."""
+    runs: dict[str, Run] = {}
+    status: dict[str, tuple[str, dict[str, Any]]] = {}
+    stations: dict[str, np.ndarray] = {}
+    digests: set[str] = set()
+    for k, r in enumerate(doc["runs"]):
+        where = f"runs/{k}"
+        if r["wellbore"] not in bores:
+            raise _fail(source, where, f"run {r['uid']}: no wellbore {r['wellbore']} in the export")
+        if r["uid"] in runs or r["results_digest"] in digests:
+            raise _fail(source, where, f"run {r['uid']} is listed twice")
+        values = np.array(r["stations"], dtype=float)
+        if stations_sha256(values[:, 0], values[:, 1], values[:, 2]) != r["stations_sha256"]:
+            raise _fail(source, f"{where}/stations",
+                        f"run {r['uid']}: its stations do not match its stations_sha256 (changed "
+                        "after the export)")  # fmt: skip
+        if session.scalar(
+            select(Run.id).where(
+                (Run.uid == r["uid"]) | (Run.results_digest == r["results_digest"])
+            )
+        ):
+            raise _fail(source, where,
+                        f"run {r['uid']} (results {r['results_digest'][:12]}…) is already in the "
+                        "database")  # fmt: skip
+        status[r["uid"]] = _elsewhere(r, source, where)
+        fields = {k2: r.get(k2) for k2 in RUN_KEYS if k2 not in WORKFLOW_KEYS}
+        run = Run(**fields, wellbore=bores[r["wellbore"]])
+        run.status, run.elsewhere = "draft", status[r["uid"]][1]
+        run.md_top_m, run.md_bottom_m = float(values[0, 0]), float(values[-1, 0])
+        run.station_count = len(values)
+        runs[r["uid"]] = run
+        stations[r["uid"]] = values
+        digests.add(r["results_digest"])
+        session.add(run)
+    by_uid = {r["uid"]: (k, r) for k, r in enumerate(doc["runs"])}
+    _order(list(by_uid), {u: r.get("supersedes") for u, (_, r) in by_uid.items()},
+           "runs' supersedes", source, "runs")  # fmt: skip
+    for uid, (k, r) in by_uid.items():
+        if r.get("supersedes"):
+            if r["supersedes"] not in runs:
+                raise _fail(source, f"runs/{k}",
+                            f"run {uid} supersedes {r['supersedes']}, not in the export")  # fmt: skip
+            if runs[r["supersedes"]].wellbore is not runs[uid].wellbore:
+                raise _fail(source, f"runs/{k}", f"run {uid} supersedes a run of another wellbore")
+            runs[uid].supersedes = runs[r["supersedes"]]
+    session.flush()
+    for uid, run in runs.items():
+        values = stations[uid]
+        insert_stations(session, run.id, values[:, 0], values[:, 1], values[:, 2])
+    for uid, run in runs.items():
+        run.status = status[uid][0]
+        record(session, user, "import run", "run", uid, run.wellbore.name,
+               {"run": run.id, "status": run.status, "elsewhere": run.elsewhere,
+                "stations_sha256": run.stations_sha256})  # fmt: skip
+    session.flush()
+    return runs
+
+
+def _import_programs(session, doc, order, listed, bores, runs, user: str, source: str) -> int:
+    """Each wellbore's programs, parents first, checked as ``db program`` checks them."""
+    by_bore: dict[str, list[tuple[int, dict[str, Any]]]] = {}
+    for k, p in enumerate(doc["programs"]):
+        if p["wellbore"] not in bores:
+            raise _fail(source, f"programs/{k}", f"program of {p['wellbore']}: no such wellbore "
+                        "in the export")  # fmt: skip
+        by_bore.setdefault(p["wellbore"], []).append((k, p))
+    for name in order:
+        k_bore, b = listed[name]
+        bore = bores[name]
+        programs = sorted(by_bore.get(name, []), key=lambda kp: kp[1]["revision"])
+        revisions = [p["revision"] for _, p in programs]
+        if len(set(revisions)) != len(revisions):
+            raise _fail(
+                source, f"wellbores/{k_bore}", f"{name}: a program revision is listed twice"
+            )
+        definitive = b.get("definitive_revision")
+        if definitive is not None and definitive not in revisions:
+            raise _fail(source, f"wellbores/{k_bore}/definitive_revision",
+                        f"{name}: definitive revision {definitive} names no program in the file")  # fmt: skip
+        for k, p in programs:
+            specs = []
+            for j, g in enumerate(p["legs"]):
+                if g["run"] not in runs:
+                    raise _fail(source, f"programs/{k}/legs/{j}",
+                                f"program {name} revision {p['revision']}: run {g['run']} is not "
+                                "in the export")  # fmt: skip
+                tie = (g["tie_md_m"], g["tie_inc_deg"], g["tie_azi_deg"])
+                specs.append(LegSpec(str(runs[g["run"]].id), g["md_from_m"], g["md_to_m"], tie))
+            try:
+                result = check_program(session, bore, specs, p["revision"] == definitive)
+            except DbError as exc:
+                raise _fail(
+                    source,
+                    f"programs/{k}",
+                    f"program {name} revision {p['revision']}: {exc.message}",
+                ) from None
+            write_program(session, bore, result, user, p.get("comment"), p["revision"],
+                          p["created_at"], "import program", p["created_by"],
+                          p["revision"] == definitive)  # fmt: skip
+        if definitive is not None:
+            bore.definitive_revision = definitive
+            session.flush()
+    return len(doc["programs"])

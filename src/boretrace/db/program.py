@@ -54,7 +54,7 @@ from .engine import Database
 from .errors import DbError
 from .history import ensure_user, now_text, record
 from .runs import find_run, find_wellbore, load_run_model, survey_of
-from .schema import Program, ProgramLeg, Run, Site, Wellbore
+from .schema import FINAL_STATUSES, Program, ProgramLeg, Run, Site, Wellbore
 from .workflow import superseded_by
 
 MD_TOL_M = 0.01
@@ -322,7 +322,11 @@ def _model_groups(legs: list[Leg]) -> list[list[int]]:
     return groups
 
 
-def _resolve(session: Session, bore: Wellbore, specs: list[LegSpec]) -> list[Leg]:
+def _resolve(
+    session: Session, bore: Wellbore, specs: list[LegSpec], current: bool = True
+) -> list[Leg]:
+    """The legs of ``specs``: final runs of ``bore`` (and, for a ``current`` program, none
+    superseded)."""
     legs = []
     start = 0.0 if bore.parent is None else float(bore.kickoff_md_m)
     for k, spec in enumerate(specs):
@@ -330,9 +334,9 @@ def _resolve(session: Session, bore: Wellbore, specs: list[LegSpec]) -> list[Leg
         label = f"leg {k + 1} (run {run.id})"
         if run.wellbore_id != bore.id:
             raise DbError(f"{label} is a run of {run.wellbore.name}, not of {bore.name}", "--leg")
-        if run.status != "approved":
+        if run.status not in FINAL_STATUSES:
             raise DbError(f"{label} is {run.status}: a program uses approved runs only", "--leg")
-        newer = superseded_by(session, run)
+        newer = superseded_by(session, run) if current else None
         if newer is not None:
             raise DbError(f"{label} is superseded by run {newer.id}: use that one", "--leg")
         a = spec.md_from_m if spec.md_from_m is not None else start
@@ -358,6 +362,79 @@ def _check_ties(specs: list[LegSpec], result: Definitive) -> None:
             )
 
 
+def check_program(
+    session: Session, bore: Wellbore, specs: list[LegSpec], current: bool = True
+) -> Definitive:
+    """The program ``specs`` of ``bore`` checked as ``db program`` checks it (runs,
+    ranges, coverage, tie-ons; ``current``: no superseded run) and stitched."""
+    result = stitch(session, bore, _resolve(session, bore, specs, current), bore.well.site)
+    _check_ties(specs, result)
+    return result
+
+
+def write_program(
+    session: Session,
+    bore: Wellbore,
+    result: Definitive,
+    user: str,
+    comment: str | None,
+    revision: int,
+    created_at: str | None = None,
+    action: str = "program",
+    created_by: str | None = None,
+    definitive: bool = True,
+) -> Program:
+    """Write a checked program as revision ``revision`` of ``bore`` (made by
+    ``created_by``, default ``user``), with its history event (``action`` by ``user``;
+    ``definitive``: it becomes the definitive survey)."""
+    program = Program(
+        wellbore_id=bore.id,
+        revision=revision,
+        created_by=created_by or user,
+        created_at=created_at or now_text(),
+        comment=comment,
+        legs=[
+            ProgramLeg(
+                position=k,
+                run_id=leg.run.id,
+                md_from_m=leg.md_from_m,
+                md_to_m=leg.md_to_m,
+                tie_md_m=leg.tie[0],
+                tie_inc_deg=leg.tie[1],
+                tie_azi_deg=leg.tie[2],
+            )
+            for k, leg in enumerate(result.legs)
+        ],
+    )
+    session.add(program)
+    session.flush()
+    record(
+        session,
+        user,
+        action,
+        "wellbore",
+        bore.name,
+        bore.name,
+        {
+            "revision": revision,
+            "comment": comment,
+            "definitive": definitive,
+            "created_by": created_by or user,
+            "legs": [
+                {
+                    "run": leg.run.id,
+                    "run_uid": leg.run.uid,
+                    "md_from_m": leg.md_from_m,
+                    "md_to_m": leg.md_to_m,
+                    "tie_on": list(leg.tie),
+                }
+                for leg in result.legs
+            ],
+        },
+    )
+    return program
+
+
 def set_program(
     db: Database, wellbore: str, specs: list[LegSpec], user: str, comment: str | None = None
 ) -> int:
@@ -366,57 +443,14 @@ def set_program(
     with db.transaction(f"program of {wellbore}") as session:
         ensure_user(session, user)
         bore = find_wellbore(session, wellbore)
-        legs = _resolve(session, bore, specs)
-        result = stitch(session, bore, legs, bore.well.site)
-        _check_ties(specs, result)
+        result = check_program(session, bore, specs)
         last = session.scalar(
             select(func.max(Program.revision)).where(Program.wellbore_id == bore.id)
         )
         revision = (last or 0) + 1
-        program = Program(
-            wellbore_id=bore.id,
-            revision=revision,
-            created_by=user,
-            created_at=now_text(),
-            comment=comment,
-            legs=[
-                ProgramLeg(
-                    position=k,
-                    run_id=leg.run.id,
-                    md_from_m=leg.md_from_m,
-                    md_to_m=leg.md_to_m,
-                    tie_md_m=leg.tie[0],
-                    tie_inc_deg=leg.tie[1],
-                    tie_azi_deg=leg.tie[2],
-                )
-                for k, leg in enumerate(result.legs)
-            ],
-        )
-        session.add(program)
+        write_program(session, bore, result, user, comment, revision)
         bore.definitive_revision = revision
         session.flush()
-        record(
-            session,
-            user,
-            "program",
-            "wellbore",
-            bore.name,
-            bore.name,
-            {
-                "revision": revision,
-                "comment": comment,
-                "legs": [
-                    {
-                        "run": leg.run.id,
-                        "run_uid": leg.run.uid,
-                        "md_from_m": leg.md_from_m,
-                        "md_to_m": leg.md_to_m,
-                        "tie_on": list(leg.tie),
-                    }
-                    for leg in result.legs
-                ],
-            },
-        )
         return revision
 
 

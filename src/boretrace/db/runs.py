@@ -32,10 +32,14 @@ from ..job.audit import sha256_file
 from ..job.folder import RUNS_DIR, read_job
 from ..trajectory.survey import Survey
 from ..uncertainty.model import MODELS_DIR, ToolModel, builtin_models, model_from_dict
+from .digests import stations_sha256
 from .engine import Database
 from .errors import DbError
-from .history import ensure_user, now_text, record
-from .schema import Run, RunStation, Site, Well, Wellbore
+from .history import check_name, ensure_user, now_text, record
+from .schema import FINAL_STATUSES, Run, RunStation, Site, Well, Wellbore
+
+MAX_MD_M = 20000.0
+"""The deepest station a run may hold (m): deeper is a corrupt file, not a well."""
 
 DEFAULT_SITE = "field"
 DEFAULT_HOLE_DIAMETER_M = 0.216
@@ -106,6 +110,7 @@ def _site_for(
     user: str,
 ) -> Site:
     if place.site is not None:
+        check_name(place.site, "--site", "a site's name")
         site = session.scalar(select(Site).where(Site.name == place.site))
     else:
         sites = list(session.scalars(select(Site)))
@@ -160,6 +165,8 @@ def wellbore_for(
     user: str,
 ) -> Wellbore:
     """The wellbore named, created (with its well and site) on first use."""
+    check_name(well_name, "--well", "a well's name")
+    check_name(wellbore_name, "--wellbore", "a wellbore's name")
     bore = session.scalar(select(Wellbore).where(Wellbore.name == wellbore_name))
     if bore is not None:
         if bore.well.name != well_name:
@@ -265,7 +272,7 @@ def _supersedes(session: Session, bore: Wellbore, ref: str | None) -> Run | None
         raise DbError(
             f"run {old.id} is a run of {old.wellbore.name}, not of {bore.name}", "--supersedes"
         )
-    if old.status != "approved":
+    if old.status not in FINAL_STATUSES:
         raise DbError(
             f"run {old.id} is {old.status}: only an approved run is superseded (a draft or "
             "rejected run is simply not used)",
@@ -298,6 +305,32 @@ def insert_stations(session: Session, run_id: int, md, inc, azi) -> None:
     )
 
 
+def station_problem(md: NDArray, inc: NDArray, azi: NDArray) -> str | None:
+    """What is wrong with a run's stations (None: nothing): at least two, finite, MD 0 to
+    MAX_MD_M strictly increasing, inclination 0 to 180°, azimuth 0 to 360°."""
+    md, inc, azi = (np.asarray(x, dtype=float) for x in (md, inc, azi))
+    if len(md) < 2:
+        return "a run needs at least two stations"
+    for name, values, lo, hi in (("MD", md, 0.0, MAX_MD_M), ("inclination", inc, 0.0, 180.0),
+                                 ("azimuth", azi, 0.0, 360.0)):  # fmt: skip
+        bad = np.flatnonzero(~(np.isfinite(values) & (values >= lo) & (values <= hi)))
+        if bad.size:
+            k = int(bad[0])
+            return f"station {k + 1}: {name} {values[k]!r} is outside {lo:g} to {hi:g}"
+    down = np.flatnonzero(np.diff(md) <= 0)
+    if down.size:
+        k = int(down[0])
+        return f"station {k + 2}: MD {md[k + 1]:g} m does not increase (after {md[k]:g} m)"
+    return None
+
+
+def check_stations(md: NDArray, inc: NDArray, azi: NDArray, where: str | Path) -> None:
+    """DbError naming the first bad station (:func:`station_problem`)."""
+    problem = station_problem(md, inc, azi)
+    if problem is not None:
+        raise DbError(problem, where)
+
+
 def station_arrays(session: Session, run_id: int) -> tuple[NDArray, NDArray, NDArray]:
     """A run's stations (MD, inclination, azimuth) as arrays, read as plain rows."""
     rows = session.execute(
@@ -313,9 +346,11 @@ def _add_draft(
     session: Session, bore: Wellbore, survey: Survey, user: str, old: Run | None, **fields: Any
 ) -> Run:
     """A new draft run of ``bore`` with ``survey``'s stations (and ``fields``), flushed."""
+    check_stations(survey.md_m, survey.inc_deg, survey.azi_deg, f"the survey of {bore.name}")
     run = Run(
         uid=uuid.uuid4().hex,
         wellbore=bore,
+        stations_sha256=stations_sha256(survey.md_m, survey.inc_deg, survey.azi_deg),
         md_top_m=float(survey.md_m[0]),
         md_bottom_m=float(survey.md_m[-1]),
         station_count=len(survey),
@@ -567,7 +602,8 @@ def add_imported_survey(
 
 
 def find_run(session: Session, ref: str | int, option: str = "RUN") -> Run:
-    """A run by its number, its uid (or a unique prefix of 6+ characters) or its job run id."""
+    """A run by its number, its uid (or a unique prefix of 6+ characters, matched
+    literally) or its job run id."""
     text = str(ref).strip()
     run = None
     if text.isdigit():
@@ -575,7 +611,8 @@ def find_run(session: Session, ref: str | int, option: str = "RUN") -> Run:
     if run is None:
         matches = list(session.scalars(select(Run).where(Run.job_run_id == text)))
         if not matches and len(text) >= 6:
-            matches = list(session.scalars(select(Run).where(Run.uid.startswith(text))))
+            literal = Run.uid.startswith(text, autoescape=True)  # no LIKE wildcards
+            matches = list(session.scalars(select(Run).where(literal)))
         if len(matches) > 1:
             raise DbError(f"{text!r} names {len(matches)} runs: give the run number", option)
         run = matches[0] if matches else None
@@ -596,8 +633,9 @@ def find_wellbore(session: Session, name: str, option: str = "WELLBORE") -> Well
     return bore
 
 
-def survey_of(run: Run) -> Survey:
-    """The run's stations as a Survey (true north)."""
+def verified_stations(run: Run) -> tuple[NDArray, NDArray, NDArray]:
+    """The run's stations, refused (DbError naming the run) when they no longer match
+    the run's stations digest, or are not a survey (:func:`station_problem`)."""
     session = object_session(run)
     if session is not None and "stations" not in run.__dict__:
         md, inc, azi = station_arrays(session, run.id)
@@ -606,6 +644,21 @@ def survey_of(run: Run) -> Survey:
         md = np.array([s.md_m for s in st])
         inc = np.array([s.inc_deg for s in st])
         azi = np.array([s.azi_deg for s in st])
+    if run.stations_sha256 != stations_sha256(md, inc, azi):
+        raise DbError(
+            f"run {run.id} fails verification: its stations do not match its digest (changed "
+            "after they were written); `boretrace db verify` lists what differs",
+            "--db",
+        )
+    problem = station_problem(md, inc, azi)
+    if problem is not None:
+        raise DbError(f"run {run.id} fails verification: {problem}", "--db")
+    return md, inc, azi
+
+
+def survey_of(run: Run) -> Survey:
+    """The run's stations as a Survey (true north), verified (:func:`verified_stations`)."""
+    md, inc, azi = verified_stations(run)
     return Survey(
         source=f"run {run.id}",
         md_m=md,

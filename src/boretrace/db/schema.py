@@ -17,7 +17,15 @@ and PostgreSQL.
 - ``programs`` and ``program_legs``: a wellbore's survey program, revision by revision
   (never changed once written): an ordered list of approved runs with their MD ranges
   and tie-ons.
-- ``events``: the append-only history (never updated or deleted; triggers refuse it).
+- ``events``: the append-only history (never updated, deleted or truncated; triggers
+  refuse it), a hash chain: each event carries the SHA-256 of the one before
+  (``prev_hash``) and its own (``hash``, over its fields and ``prev_hash``);
+  ``history_head`` holds the last event's id and hash (appends serialise on its row).
+
+The rules hold in the database itself (migration 0003, db/rules.py): CHECK constraints
+on the statuses and the four-eyes rule (an approved run's decider is neither its
+submitter nor its author), triggers that refuse any change to an approved (or imported)
+run, its stations and the program legs, and any UPDATE, DELETE or TRUNCATE of the history.
 
 Rows that people edit concurrently carry a row version (``version_id``): an update
 made from a stale read fails instead of overwriting (optimistic locking). Times are
@@ -28,6 +36,7 @@ from __future__ import annotations
 
 from sqlalchemy import (
     JSON,
+    CheckConstraint,
     Double,
     ForeignKey,
     Integer,
@@ -37,7 +46,17 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
-RUN_STATUSES = ("draft", "submitted", "approved", "rejected")
+RUN_STATUSES = ("draft", "submitted", "approved", "rejected", "imported")
+"""``imported``: approved elsewhere and imported (``db import``): final like an approved
+run, usable in programs, its approval kept as "imported, approved elsewhere by X"."""
+FINAL_STATUSES = ("approved", "imported")
+NAME_LENGTH = 200
+"""The longest name (site, well, wellbore, user) on both backends, in forms and import."""
+STATUS_CHECK = "status IN ({})".format(", ".join(f"'{s}'" for s in RUN_STATUSES))
+FOUR_EYES_CHECK = (
+    "status <> 'approved' OR (decided_by IS NOT NULL AND submitted_by IS NOT NULL "
+    "AND decided_by <> submitted_by AND decided_by <> added_by)"
+)
 ROLES = ("surveyor", "reviewer", "admin")
 """Who may do what on the web page: a surveyor submits and adds runs, a reviewer approves
 and rejects, an admin does everything."""
@@ -55,6 +74,7 @@ class User(Base):
     role: Mapped[str | None] = mapped_column(String(50))
     created_at: Mapped[str] = mapped_column(String(30))
     password_hash: Mapped[str | None] = mapped_column(String(200))
+    disabled_at: Mapped[str | None] = mapped_column(String(30))
 
 
 class Site(Base):
@@ -118,6 +138,10 @@ class Wellbore(Base):
 
 class Run(Base):
     __tablename__ = "runs"
+    __table_args__ = (
+        CheckConstraint(STATUS_CHECK, name="ck_runs_status"),
+        CheckConstraint(FOUR_EYES_CHECK, name="ck_runs_four_eyes"),
+    )
 
     id: Mapped[int] = mapped_column(Integer, primary_key=True)
     uid: Mapped[str] = mapped_column(String(32), unique=True)
@@ -141,6 +165,8 @@ class Run(Base):
     md_top_m: Mapped[float] = mapped_column(Double)
     md_bottom_m: Mapped[float] = mapped_column(Double)
     station_count: Mapped[int] = mapped_column(Integer)
+    stations_sha256: Mapped[str | None] = mapped_column(String(64))
+    elsewhere: Mapped[dict | None] = mapped_column(JSON)
     status: Mapped[str] = mapped_column(String(10))
     added_by: Mapped[str] = mapped_column(String(200))
     added_at: Mapped[str] = mapped_column(String(30))
@@ -215,3 +241,17 @@ class Event(Base):
     subject_key: Mapped[str | None] = mapped_column(String(200))
     wellbore: Mapped[str | None] = mapped_column(String(200), index=True)
     details: Mapped[dict] = mapped_column(JSON)
+    db_user: Mapped[str | None] = mapped_column(String(200))
+    prev_hash: Mapped[str | None] = mapped_column(String(64))
+    hash: Mapped[str | None] = mapped_column(String(64))
+
+
+class HistoryHead(Base):
+    """The last event of the hash chain (one row): appends lock it, so the chain never
+    forks; ``db verify`` checks the chain ends there (a cut tail shows)."""
+
+    __tablename__ = "history_head"
+
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    last_id: Mapped[int] = mapped_column(Integer)
+    hash: Mapped[str] = mapped_column(String(64))

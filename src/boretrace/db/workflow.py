@@ -2,8 +2,9 @@
 submitted again), each step with who, when and a comment, in the run's row and in the
 history.
 
-Rules: only a submitted run is approved or rejected; the approver is not the submitter;
-a rejection says why (a comment); an approved run is never changed again (a correction
+Rules: only a submitted run is approved or rejected; the approver is neither the
+submitter nor the author (who added the run); a rejection says why (a comment); an
+approved run is never changed again (a correction
 is a new run that supersedes it: ``add-run --supersedes``). Every change goes through the
 run's row version, so of two people acting on the same run at once one wins and the
 other is told the run changed (:class:`ConflictError`), never silently overwritten.
@@ -18,7 +19,7 @@ from .engine import Database
 from .errors import DbError
 from .history import ensure_user, now_text, record
 from .runs import find_run
-from .schema import Run
+from .schema import FINAL_STATUSES, Run
 
 IMMUTABLE = "an approved run is never changed: add a corrected run with --supersedes"
 
@@ -28,7 +29,7 @@ def _approved_is_final(_mapper, _connection, target: Run) -> None:
     """Refuse any change to a run that was approved when it was read."""
     status = inspect(target).attrs.status.history
     before = status.deleted[0] if status.deleted else target.status
-    if before == "approved":
+    if before in FINAL_STATUSES:
         raise DbError(f"run {target.id}: {IMMUTABLE}", "--db")
 
 
@@ -53,9 +54,11 @@ def _apply(session: Session, run: Run, user: str, action: str, comment: str | No
     elif action in ("approve", "reject"):
         if run.status != "submitted":
             raise DbError(f"run {run.id} is {run.status}: only a submitted run is {action}d", "RUN")
-        if action == "approve" and user == run.submitted_by:
+        if action == "approve" and user in (run.submitted_by, run.added_by):
+            did = "submitted" if user == run.submitted_by else "added"
             raise DbError(
-                f"run {run.id} was submitted by {user}: the approval must come from someone else",
+                f"run {run.id} was {did} by {user}: the approval must come from someone "
+                "else (neither its author nor its submitter)",
                 "--user",
             )
         if action == "reject" and not (comment or "").strip():
@@ -71,7 +74,12 @@ def _apply(session: Session, run: Run, user: str, action: str, comment: str | No
         "run",
         run.uid,
         run.wellbore.name,
-        {"run": run.id, "status": run.status, "comment": comment},
+        {
+            "run": run.id,
+            "status": run.status,
+            "comment": comment,
+            "stations_sha256": run.stations_sha256,
+        },
         now,
     )
 
@@ -95,4 +103,6 @@ def superseded_by(session: Session, run: Run) -> Run | None:
     """The approved run that supersedes ``run``, if any."""
     from sqlalchemy import select
 
-    return session.scalar(select(Run).where(Run.supersedes_id == run.id, Run.status == "approved"))
+    return session.scalar(
+        select(Run).where(Run.supersedes_id == run.id, Run.status.in_(FINAL_STATUSES))
+    )
