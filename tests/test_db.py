@@ -278,7 +278,7 @@ def test_a_field_exports_and_imports_whole(db, db_jobs, db_url, tmp_path):
     with pytest.raises(DbError, match="is not in the export"):
         field.import_field(third, dangling, "carl", "f.json")
     assert counts(third) == (0, 0, 0)
-    newer = {**doc, "version": 2}
+    newer = {**doc, "version": 3}
     with pytest.raises(DbError, match="newer than this boretrace reads"):
         field.check_document(newer, "f.json")
 

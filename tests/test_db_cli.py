@@ -23,17 +23,26 @@ def run(args, code=0, env=None):
     return result
 
 
+def add_users(db, admin="root"):
+    """ann a surveyor, bob and carl reviewers (command line only), made by the admin."""
+    for name, role in (("ann", "surveyor"), ("bob", "reviewer"), ("carl", "admin")):
+        run(["db", "user", "add", name, "--role", role, "--no-password", *db, "--user", admin])
+
+
 def test_the_workflow_from_the_command_line(db_url, db_jobs, tmp_path):
     db = ["--db", db_url]
-    run(["db", "init", *db])
-    run(["db", "init", *db])  # again: nothing to do
+    assert "root is the first admin" in run(["db", "init", *db, "--user", "root"]).output
+    assert "nothing to do" in run(["db", "init", *db, "--user", "root"]).output
+    refused = run(["db", "add-run", db_jobs.job, db_jobs.run_in, *db, "--user", "ann"], 2).output
+    assert "ann is not a user of this database with a role" in refused
+    add_users(db)
     out = run(["db", "add-run", db_jobs.job, db_jobs.run_in, *db, "--user", "ann"]).output
     assert "added run 1 (draft)" in out
     again = run(["db", "add-run", db_jobs.job, db_jobs.run_in, *db, "--user", "ann"], 2)
     assert "already in the database as run 1" in again.output
     run(["db", "submit", "1", *db], env={"BORETRACE_USER": "ann"})
     refused = run(["db", "approve", "1", *db, "--user", "ann"], 2).output
-    assert "the approval must come from someone else" in refused
+    assert "ann is a surveyor: this needs a role of reviewer or admin" in refused
     run(["db", "approve", "1", *db, "--user", "bob", "--comment", "in/out pass"])
     bad = run(["db", "program", WELL, "--leg", "1:10-800", *db, "--user", "bob"], 2).output
     assert "starts at the surface, MD 0" in bad
@@ -57,6 +66,11 @@ def test_the_workflow_from_the_command_line(db_url, db_jobs, tmp_path):
         run(["db", "submit", str(k + 2), *db, "--user", "ann"])
         run(["db", "approve", str(k + 2), *db, "--user", "bob"])
         run(["db", "program", name, "--leg", str(k + 2), *db, "--user", "bob"])
+    # four eyes: an admin who added and submitted a run does not approve it
+    run(["db", "add-run", db_jobs.job, db_jobs.run_out, *db, "--user", "carl"])
+    run(["db", "submit", "4", *db, "--user", "ann"])
+    refused = run(["db", "approve", "4", *db, "--user", "carl"], 2).output
+    assert "was added by carl: the approval must come from someone else" in refused
     table = tmp_path / "clearance.csv"
     out = run(["db", "clearance", "--reference", WELL, *db, "-o", table]).output
     assert "OFF-A: minimum SF" in out and "OFF-B: minimum SF" in out and table.is_file()
@@ -70,13 +84,18 @@ def test_the_workflow_from_the_command_line(db_url, db_jobs, tmp_path):
     assert "magnetic_dip_deg 50.0" in changed
     half = run(["db", "site", "field", "--dip", "10", *db, "--user", "ann"])
     assert half.exit_code == 0
-    assert "a new site needs --latitude" in run(["db", "site", "new", *db, "--user", "a"], 2).output
+    assert "a new site needs --latitude" in run(["db", "site", "new", *db, "--user", "ann"], 2).output
     exported = tmp_path / "field.json"
     run(["db", "export", *db, "-o", exported])
     other = ["--db", tmp_path / "other.db"]
-    run(["db", "init", *other])
-    assert "3 runs" in run(["db", "import", exported, *other, "--user", "carl"]).output
-    assert "already in the database" in run(["db", "import", exported, *other], 2).output
+    run(["db", "init", *other, "--user", "carl"])
+    assert "4 runs" in run(["db", "import", exported, *other, "--user", "carl"]).output
+    again = run(["db", "import", exported, *other, "--user", "carl"], 2).output
+    assert "already in the database" in again
+    assert "imported, approved elsewhere by bob" in run(["db", "show", "1", *other]).output
+    assert "imported as a draft (submitted elsewhere)" in run(["db", "show", "4", *other]).output
+    assert "everything matches" in run(["db", "verify", *other]).output
+    assert "everything matches" in run(["db", "verify", *db]).output
 
 
 def test_refusals_are_one_line(tmp_path, db_jobs):
@@ -85,19 +104,21 @@ def test_refusals_are_one_line(tmp_path, db_jobs):
     assert not (tmp_path / "none.db").exists()
     assert "unknown database URL scheme" in run(["db", "list", "--db", "mysql://x/y"], 2).output
     db = ["--db", tmp_path / "b.db"]
-    run(["db", "init", *db])
+    run(["db", "init", *db, "--user", "root"])
+    add_users(db)
     assert "no run '7'" in run(["db", "submit", "7", *db, "--user", "ann"], 2).output
     assert "no wellbore 'X'" in run(["db", "definitive", "X", *db], 2).output
     assert "expected RUN[:FROM-TO]" in run(["db", "program", "X", "--leg", "1:a", *db], 2).output
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "boretrace-field", "version": 1}\n')
-    assert "not a valid field export" in run(["db", "import", bad, *db, "--user", "a"], 2).output
+    assert "not a valid field export" in run(["db", "import", bad, *db, "--user", "carl"], 2).output
 
 
 @pytest.mark.parametrize(
     "command",
-    ["init", "site", "add-run", "add-survey", "list", "show", "submit", "approve", "reject",
-     "program", "definitive", "export", "import", "history", "clearance"],
+    ["init", "upgrade", "verify", "restore", "site", "add-run", "add-survey", "list", "show",
+     "submit", "approve", "reject", "program", "definitive", "export", "import", "history",
+     "clearance"],
 )  # fmt: skip
 def test_every_db_command_has_help(command):
     assert "--db" in run(["db", command, "--help"]).output

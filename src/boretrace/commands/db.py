@@ -1,14 +1,15 @@
 """``boretrace db``: the survey database of a field (docs/database.md).
 
-    boretrace db init | add-run JOB RUN | add-survey FILE | list | show REF | submit RUN
-                 | approve RUN | reject RUN | program WELLBORE --leg … | definitive WELLBORE
-                 | export -o FIELD.json | import FIELD.json | history [WELLBORE]
-                 | clearance --reference WELLBORE
+    boretrace db init | upgrade | verify | restore FILE | add-run JOB RUN | add-survey FILE
+                 | list | show REF | submit RUN | approve RUN | reject RUN
+                 | program WELLBORE --leg … | definitive WELLBORE | export -o FIELD.json
+                 | import FIELD.json | history [WELLBORE] | clearance --reference WELLBORE
 
 Every command takes ``--db`` (a file, ``sqlite:///PATH`` or ``postgresql://…``; default
 $BORETRACE_DB, else ./boretrace.db) and, where it changes something, ``--user`` (default
-$BORETRACE_USER, else the login name). A refused change is one line and exit status 2,
-and nothing is written.
+$BORETRACE_USER, else the login name), who must exist in the database with a role that
+allows the change (db/users.py). A refused change is one line and exit status 2, and
+nothing is written.
 """
 
 from __future__ import annotations
@@ -66,6 +67,30 @@ def _open(db_url: str | None, create: bool = False):
     return open_database(db_url, create)
 
 
+def _acting(db_url: str | None, user: str | None, permission: str):
+    """The open database and who acts, refused unless the user exists there with a role
+    that allows ``permission`` (survey, review or admin)."""
+    from ..db.history import user_name
+    from ..db.users import require_role
+
+    who = user_name(user)
+    database = _open(db_url)
+    require_role(database, who, permission)
+    return database, who
+
+
+def printable(text: object) -> str:
+    """``text`` with control characters shown as escapes (never sent to the terminal)."""
+    return "".join(
+        c if c == "\n" or not (ord(c) < 32 or 0x7F <= ord(c) < 0xA0) else f"\\x{ord(c):02x}"
+        for c in str(text)
+    )
+
+
+def echo(text: object) -> None:
+    click.echo(printable(text))
+
+
 def _pair(text: str | None, option: str) -> tuple[float, float] | None:
     if text is None:
         return None
@@ -121,16 +146,108 @@ def db() -> None:
     """The survey database of a field: runs, approval, definitive surveys, clearance."""
 
 
+def app_role_option(func: Callable[..., Any]) -> Callable[..., Any]:
+    return click.option(
+        "--app-role",
+        default=None,
+        metavar="ROLE",
+        help="PostgreSQL: give this role the application's rights afterwards (no TRUNCATE, "
+        "no DDL, INSERT and SELECT on the history; docs/database.md).",
+    )(func)
+
+
+def _migrated(done, database_url: str) -> None:
+    from ..db.engine import shown
+
+    if done.before == done.after:
+        click.echo(f"{shown(database_url)}: schema {done.after} already, nothing to do")
+        return
+    saved = f"; backup first: {done.backup}" if done.backup else ""
+    start = f"from {done.before}" if done.before else "new"
+    click.echo(f"{shown(database_url)}: schema {done.after} ({start}){saved}")
+
+
 @db.command("init")
+@app_role_option
+@db_option
+@user_option
+@fail_cleanly
+def init(app_role: str | None, db_url: str | None, user: str | None) -> None:
+    """Create the database at --db (or upgrade an older one, as `db upgrade`); its user
+    (--user) becomes the first admin."""
+    from ..db.engine import database_url, migrate
+    from ..db.history import user_name
+    from ..db.users import bootstrap_admin
+
+    who = user_name(user)
+    done = migrate(db_url, app_role=app_role)
+    _migrated(done, database_url(db_url))
+    database = _open(db_url)
+    if bootstrap_admin(database, who):
+        click.echo(f"{who} is the first admin (`boretrace db user add` adds the others)")
+    database.close()
+
+
+@db.command("upgrade")
+@click.option(
+    "--backup",
+    "backup_file",
+    type=OutputFile(),
+    default=None,
+    help="Where the backup made first goes (default: beside an SQLite file, "
+    "NAME.revOLD-TIME.bak; for PostgreSQL NAME.revOLD-TIME.dump here).",
+)
+@click.option("--no-backup", is_flag=True, help="Upgrade without the backup first.")
+@app_role_option
 @db_option
 @fail_cleanly
-def init(db_url: str | None) -> None:
-    """Create the database (or upgrade an older one) at --db."""
-    from ..db.engine import head_revision, shown
+def upgrade_cmd(
+    backup_file: Path | None, no_backup: bool, app_role: str | None, db_url: str | None
+) -> None:
+    """Upgrade the database's schema to this boretrace's: a backup first, then the
+    migrations in one transaction under a lock (others wait; every other command refuses
+    an older schema until then)."""
+    from ..db.engine import database_url, migrate
 
-    database = _open(db_url, create=True)
-    click.echo(f"database ready: {shown(database.url)} (schema {head_revision()})")
-    database.close()
+    done = migrate(db_url, backup_file, not no_backup, app_role)
+    _migrated(done, database_url(db_url))
+
+
+@db.command("verify")
+@db_option
+@fail_cleanly
+def verify_cmd(db_url: str | None) -> None:
+    """Check the database against its own evidence: each run's stations against its
+    digest, the history's hash chain, the runs and programs against their history.
+    Exit status 1 when something does not match (each named)."""
+    from ..db.verify import verify
+
+    found = verify(_open(db_url))
+    for line in found.problems:
+        echo(f"mismatch: {line}")
+    summary = f"{found.runs} runs, {found.events} events, {found.programs} programs"
+    if found.ok:
+        click.echo(f"verified: {summary}; everything matches")
+        return
+    click.echo(f"FAILED: {len(found.problems)} mismatches in {summary}", err=True)
+    raise SystemExit(1)
+
+
+@db.command("restore")
+@click.argument("backup_file", metavar="FILE", type=click.Path(dir_okay=False, path_type=Path))
+@app_role_option
+@db_option
+@fail_cleanly
+def restore_cmd(backup_file: Path, app_role: str | None, db_url: str | None) -> None:
+    """Restore a `db backup` into --db: SQLite, the copy checked and then put in place of
+    the file (the file before it kept as FILE.before-restore-TIME.bak); PostgreSQL,
+    pg_restore into an empty database in one transaction."""
+    from ..db.backup import restore
+
+    done = restore(db_url, backup_file, app_role)
+    kept = f"; the database before it: {done.previous}" if done.previous else ""
+    click.echo(f"restored {backup_file} into {done.target}: {done.runs} runs, "
+               f"{done.events} events{kept}")  # fmt: skip
 
 
 @db.command("site")
@@ -179,12 +296,11 @@ def site(
 ) -> None:
     """Create a site (field) or change its parameters: location, CRS, gravity and the
     geomagnetic reference magnetic error models need. Recorded in the history."""
-    from ..db.history import user_name
     from ..db.sites import set_site
 
-    who = user_name(user)
+    database, who = _acting(db_url, user, "survey")
     after = set_site(
-        _open(db_url),
+        database,
         name,
         who,
         latitude_deg=latitude,
@@ -220,11 +336,10 @@ def add_run(
 ) -> None:
     """Add the processed run JOB/runs/RUN as a draft (the site, well and wellbore are
     created on first use from job.json)."""
-    from ..db.history import user_name
     from ..db.runs import add_job_run
 
-    who = user_name(user)
-    database = _open(db_url)
+    database, who = _acting(db_url, user, "survey")
+
     number = add_job_run(
         database,
         job_dir,
@@ -263,11 +378,10 @@ def add_survey(
 ) -> None:
     """Add a survey made elsewhere (any file `boretrace import` reads, true north) as a
     draft run, e.g. an offset well's survey from another contractor."""
-    from ..db.history import user_name
     from ..db.runs import add_survey_run
 
-    who = user_name(user)
-    database = _open(db_url)
+    database, who = _acting(db_url, user, "survey")
+
     number = add_survey_run(
         database,
         survey,
@@ -286,7 +400,7 @@ def add_survey(
 @click.option("--wellbore", type=NAME, default=None, help="Only this wellbore's runs.")
 @click.option(
     "--status",
-    type=click.Choice(["draft", "submitted", "approved", "rejected"]),
+    type=click.Choice(["draft", "submitted", "approved", "rejected", "imported"]),
     default=None,
     help="Only runs of this status.",
 )
@@ -314,7 +428,7 @@ def list_runs(wellbore: str | None, status: str | None, db_url: str | None) -> N
                 if bore.definitive_revision
                 else "no definitive survey"
             )
-            click.echo(
+            echo(
                 f"{bore.name} (well {bore.well.name}, site {bore.well.site.name}"
                 f"{parent}; {definitive})"
             )
@@ -322,13 +436,13 @@ def list_runs(wellbore: str | None, status: str | None, db_url: str | None) -> N
             for r in runs:
                 by = r.decided_by or r.submitted_by or r.added_by
                 tool = r.tool_serial if r.tool_serial is not None else "-"
-                click.echo(
+                echo(
                     f"  run {r.id:>4}  {r.status:<9} {r.md_top_m:8.1f}-{r.md_bottom_m:8.1f} m  "
                     f"{r.station_count:4d} stations  tool {tool}  "
                     f"{r.model_name}  {r.job_run_id or 'imported'}  ({by})"
                 )
         if not session.scalar(select(Run.id).limit(1)):
-            click.echo("no runs yet (`boretrace db add-run JOB RUN`)")
+            echo("no runs yet (`boretrace db add-run JOB RUN`)")
 
 
 @db.command("show")
@@ -349,29 +463,29 @@ def show(ref: str, db_url: str | None) -> None:
     with database.transaction("show") as session:
         bore = session.scalar(select(Wellbore).where(Wellbore.name == ref))
         if bore is not None:
-            click.echo(
+            echo(
                 f"wellbore {bore.name}: well {bore.well.name} (slot N {bore.well.slot_north_m:.2f} "
                 f"E {bore.well.slot_east_m:.2f} m), site {bore.well.site.name}, hole "
                 f"{bore.hole_diameter_m:g} m"
             )
             if bore.parent:
-                click.echo(f"sidetrack of {bore.parent.name}, kick-off {bore.kickoff_md_m:g} m")
+                echo(f"sidetrack of {bore.parent.name}, kick-off {bore.kickoff_md_m:g} m")
             program = program_of(session, bore)
             if program is None:
-                click.echo("no definitive survey")
+                echo("no definitive survey")
             else:
-                click.echo(
+                echo(
                     f"definitive survey: program revision {program.revision} by "
                     f"{program.created_by} at {program.created_at}"
                 )
                 for k, g in enumerate(program.legs):
-                    click.echo(
+                    echo(
                         f"  leg {k + 1}: run {g.run_id} {g.md_from_m:g}-{g.md_to_m:g} m, "
                         f"tie-on {g.tie_md_m:g} m {g.tie_inc_deg:.3f}° {g.tie_azi_deg:.3f}° "
                         f"({g.run.model_name})"
                     )
             for r in bore.runs:
-                click.echo(f"  run {r.id} {r.status} {r.job_run_id or 'imported'}")
+                echo(f"  run {r.id} {r.status} {r.job_run_id or 'imported'}")
             return
         try:
             run = find_run(session, ref)
@@ -397,6 +511,7 @@ def show(ref: str, db_url: str | None) -> None:
             "added": f"{run.added_by} at {run.added_at}",
             "submitted": f"{run.submitted_by} at {run.submitted_at}" if run.submitted_by else None,
             "decided": f"{run.decided_by} at {run.decided_at}" if run.decided_by else None,
+            "approval": _elsewhere_text(run),
             "comment": run.decision_comment,
             "supersedes": run.supersedes_id,
             "in/out": (run.qc.get("comparison") or {}).get("status"),
@@ -404,12 +519,23 @@ def show(ref: str, db_url: str | None) -> None:
         }
         for key, value in facts.items():
             if value is not None:
-                click.echo(f"{key}: {value}")
-        click.echo("history:")
+                echo(f"{key}: {value}")
+        echo("history:")
         events = [e for e in history(session, run.wellbore.name) if e["key"] == run.uid]
         for e in events:
             comment = f" ({e['details'].get('comment')})" if e["details"].get("comment") else ""
-            click.echo(f"  {e['time']} {e['user']} {e['action']}{comment}")
+            echo(f"  {e['time']} {e['user']} {e['action']}{comment}")
+
+
+def _elsewhere_text(run) -> str | None:
+    """How an imported run was approved, or its status, elsewhere (as the file said)."""
+    was = run.elsewhere or {}
+    if run.status == "imported":
+        at = f" at {was['approved_at']}" if was.get("approved_at") else ""
+        return f"imported, approved elsewhere by {was.get('approved_by')}{at}"
+    if was.get("status"):
+        return f"imported as a draft ({was['status']} elsewhere)"
+    return None
 
 
 def _workflow(action: str) -> click.Command:
@@ -427,11 +553,10 @@ def _workflow(action: str) -> click.Command:
     @fail_cleanly
     def command(run: str, comment: str | None, db_url: str | None, user: str | None) -> None:
         from ..db import workflow
-        from ..db.history import user_name
 
-        who = user_name(user)
-        done = getattr(workflow, action)(_open(db_url), run, who, comment)
-        click.echo(f"run {done.id} {done.status} by {who}")
+        database, who = _acting(db_url, user, "survey" if action == "submit" else "review")
+        done = getattr(workflow, action)(database, run, who, comment)
+        echo(f"run {done.id} {done.status} by {who}")
 
     return command
 
@@ -510,14 +635,13 @@ def program(
     survey."""
     from dataclasses import replace
 
-    from ..db.history import user_name
     from ..db.program import set_program
 
-    who = user_name(user)
+    database, who = _acting(db_url, user, "review")
     specs = [_leg(t) for t in legs]
     for k, tie in _ties(ties, len(specs)).items():
         specs[k] = replace(specs[k], tie_on=tie)
-    revision = set_program(_open(db_url), wellbore, specs, who, comment)
+    revision = set_program(database, wellbore, specs, who, comment)
     click.echo(
         f"{wellbore}: program revision {revision} is the definitive survey ({len(specs)} legs)"
     )
@@ -635,11 +759,10 @@ def import_cmd(field_file: Path, db_url: str | None, user: str | None) -> None:
     """Import a field exported by `db export` (all of it or nothing)."""
     from ..calfile import read_json
     from ..db.field import import_field
-    from ..db.history import user_name
 
-    who = user_name(user)
+    database, who = _acting(db_url, user, "admin")
     doc = read_json(field_file)
-    counts = import_field(_open(db_url), doc, who, str(field_file))
+    counts = import_field(database, doc, who, str(field_file))
     click.echo(f"imported {field_file}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
 
 
@@ -669,11 +792,11 @@ def history_cmd(wellbore: str | None, out_file: Path | None, db_url: str | None)
                 {"format": "boretrace-history", "version": 1, "events": events}, handle, indent=1
             )
             handle.write("\n")
-        click.echo(f"wrote {out_file}: {len(events)} events")
+        echo(f"wrote {out_file}: {len(events)} events")
         return
     for e in events:
         what = e["details"].get("comment") or ""
-        click.echo(
+        echo(
             f"{e['seq']:>5} {e['time']} {e['user']:<12} {e['action']:<12} "
             f"{e['wellbore'] or '-':<10} {e['key'] or ''} {what}".rstrip()
         )

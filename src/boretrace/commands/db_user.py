@@ -1,7 +1,11 @@
 """``boretrace db user``: the people who sign in to the web page (docs/database.md).
 
-boretrace db user add NAME --role surveyor|reviewer|admin [--password-stdin] [--replace]
+boretrace db user add NAME --role surveyor|reviewer|admin [--password-stdin | --no-password]
+                       [--replace]
+boretrace db user disable NAME
 boretrace db user list
+
+Adding and disabling users is an admin's (--user); ``db init`` makes the first admin.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ import sys
 import click
 
 from .common import fail_cleanly
-from .db import _open, db_option, user_option
+from .db import _acting, _open, db_option, echo, user_option
 
 
 @click.group("user")
@@ -33,6 +37,11 @@ def user() -> None:
     help="Read the password from the first line of standard input (for scripts) instead "
     "of asking twice.",
 )
+@click.option(
+    "--no-password",
+    is_flag=True,
+    help="No password: NAME uses the command line only (no web sign-in).",
+)
 @click.option("--replace", is_flag=True, help="Set a new role and password for a user who has one.")
 @db_option
 @user_option
@@ -41,23 +50,40 @@ def add(
     name: str,
     role: str,
     password_stdin: bool,
+    no_password: bool,
     replace: bool,
     db_url: str | None,
     user: str | None,
 ) -> None:
-    """Let NAME sign in to the web page with ROLE (the password is asked for, hidden, twice;
-    only its argon2 hash is kept)."""
-    from ..db.history import user_name
+    """Give NAME a ROLE, and a password to sign in to the web page (asked for, hidden,
+    twice; only its argon2 hash is kept). The user's web sessions end."""
     from ..db.users import add_user
 
-    who = user_name(user)
-    database = _open(db_url)
-    if password_stdin:
+    database, who = _acting(db_url, user, "admin")
+    if no_password:
+        password = None
+    elif password_stdin:
         password = sys.stdin.readline().rstrip("\r\n")
     else:
         password = click.prompt("password", hide_input=True, confirmation_prompt=True)
     account = add_user(database, name, role, password, who, replace)
-    click.echo(f"user {account.name} can sign in as {account.role}")
+    how = "can sign in" if account.can_sign_in else "uses the command line"
+    echo(f"user {account.name} {how} as {account.role}")
+
+
+@user.command("disable")
+@click.argument("name")
+@db_option
+@user_option
+@fail_cleanly
+def disable(name: str, db_url: str | None, user: str | None) -> None:
+    """Disable NAME: no sign-in (their web sessions end at once) and no command; their
+    past actions stay in the history. `db user add NAME --replace` enables them again."""
+    from ..db.users import disable_user
+
+    database, who = _acting(db_url, user, "admin")
+    account = disable_user(database, name, who)
+    echo(f"user {account.name} disabled")
 
 
 @user.command("list")
@@ -69,4 +95,5 @@ def list_cmd(db_url: str | None) -> None:
 
     for a in list_users(_open(db_url)):
         state = "can sign in" if a.can_sign_in else "no password (command line only)"
-        click.echo(f"{a.name:<20} {a.role or '-':<9} {state}  (since {a.created_at})")
+        state = "disabled" if a.disabled else state
+        echo(f"{a.name:<20} {a.role or '-':<9} {state}  (since {a.created_at})")

@@ -21,9 +21,12 @@ import sqlite3
 import subprocess
 from contextlib import closing
 from dataclasses import dataclass
+from datetime import UTC, datetime
 from pathlib import Path
 
+from sqlalchemy import text
 from sqlalchemy.engine import make_url
+from sqlalchemy.exc import SQLAlchemyError
 
 from .engine import Database, shown
 from .errors import DbError
@@ -73,6 +76,116 @@ def _sqlite_file(source: Path, out: Path) -> Backup:
     finally:
         part.unlink(missing_ok=True)
     return Backup(out, "sqlite-backup-api", runs, events)
+
+
+@dataclass(frozen=True)
+class Restored:
+    """What ``restore`` did: the database restored, its runs and events, and (SQLite) the
+    copy of the file it replaced."""
+
+    target: str
+    runs: int
+    events: int
+    previous: Path | None
+
+
+def restore(db_text: str | Path | None, backup_file: Path, app_role: str | None = None) -> Restored:
+    """Restore a backup into ``--db`` (db/engine.database_url): the backup is checked
+    first (an SQLite file that passes ``quick_check``, of a schema revision this software
+    knows; a pg_dump archive pg_restore reads) and the target is left as it was if
+    anything fails. SQLite: the file before is kept beside it; PostgreSQL: the target
+    must be an empty database, restored in one transaction."""
+    from .engine import database_url, open_database
+
+    url = database_url(db_text)
+    source = Path(backup_file)
+    if not source.is_file():
+        raise DbError("no such backup file", source)
+    if url.startswith("sqlite"):
+        previous = _restore_sqlite(Path(url.removeprefix("sqlite:///")), source)
+    else:
+        _restore_postgres(url, source, app_role)
+        previous = None
+    db = open_database(url)
+    try:
+        with db.transaction("restore") as session:
+            runs = session.scalar(text("SELECT count(*) FROM runs"))
+            events = session.scalar(text("SELECT count(*) FROM events"))
+    finally:
+        db.close()
+    return Restored(shown(url), runs, events, previous)
+
+
+def _restore_sqlite(target: Path, source: Path) -> Path | None:
+    from .engine import _known
+
+    try:
+        with closing(sqlite3.connect(f"file:{source}?mode=ro", uri=True)) as copy:
+            check = copy.execute("PRAGMA quick_check").fetchone()[0]
+            revision = copy.execute("SELECT version_num FROM alembic_version").fetchone()
+    except sqlite3.Error as exc:
+        raise DbError(f"not an SQLite backup of a boretrace database ({exc})", source) from None
+    if check != "ok":
+        raise DbError(f"the backup does not check out ({check}); nothing was restored", source)
+    if revision is None or not _known(revision[0]):
+        raise DbError("not a backup of a boretrace database this software knows", source)
+    previous = None
+    if target.exists():
+        stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%SZ")
+        previous = _sqlite_file(
+            target, target.with_name(f"{target.name}.before-restore-{stamp}.bak")
+        ).path
+    part = target.with_name(f".{target.name}.restore.part")
+    part.unlink(missing_ok=True)
+    try:
+        shutil.copyfile(source, part)
+        os.replace(part, target)
+    finally:
+        part.unlink(missing_ok=True)
+    return previous
+
+
+def _restore_postgres(url: str, source: Path, app_role: str | None) -> None:
+    from sqlalchemy import inspect
+
+    from .engine import make_engine
+    from .pg_server import pg_bin
+
+    engine = make_engine(url)
+    try:
+        tables = inspect(engine).get_table_names()
+    except SQLAlchemyError as exc:
+        raise DbError(f"cannot open the database ({exc.__class__.__name__})", shown(url)) from None
+    finally:
+        engine.dispose()
+    if tables:
+        raise DbError(
+            f"the target database holds tables already ({', '.join(sorted(tables)[:3])}): "
+            "restore into a new, empty database; nothing was restored",
+            shown(url),
+        )
+    found = shutil.which("pg_restore")
+    bindir = pg_bin()
+    tool = Path(found) if found else (bindir / "pg_restore" if bindir is not None else None)
+    if tool is None or not tool.exists():
+        raise DbError("no pg_restore here: install postgresql-client", shown(url))
+    target = make_url(url).set(drivername="postgresql")
+    env = dict(os.environ)
+    if target.password:
+        env["PGPASSWORD"] = str(target.password)
+    dsn = target.set(password=None).render_as_string(hide_password=False)
+    done = subprocess.run(
+        [str(tool), "--no-owner", "--exit-on-error", "--single-transaction", f"--dbname={dsn}",
+         str(source)],
+        capture_output=True, text=True, env=env,
+    )  # fmt: skip
+    if done.returncode != 0:
+        last = (done.stderr.strip().splitlines() or ["no message"])[-1]
+        raise DbError(f"pg_restore failed ({last}); nothing was restored", source)
+    if app_role is not None:
+        from .engine import migrate
+
+        migrate(url, backup=False, app_role=app_role)
 
 
 def backup_url(url: str, out: Path) -> Backup:

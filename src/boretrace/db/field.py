@@ -34,10 +34,10 @@ from .. import __version__
 from .digests import stations_sha256
 from .engine import Database, head_revision
 from .errors import DbError
-from .history import check_name, ensure_user, event_dict, now_text, record
+from .history import ensure_user, event_dict, now_text, record
 from .program import LegSpec, check_program, write_program
 from .runs import insert_stations, station_arrays, station_problem
-from .schema import FINAL_STATUSES, Event, Program, Run, Site, Well, Wellbore
+from .schema import Event, Program, Run, Site, Well, Wellbore
 
 FORMAT, VERSION = "boretrace-field", 2
 SCHEMA_FILE = Path(__file__).with_name("field.schema.json")
@@ -152,7 +152,6 @@ def check_document(doc: Any, source: str) -> None:
     """Check a field document against the schema: DbError naming the first bad place.
     The stations are checked by numpy (:func:`_check_stations_of`), the rest by JSON
     Schema."""
-    import jsonschema
 
     if (
         isinstance(doc, dict)

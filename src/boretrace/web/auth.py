@@ -10,7 +10,9 @@
   get the same answer after the same work, and failures are rate-limited per user name
   and per client address. A session is a random id (the cookie: HttpOnly,
   SameSite=Strict, Path=/) kept in memory here with its own CSRF token; it ends after
-  30 minutes idle, 12 hours after sign-in, at sign-out, or when the server stops.
+  30 minutes idle, 12 hours after sign-in, at sign-out, when the server stops, or as soon
+  as the user's password or role changes or the user is disabled (each request compares
+  the user's credential stamp in the database with the one at sign-in).
 
 Roles are checked by the server for every action: a surveyor runs the tool, processes
 and submits runs and adds them to the database; a reviewer approves and rejects; an
@@ -68,6 +70,7 @@ class Who:
     sid: str = field(default_factory=lambda: secrets.token_urlsafe(32))
     created: float = 0.0
     last: float = 0.0
+    stamp: str | None = None
 
     def may(self, permission: str | None) -> bool:
         return permission is None or permission in PERMISSIONS.get(self.role, frozenset())
@@ -88,10 +91,17 @@ Clock = Callable[[], float]
 class Auth:
     """The sessions of one server (team mode) or its one local user."""
 
-    def __init__(self, team: bool, local: Who | None = None, clock: Clock = time.monotonic):
+    def __init__(
+        self,
+        team: bool,
+        local: Who | None = None,
+        clock: Clock = time.monotonic,
+        stamp: Callable[[str], str | None] | None = None,
+    ):
         self.team = team
         self.local = local
         self.clock = clock
+        self.stamp = stamp
         self._lock = threading.Lock()
         self._sessions: dict[str, Who] = {}
         self._failures: dict[str, list[float]] = {}
@@ -113,6 +123,10 @@ class Auth:
             if now - who.last > IDLE_S or now - who.created > ABSOLUTE_S:
                 del self._sessions[sid]
                 return None
+        if self.stamp is not None and self.stamp(who.user) != who.stamp:
+            self.sign_out(sid)  # the password or role changed, or the user was disabled
+            return None
+        with self._lock:
             who.last = now
             return who
 
@@ -131,6 +145,7 @@ class Auth:
                     wait = int(FAILURE_WINDOW_S - (now - recent[0])) + 1
                     raise SignInRefused(f"too many failed sign-ins: wait {wait} s and try again")
         role = check(user, password)
+        stamp = self.stamp(user.strip()) if self.stamp is not None and role is not None else None
         with self._lock:
             if role is None:
                 for key in keys:
@@ -138,7 +153,7 @@ class Auth:
                 raise InputError(BAD_SIGN_IN)
             for key in keys:
                 self._failures.pop(key, None)
-            who = Who(user.strip(), role, created=now, last=now)
+            who = Who(user.strip(), role, created=now, last=now, stamp=stamp)
             self._sessions[who.sid] = who
             return who
 

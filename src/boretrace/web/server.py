@@ -334,7 +334,7 @@ def make_server(
     session.db_url, session.db_create = _database_of(db, workdir)
     team = host not in LOCAL_HOSTS if team is None else team
     if team:
-        session.auth = Auth(True, clock=clock or time.monotonic)
+        session.auth = Auth(True, clock=clock or time.monotonic, stamp=session.credential_stamp)
     else:
         session.auth = Auth(False, Who(local_user(), "admin", token=session.token))
     return UiServer(host, port, session)

@@ -101,6 +101,13 @@ class Session:
         account = check_password(self.database(), user, password)
         return account.role if account is not None else None
 
+    def credential_stamp(self, user: str) -> str | None:
+        """The user's credential stamp (db.users.credential_stamp): sessions end when it
+        changes."""
+        from ..db.users import credential_stamp
+
+        return credential_stamp(self.database(), user)
+
     @property
     def jobs_dir(self) -> Path:
         return self.workdir / "jobs"
