@@ -100,25 +100,42 @@ def cal_case(tmp_path: Path) -> CalCase:
 DB_BACKENDS = ("sqlite", "postgresql")
 
 
+PG_OWNER, PG_APP = "boretrace_owner", "boretrace_app"
+"""The roles of a team's set-up (docs/database.md): the owner runs the migrations, the
+application role has only the rights the software needs."""
+
+
 @pytest.fixture(scope="session")
 def pg_admin_url():
+    import psycopg
+
     from boretrace.db.pg_server import pg_bin, throwaway_postgres
 
     if pg_bin() is None:
         pytest.skip("no PostgreSQL server (apt-get install postgresql)")
     with throwaway_postgres() as url:
+        with psycopg.connect(url, autocommit=True) as conn:
+            for role in (PG_OWNER, PG_APP):
+                conn.execute(f"CREATE ROLE {role} LOGIN")
         yield url
 
 
+def as_role(url: str, role: str) -> str:
+    """``url`` with another user (the throwaway server trusts every local role)."""
+    scheme, rest = url.split("://", 1)
+    return f"{scheme}://{role}@{rest.split('@', 1)[1]}"
+
+
 def _pg_database(request, admin: str):
-    """A new, empty database on the throwaway server; dropped afterwards."""
+    """A new, empty database on the throwaway server, owned by the owner role (its URL
+    is the owner's); dropped afterwards."""
     import psycopg
 
     name = f"t_{os.getpid()}_{abs(hash(request.node.nodeid)) % 10**9}"
     with psycopg.connect(admin, autocommit=True) as conn:
         conn.execute(f"DROP DATABASE IF EXISTS {name}")
-        conn.execute(f"CREATE DATABASE {name}")
-    yield admin.rsplit("/", 1)[0] + f"/{name}"
+        conn.execute(f"CREATE DATABASE {name} OWNER {PG_OWNER}")
+    yield as_role(admin.rsplit("/", 1)[0] + f"/{name}", PG_OWNER)
     with psycopg.connect(admin, autocommit=True) as conn:
         conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
 
@@ -134,8 +151,24 @@ def db_url(request, tmp_path):
 
 @pytest.fixture
 def pg_url(request, pg_admin_url):
-    """A fresh, empty database on the PostgreSQL server only."""
+    """A fresh, empty database on the PostgreSQL server only (the owner's URL)."""
     yield from _pg_database(request, pg_admin_url)
+
+
+@pytest.fixture
+def app_db(db_url):
+    """An initialised database as the software uses it: on PostgreSQL built by the owner
+    role and opened as the application role (its rights only); on SQLite the file.
+    Yields (database, owner URL)."""
+    from boretrace.db.engine import migrate, open_database
+
+    if db_url.startswith("sqlite"):
+        database = open_database(db_url, create=True)
+    else:
+        migrate(db_url, app_role=PG_APP)
+        database = open_database(as_role(db_url, PG_APP))
+    yield database, db_url
+    database.close()
 
 
 @pytest.fixture(scope="session")

@@ -24,10 +24,9 @@ from boretrace.uncertainty.propagate import position_covariance
 
 
 @pytest.fixture
-def db(db_url):
-    database = open_database(db_url, create=True)
-    yield database
-    database.close()
+def db(app_db):
+    """The database as the software uses it (PostgreSQL: the application role)."""
+    return app_db[0]
 
 
 def counts(db) -> tuple[int, int, int]:

@@ -1,0 +1,246 @@
+"""Tampering by plain SQL, past boretrace's Python, on SQLite and on PostgreSQL: what the
+database itself refuses (CHECK constraints, triggers, the application role's rights) and
+what it cannot refuse but ``db verify`` detects (and ``db definitive`` refuses): a
+dropped trigger on SQLite, whose file its writer owns; the owner role on PostgreSQL."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import PG_APP, as_role
+from db_jobs import WELL
+from sqlalchemy import create_engine, text
+from sqlalchemy.exc import DBAPIError
+
+from boretrace.db import workflow
+from boretrace.db.engine import database_url, migrate, open_database
+from boretrace.db.errors import DbError
+from boretrace.db.program import LegSpec, definitive_of, set_program
+from boretrace.db.runs import add_job_run
+from boretrace.db.verify import verify
+
+
+def build_field(db, db_jobs):
+    """An approved run (added and submitted by ann, approved by bob), the definitive
+    survey of WELL, and a second run submitted by ann."""
+    one = add_job_run(db, db_jobs.job, db_jobs.run_in, "ann")
+    workflow.submit(db, str(one), "ann")
+    workflow.approve(db, str(one), "bob", "checked")
+    set_program(db, WELL, [LegSpec(str(one))], "bob")
+    two = add_job_run(db, db_jobs.job, db_jobs.run_out, "ann")
+    workflow.submit(db, str(two), "ann")
+    assert verify(db).ok
+    return one, two
+
+
+@pytest.fixture
+def field(app_db, db_jobs):
+    """:func:`build_field` on each backend (PostgreSQL: as the application role). Yields
+    (db, owner URL, approved run, submitted run)."""
+    db, owner = app_db
+    yield db, owner, *build_field(db, db_jobs)
+
+
+@pytest.fixture
+def pg_field(pg_url, db_jobs):
+    """:func:`build_field` on PostgreSQL only, as the application role."""
+    migrate(pg_url, app_role=PG_APP)
+    db = open_database(as_role(pg_url, PG_APP))
+    yield db, pg_url, *build_field(db, db_jobs)
+    db.close()
+
+
+def sql(url_or_db, statement: str) -> None:
+    """One statement in its own transaction, as someone with a SQL prompt would."""
+    url = url_or_db if isinstance(url_or_db, str) else url_or_db.url
+    engine = create_engine(database_url(url))
+    try:
+        with engine.begin() as conn:
+            conn.execute(text(statement))
+    finally:
+        engine.dispose()
+
+
+def refused(url_or_db, statement: str, message: str) -> None:
+    with pytest.raises(DBAPIError, match=message):
+        sql(url_or_db, statement)
+
+
+ROUTES = [
+    # (statement, what the database answers) on both backends, as the application
+    ("UPDATE runs SET decided_by = submitted_by WHERE status = 'approved'",
+     "an approved run is never changed"),
+    ("UPDATE runs SET status = 'approved', decided_by = submitted_by WHERE status = 'submitted'",
+     "ck_runs_four_eyes|CHECK constraint failed"),
+    ("UPDATE runs SET status = 'approved', decided_by = added_by, submitted_by = 'x' "
+     "WHERE status = 'submitted'", "ck_runs_four_eyes|CHECK constraint failed"),
+    ("UPDATE runs SET status = 'whatever' WHERE status = 'submitted'",
+     "ck_runs_status|CHECK constraint failed"),
+    ("DELETE FROM runs WHERE status = 'approved'", "an approved run is never changed"),
+    ("UPDATE run_stations SET inc_deg = inc_deg + 1 WHERE run_id = 1",
+     "the stations of an approved run are never changed"),
+    ("DELETE FROM run_stations WHERE run_id = 1",
+     "the stations of an approved run are never changed"),
+    ("INSERT INTO run_stations (run_id, k, md_m, inc_deg, azi_deg) VALUES (1, 999, 900, 1, 1)",
+     "the stations of an approved run are never changed"),
+    ("UPDATE program_legs SET md_to_m = 500", "a survey program is never changed"),
+    ("DELETE FROM program_legs", "a survey program is never changed"),
+    ("UPDATE programs SET comment = 'x'", "a survey program is never changed"),
+    ("INSERT INTO program_legs (program_id, position, run_id, md_from_m, md_to_m, tie_md_m, "
+     "tie_inc_deg, tie_azi_deg) VALUES (1, 5, 2, 0, 10, 0, 0, 0)",
+     "a program uses approved runs only"),
+    ("UPDATE wellbores SET definitive_revision = 7", "definitive_revision names no program"),
+    ("UPDATE events SET user_name = 'mallory'", "append-only"),
+    ("DELETE FROM events", "append-only"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("statement", "message"), ROUTES)
+def test_the_database_refuses_each_tampering_route(field, statement, message):
+    """As the application (PostgreSQL: its role, which lacks DELETE and UPDATE where the
+    software needs none) and as the owner (the triggers and constraints alone)."""
+    db, owner, _, _ = field
+    refused(db, statement, f"{message}|permission denied")
+    refused(owner, statement, message)
+    assert verify(db).ok  # nothing changed
+
+
+def test_postgresql_the_application_role_cannot_truncate_drop_or_disable(pg_field):
+    db, owner, _, _ = pg_field
+    assert db.url.split("//")[1].startswith(PG_APP)
+    for statement, message in (
+        ("TRUNCATE events", "permission denied"),
+        ("ALTER TABLE events DISABLE TRIGGER events_append_only", "must be owner"),
+        ("DROP TRIGGER events_append_only ON events", "must be owner"),
+        ("ALTER TABLE runs DROP CONSTRAINT ck_runs_four_eyes", "must be owner"),
+        ("INSERT INTO events (time, user_name, action, subject, details, db_user) "
+         "VALUES ('t', 'x', 'approve', 'run', '{}', 'postgres')", "session_user"),
+        ("CREATE TABLE x (a int)", "permission denied"),
+    ):  # fmt: skip
+        refused(db, statement, message)
+    # the owner, too, is refused a TRUNCATE by the trigger
+    refused(owner, "TRUNCATE events", "append-only")
+    # ... but owns the triggers: what it does past them shows in db verify
+    sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    sql(owner, "UPDATE events SET user_name = 'mallory' WHERE action = 'approve'")
+    problems = verify(db).problems
+    assert any("its content does not match its hash" in p for p in problems), problems
+
+
+def test_postgresql_the_audit_records_session_user(pg_field):
+    db, _, _, _ = pg_field
+    with db.transaction() as s:
+        users = set(s.scalars(text("SELECT DISTINCT db_user FROM events")))
+    assert users == {PG_APP}
+
+
+def test_a_dropped_trigger_then_a_deleted_history_is_detected(field):
+    """SQLite: whoever can write the file can drop a trigger; PostgreSQL: the owner can
+    disable one. Either way the hash chain shows it."""
+    db, owner, _, _ = field
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER events_no_delete")
+    else:
+        sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    sql(owner, "DELETE FROM events WHERE action = 'submit'")
+    problems = verify(db).problems
+    assert any("the chain is broken before it" in p for p in problems), problems
+    assert any("its history says 'submitted'" in p or "submitted by" in p for p in problems)
+
+
+def test_a_cut_tail_of_the_history_is_detected(field):
+    db, owner, _, _ = field
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER events_no_delete")
+    else:
+        sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    sql(owner, "DELETE FROM events WHERE id = (SELECT max(id) FROM events)")
+    problems = verify(db).problems
+    assert any("the chain does not end where its head says" in p for p in problems), problems
+
+
+def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
+    db, owner, one, _ = field
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER stations_final_update")
+    else:
+        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER stations_final")
+    sql(owner, f"UPDATE run_stations SET inc_deg = inc_deg + 1 WHERE run_id = {one} AND k = 3")
+    problems = verify(db).problems
+    assert f"run {one} ({WELL}): its stations do not match its digest" in problems
+    with pytest.raises(DbError, match=f"run {one} fails verification"):
+        definitive_of(db, WELL)
+    # also when the digest is forged to match: the approval recorded the old one
+    with db.transaction() as s:
+        from boretrace.db.digests import stations_sha256
+        from boretrace.db.runs import station_arrays
+
+        forged = stations_sha256(*station_arrays(s, one))
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER runs_final_update")
+    else:
+        sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
+    sql(owner, f"UPDATE runs SET stations_sha256 = '{forged}' WHERE id = {one}")
+    problems = verify(db).problems
+    assert f"run {one} ({WELL}): its digest differs from the one its approval recorded" in problems
+
+
+def test_an_approval_written_by_sql_is_detected(field):
+    """Four eyes hold (the CHECK passes: decider differs), but no approval was made."""
+    db, owner, _, two = field
+    sql(db, f"UPDATE runs SET status = 'approved', decided_by = 'mallory' WHERE id = {two}")
+    problems = verify(db).problems
+    assert f"run {two} ({WELL}): its status is 'approved', its history says 'submitted'" in problems
+    assert f"run {two} ({WELL}): its decided by is 'mallory', its history says None" in problems
+
+
+def test_changed_program_legs_past_the_triggers_are_detected(field):
+    db, owner, _, _ = field
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER program_legs_no_update")
+    else:
+        sql(owner, "ALTER TABLE program_legs DISABLE TRIGGER program_legs_final")
+    sql(owner, "UPDATE program_legs SET md_to_m = 500")
+    problems = verify(db).problems
+    assert f"program {WELL} revision 1: its legs differ from those its history recorded" in problems
+
+
+def test_the_verify_command_names_the_mismatch_and_exits_1(field, tmp_path):
+    from click.testing import CliRunner
+
+    from boretrace.cli import main
+
+    db, owner, one, _ = field
+    assert CliRunner().invoke(main, ["db", "verify", "--db", db.url]).exit_code == 0
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER stations_final_delete")
+    else:
+        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER stations_final")
+    sql(owner, f"DELETE FROM run_stations WHERE run_id = {one} AND k = 2")
+    result = CliRunner().invoke(main, ["db", "verify", "--db", db.url])
+    assert result.exit_code == 1, result.output
+    assert f"mismatch: run {one} ({WELL}): its stations do not match its digest" in result.output
+    out = CliRunner().invoke(main, ["db", "definitive", WELL, "--db", db.url])
+    assert out.exit_code == 2 and f"run {one} fails verification" in out.output
+
+
+def test_two_appends_at_once_never_fork_the_chain(app_db):
+    """Threads appending to the history at once: one chain, each event after the last."""
+    import threading
+
+    from boretrace.db.history import ensure_user, record
+
+    db, _ = app_db
+
+    def append(k: int) -> None:
+        for j in range(5):
+            with db.transaction() as s:
+                ensure_user(s, f"u{k}")
+                record(s, f"u{k}", "note", "database", f"{k}.{j}")
+
+    threads = [threading.Thread(target=append, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(60)
+    found = verify(db)
+    assert found.events == 20 and found.ok, found.problems
