@@ -79,15 +79,10 @@ def _acting(db_url: str | None, user: str | None, permission: str):
     return database, who
 
 
-def printable(text: object) -> str:
-    """``text`` with control characters shown as escapes (never sent to the terminal)."""
-    return "".join(
-        c if c == "\n" or not (ord(c) < 32 or 0x7F <= ord(c) < 0xA0) else f"\\x{ord(c):02x}"
-        for c in str(text)
-    )
-
-
 def echo(text: object) -> None:
+    """Print ``text`` with its control characters shown as escapes."""
+    from ..db.history import printable
+
     click.echo(printable(text))
 
 

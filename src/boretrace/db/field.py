@@ -34,7 +34,7 @@ from .. import __version__
 from .digests import stations_sha256
 from .engine import Database, head_revision
 from .errors import DbError
-from .history import ensure_user, event_dict, now_text, record
+from .history import ensure_user, event_dict, now_text, printable, record
 from .program import LegSpec, check_program, write_program
 from .runs import insert_stations, station_arrays, station_problem
 from .schema import Event, Program, Run, Site, Well, Wellbore
@@ -176,7 +176,9 @@ def check_document(doc: Any, source: str) -> None:
     if errors:
         err = errors[0]
         where = "/".join(str(p) for p in err.absolute_path) or "(top)"
-        raise DbError(f"not a valid field export: {err.message[:200]}", source, field=where)
+        text = printable(err.message)
+        text = text if len(text) <= 200 else f"{text[:80]}…{text[-80:]}"
+        raise DbError(f"not a valid field export: {text}", source, field=where)
     for k, run in enumerate(doc["runs"]):
         _check_stations_of(run["stations"], source, f"runs/{k}/stations")
 

@@ -50,6 +50,18 @@ def user_name(given: str | None) -> str:
     return check_name(name, "--user", "a user name")
 
 
+def _control(c: str) -> bool:
+    return ord(c) < 32 or 0x7F <= ord(c) < 0xA0
+
+
+def printable(text: object) -> str:
+    """``text`` with control characters (but newlines) shown as escapes, never sent raw to
+    a terminal (names written before they were refused, messages quoting bad input)."""
+    return "".join(
+        f"\\x{ord(c):02x}" if _control(c) and c != "\n" else c for c in str(text)
+    )
+
+
 def check_name(name: str, where: str, what: str = "a name") -> str:
     """``name`` if it is 1 to NAME_LENGTH characters without control characters (the
     same limits on SQLite and PostgreSQL, on the command line, the page and import)."""
@@ -57,7 +69,7 @@ def check_name(name: str, where: str, what: str = "a name") -> str:
         raise DbError(f"{what} is empty", where)
     if len(name) > NAME_LENGTH:
         raise DbError(f"{what} has {len(name)} characters, at most {NAME_LENGTH}", where)
-    bad = next((c for c in name if ord(c) < 32 or 0x7F <= ord(c) < 0xA0), None)
+    bad = next((c for c in name if _control(c)), None)
     if bad is not None:
         raise DbError(f"{what} holds the control character U+{ord(bad):04X}", where)
     return name

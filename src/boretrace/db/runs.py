@@ -316,7 +316,7 @@ def station_problem(md: NDArray, inc: NDArray, azi: NDArray) -> str | None:
         bad = np.flatnonzero(~(np.isfinite(values) & (values >= lo) & (values <= hi)))
         if bad.size:
             k = int(bad[0])
-            return f"station {k + 1}: {name} {values[k]!r} is outside {lo:g} to {hi:g}"
+            return f"station {k + 1}: {name} {float(values[k])!r} is outside {lo:g} to {hi:g}"
     down = np.flatnonzero(np.diff(md) <= 0)
     if down.size:
         k = int(down[0])
