@@ -78,6 +78,7 @@ def check_name(name: str, where: str, what: str = "a name") -> str:
 def ensure_user(session: Session, name: str) -> User:
     """The user row of ``name``, created on first use (roles come with sign-in later;
     the command line checks its user's role first, db/users.py)."""
+    check_name(name, "--user", "a user name")
     user = session.scalar(select(User).where(User.name == name))
     if user is None:
         user = User(name=name, role=None, created_at=now_text())

@@ -1,0 +1,202 @@
+"""Migrations only by ``db init`` / ``db upgrade`` (a backup first, under a lock), on
+SQLite and PostgreSQL: three processes opening an old database at once are all told
+the command to run and change nothing; three upgrading it at once all succeed, one of
+them migrating; ``db restore`` round trips a backup; names are the same on both
+backends; users are disabled and their sessions end."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+from conftest import PG_APP, as_role
+from sqlalchemy import create_engine, text
+
+from boretrace.cli import main
+from boretrace.db import workflow
+from boretrace.db.engine import current_revision, database_url, head_revision, open_database
+from boretrace.db.engine import upgrade as upgrade_to
+from boretrace.db.errors import DbError
+from boretrace.db.runs import add_job_run, find_run
+from boretrace.db.verify import verify
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def old_database(url: str) -> None:
+    """A database at revision 0002 holding a user and two history events."""
+    engine = create_engine(database_url(url))
+    upgrade_to(engine, "0002")
+    with engine.begin() as conn:
+        conn.execute(text(
+            "INSERT INTO users (id, name, role, created_at) VALUES (1, 'ann', NULL, 't')"
+        ))  # fmt: skip
+        for k in range(2):
+            conn.execute(text(
+                "INSERT INTO events (time, user_name, action, subject, subject_key, details) "
+                f"VALUES ('2025-01-0{k + 1}T00:00:00.000Z', 'ann', 'add site', 'site', 'f', "
+                "'{\"n\": 1.5}')"
+            ))  # fmt: skip
+    engine.dispose()
+
+
+def at_once(args: list[str], cwd: Path, n: int = 3) -> list[subprocess.CompletedProcess]:
+    """``n`` boretrace processes started together."""
+    env = {**os.environ, "PYTHONPATH": str(SRC), "BORETRACE_USER": "root"}
+    procs = [
+        subprocess.Popen([sys.executable, "-m", "boretrace", *args], cwd=cwd, env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        for _ in range(n)
+    ]  # fmt: skip
+    return [subprocess.CompletedProcess(p.args, p.wait(120), p.stdout.read()) for p in procs]
+
+
+def revision_of(url: str) -> str | None:
+    engine = create_engine(database_url(url))
+    try:
+        return current_revision(engine)
+    finally:
+        engine.dispose()
+
+
+def test_three_processes_opening_an_old_database(db_url, db_jobs, tmp_path):
+    old_database(db_url)
+    for done in at_once(["db", "list", "--db", db_url], tmp_path):
+        assert done.returncode == 2, done.stdout
+        assert "run `boretrace db upgrade`" in done.stdout and "Traceback" not in done.stdout
+    assert revision_of(db_url) == "0002"
+    results = at_once(["db", "upgrade", "--db", db_url], tmp_path)
+    assert [r.returncode for r in results] == [0, 0, 0], [r.stdout for r in results]
+    migrated = [r for r in results if "(from 0002)" in r.stdout]
+    assert len(migrated) == 1, [r.stdout for r in results]
+    assert sum("nothing to do" in r.stdout for r in results) == 2
+    backups = list(tmp_path.glob("*.rev0002-*"))  # beside the file, or here (pg_dump)
+    assert len(backups) == 1, backups
+    assert revision_of(db_url) == head_revision()
+    db = open_database(db_url)
+    found = verify(db)
+    assert found.ok and found.events == 2, found.problems  # the old events, now chained
+    db.close()
+
+
+def test_an_old_schema_is_refused_by_the_library_too(db_url, db_jobs):
+    old_database(db_url)
+    with pytest.raises(DbError, match="schema is revision 0002, this boretrace needs"):
+        open_database(db_url)
+    assert revision_of(db_url) == "0002"
+
+
+def test_restore_round_trips_a_backup(db_url, db_jobs, tmp_path, request):
+    db = open_database(db_url, create=True)
+    n = add_job_run(db, db_jobs.job, db_jobs.run_in, "ann")
+    workflow.submit(db, str(n), "ann")
+    workflow.approve(db, str(n), "bob")
+    db.close()
+    out = tmp_path / "backup.bin"
+    runner = CliRunner()
+    assert runner.invoke(main, ["db", "backup", "--db", db_url, "-o", str(out)]).exit_code == 0
+    if db_url.startswith("sqlite"):
+        target = f"sqlite:///{tmp_path / 'restored.db'}"
+    else:
+        target = _empty_pg(request, db_url)
+    result = runner.invoke(main, ["db", "restore", str(out), "--db", target])
+    assert result.exit_code == 0, result.output
+    assert "1 runs" in result.output
+    restored = open_database(target)
+    with restored.transaction() as s:
+        assert find_run(s, str(n)).status == "approved"
+    assert verify(restored).ok
+    restored.close()
+    # a corrupt backup: refused, the target unchanged
+    bad = tmp_path / "bad.bin"
+    bad.write_bytes(out.read_bytes()[: len(out.read_bytes()) // 2])
+    result = runner.invoke(main, ["db", "restore", str(bad), "--db", target])
+    assert result.exit_code == 2 and "Traceback" not in result.output, result.output
+    again = open_database(target)
+    assert verify(again).ok and verify(again).runs == 1
+    again.close()
+
+
+def _empty_pg(request, db_url: str) -> str:
+    import psycopg
+
+    admin = request.getfixturevalue("pg_admin_url")
+    name = f"restore_{abs(hash(request.node.nodeid)) % 10**9}"
+    with psycopg.connect(admin, autocommit=True) as conn:
+        conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
+        conn.execute(f"CREATE DATABASE {name} OWNER boretrace_owner")
+
+    def drop() -> None:
+        with psycopg.connect(admin, autocommit=True) as conn:
+            conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
+
+    request.addfinalizer(drop)
+    return db_url.rsplit("/", 1)[0] + f"/{name}"
+
+
+def test_names_are_the_same_on_both_backends(app_db, db_jobs):
+    from boretrace.db.runs import Placement
+
+    db, _ = app_db
+    for site, message in (("x" * 201, "201 characters, at most 200"),
+                          ("bad\x00name", "control character U+0000"),
+                          ("bad\x1b[2Jname", "control character U+001B")):  # fmt: skip
+        with pytest.raises(DbError, match=re.escape(message)):
+            add_job_run(db, db_jobs.job, db_jobs.run_in, "ann", Placement(site=site))
+    with pytest.raises(DbError, match=re.escape("control character U+0007")):
+        add_job_run(db, db_jobs.job, db_jobs.run_in, "ann\x07")
+
+
+def test_like_wildcards_in_a_run_reference_match_nothing(app_db, db_jobs):
+    db, _ = app_db
+    n = add_job_run(db, db_jobs.job, db_jobs.run_in, "ann")
+    with db.transaction() as s:
+        uid = find_run(s, str(n)).uid
+        assert find_run(s, uid[:8]).id == n
+        for pattern in (uid[:3] + "%" + uid[4:8], "%%%%%%", "______"):
+            with pytest.raises(DbError, match="no run"):
+                find_run(s, pattern)
+
+
+def test_a_disabled_user_and_a_changed_password_end_the_session(app_db):
+    from boretrace.db.users import add_user, check_password, credential_stamp, disable_user
+    from boretrace.web.auth import Auth
+
+    db, _ = app_db
+    add_user(db, "ann", "surveyor", "ann-password-1", "root")
+    add_user(db, "bob", "reviewer", "bob-password-1", "root")
+    auth = Auth(True, stamp=lambda user: credential_stamp(db, user))
+
+    def check(user, password):
+        account = check_password(db, user, password)
+        return account.role if account else None
+
+    ann = auth.sign_in(check, "ann", "ann-password-1", "1.2.3.4")
+    bob = auth.sign_in(check, "bob", "bob-password-1", "1.2.3.4")
+    assert auth.lookup(ann.sid) is ann and auth.lookup(bob.sid) is bob
+    add_user(db, "ann", "admin", "ann-password-2", "root", replace=True)  # role and password
+    assert auth.lookup(ann.sid) is None and auth.lookup(bob.sid) is bob
+    disable_user(db, "bob", "root")
+    assert auth.lookup(bob.sid) is None
+    assert check_password(db, "bob", "bob-password-1") is None
+    refused = CliRunner().invoke(main, ["db", "submit", "1", "--db", db.url, "--user", "bob"])
+    assert refused.exit_code == 2 and "user bob was disabled" in refused.output
+
+
+def test_postgresql_init_gives_the_application_role_its_rights(pg_url):
+    result = CliRunner().invoke(main, ["db", "init", "--db", pg_url, "--app-role", PG_APP,
+                                       "--user", "root"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    db = open_database(as_role(pg_url, PG_APP))
+    with db.transaction() as s:
+        rights = set(s.execute(text(
+            "SELECT table_name || ':' || privilege_type FROM information_schema.role_table_grants "
+            "WHERE grantee = :r"), {"r": PG_APP}).scalars())  # fmt: skip
+    db.close()
+    assert "events:INSERT" in rights and "events:SELECT" in rights
+    assert not {"events:UPDATE", "events:DELETE", "events:TRUNCATE", "runs:DELETE"} & rights
