@@ -17,7 +17,18 @@ A field of N wells (default 1 000) on pads of 20, each surveyed once with S stat
    ``db clearance`` of it against the whole field with the pre-screen at SF 1.5
    (``db.offsets.db_clearance``: every offset's definitive survey and covariance from
    the database, then the scan);
-6. backup: ``db backup`` of the whole database (SQLite's online backup API, pg_dump).
+6. backup: ``db backup`` of the whole database (SQLite's online backup API, pg_dump);
+7. export: ``db export`` of the field to JSON (``export_field`` and ``write_field``);
+8. import: ``db import`` of that file into a new, empty database of the same backend
+   (the file read, the schema checked, every run's stations digest recomputed, every
+   program checked by the code of ``db program``, all in one transaction);
+9. verify: ``db verify`` of the imported database (every run's stations against its
+   digest, the hash chain, runs and programs against their history).
+
+The import's schema check is compared with its peer, the whole document validated by
+``jsonschema`` against ``field.schema.json`` (stations included, as import did before):
+measured on the first ``PEER_WELLS`` runs of the same document, in the same run, and
+printed as a ratio per run.
 
 Each phase prints its wall time and the time per well (and per station for the load);
 memory is the process's peak RSS (getrusage) after each size. ``--tracemalloc`` also
@@ -48,10 +59,13 @@ import numpy as np
 from boretrace.clearance.scan import Rule
 from boretrace.db import workflow
 from boretrace.db.backup import backup
+from boretrace.calfile import read_json
 from boretrace.db.engine import open_database
+from boretrace.db.field import export_field, import_field, write_field
 from boretrace.db.offsets import db_clearance
 from boretrace.db.program import LegSpec, definitive_of, set_program
 from boretrace.db.runs import Placement, add_imported_survey
+from boretrace.db.verify import verify
 from boretrace.trajectory.survey import make_survey
 from boretrace.uncertainty.model import MODELS_DIR
 
@@ -62,7 +76,9 @@ SLOT_SPACING_M = 3.0
 STEP_M = 1.0
 SITE = "bench"
 RULE = Rule("iscwsa", 3.5, 0.3, 0.5)
-PHASES = ("load", "approve", "programs", "definitive", "clearance", "backup")
+PHASES = ("load", "approve", "programs", "definitive", "clearance", "backup", "export", "import",
+          "verify")  # fmt: skip
+PEER_WELLS = 20
 
 
 def slot_of(w: int) -> tuple[float, float]:
@@ -138,7 +154,26 @@ class Phases:
         return out
 
 
-def bench(url: str, wells: int, stations: int, trace: bool, tmp: Path) -> Phases:
+def schema_peer(doc: dict, runs: int) -> tuple[float, float]:
+    """Seconds per run of our schema check and of jsonschema over the whole document
+    (stations included), both on the first ``runs`` runs of ``doc``."""
+    import json
+
+    import jsonschema
+
+    from boretrace.db.field import SCHEMA_FILE, check_document
+
+    part = {**doc, "runs": doc["runs"][:runs], "programs": [], "history": []}
+    t = time.perf_counter()
+    check_document(part, "bench")
+    ours = (time.perf_counter() - t) / runs
+    validator = jsonschema.Draft202012Validator(json.loads(SCHEMA_FILE.read_text()))
+    t = time.perf_counter()
+    assert not list(validator.iter_errors(part))
+    return ours, (time.perf_counter() - t) / runs
+
+
+def bench(url: str, wells: int, stations: int, trace: bool, tmp: Path, target: str) -> Phases:
     db = open_database(url, create=True)
     model_file = MODELS_DIR / f"{MODEL}.yaml"
     model_text = model_file.read_text(encoding="utf-8")
@@ -195,7 +230,20 @@ def bench(url: str, wells: int, stations: int, trace: bool, tmp: Path) -> Phases
     copy = tmp / f"backup_{wells}.{'db' if db.dialect == 'sqlite' else 'dump'}"
     done = ph.run("backup", backup, db, copy)
     size = database_size(db)
+    exported = tmp / f"field_{wells}.json"
+    ph.run("export", lambda: write_field(export_field(db), exported))
     db.close()
+    other = open_database(target, create=True)
+
+    def import_file():
+        return import_field(other, read_json(exported), "importer", str(exported))
+
+    counts = ph.run("import", import_file)
+    assert counts["runs"] == wells + 1, counts
+    found = ph.run("verify", verify, other)
+    assert found.ok, found.problems[:5]
+    other.close()
+    ours, peer = schema_peer(read_json(exported), min(PEER_WELLS, wells))
     kind = url.split(":", 1)[0]
     per = {k: v / wells for k, v in ph.times.items()}
     print(
@@ -215,6 +263,15 @@ def bench(url: str, wells: int, stations: int, trace: bool, tmp: Path) -> Phases
         f"({len(scan.screened)} offsets screened out, {len(scan.rows)} scanned, "
         f"{len(low)} below SF 1.5); backup {ph.times['backup']:.1f} s ({done.method}, "
         f"{copy.stat().st_size / 2**20:.0f} MiB)"
+    )
+    print(
+        f"  export {ph.times['export']:.1f} s ({exported.stat().st_size / 2**20:.0f} MiB JSON); "
+        f"import {ph.times['import']:.1f} s ({per['import'] * 1e3:.0f} ms/well); verify "
+        f"{ph.times['verify']:.1f} s ({found.runs} runs, {found.events} events)"
+    )
+    print(
+        f"  schema check per run: {ours * 1e3:.2f} ms, jsonschema over the whole run "
+        f"{peer * 1e3:.1f} ms (peer/ours {peer / ours:.0f}x, on {min(PEER_WELLS, wells)} runs)"
     )
     traced = ", ".join(f"{k} {ph.peaks[k]:.0f}" for k in PHASES)
     print(
@@ -272,9 +329,11 @@ def main() -> None:
             for backend in backends:
                 if backend == "sqlite":
                     url = f"sqlite:///{tmp / f'bench_{wells}.db'}"
+                    target = f"sqlite:///{tmp / f'imported_{wells}.db'}"
                 else:
                     url = new_pg_database(admin, f"bench_{wells}")
-                results[backend][wells] = bench(url, wells, args.stations, trace, tmp)
+                    target = new_pg_database(admin, f"imported_{wells}")
+                results[backend][wells] = bench(url, wells, args.stations, trace, tmp, target)
     if len(sizes) > 1:
         base = sizes[0]
         print(

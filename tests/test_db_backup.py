@@ -152,7 +152,8 @@ def test_db_backup_from_the_command_line(tmp_path):
     add_well(db, "A", 1)
     db.close()
     out = run(["db", "backup", "-o", tmp_path / "copy.db", "--db", path]).output
-    assert "(sqlite-backup-api): 1 runs, 4 events" in out, out
+    # the events: the first admin (db init), the site, well, wellbore and the survey
+    assert "(sqlite-backup-api): 1 runs, 5 events" in out, out
     refused = run(["db", "backup", "-o", path, "--db", path], 2).output
     assert "must not replace the database itself" in refused
 

@@ -84,7 +84,9 @@ def test_the_workflow_from_the_command_line(db_url, db_jobs, tmp_path):
     assert "magnetic_dip_deg 50.0" in changed
     half = run(["db", "site", "field", "--dip", "10", *db, "--user", "ann"])
     assert half.exit_code == 0
-    assert "a new site needs --latitude" in run(["db", "site", "new", *db, "--user", "ann"], 2).output
+    assert (
+        "a new site needs --latitude" in run(["db", "site", "new", *db, "--user", "ann"], 2).output
+    )
     exported = tmp_path / "field.json"
     run(["db", "export", *db, "-o", exported])
     other = ["--db", tmp_path / "other.db"]
@@ -110,7 +112,7 @@ def test_refusals_are_one_line(tmp_path, db_jobs):
     assert "no wellbore 'X'" in run(["db", "definitive", "X", *db], 2).output
     assert "expected RUN[:FROM-TO]" in run(["db", "program", "X", "--leg", "1:a", *db], 2).output
     bad = tmp_path / "bad.json"
-    bad.write_text('{"format": "boretrace-field", "version": 1}\n')
+    bad.write_text('{"format": "boretrace-field", "version": 2}\n')
     assert "not a valid field export" in run(["db", "import", bad, *db, "--user", "carl"], 2).output
 
 

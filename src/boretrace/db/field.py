@@ -441,7 +441,11 @@ def _import_programs(session, doc, order, listed, bores, runs, user: str, source
                 tie = (g["tie_md_m"], g["tie_inc_deg"], g["tie_azi_deg"])
                 specs.append(LegSpec(str(runs[g["run"]].id), g["md_from_m"], g["md_to_m"], tie))
             try:
-                result = check_program(session, bore, specs, p["revision"] == definitive)
+                # the checks of `db program`; the covariance, computed from the runs
+                # whenever the survey is read, is not needed to check it
+                result = check_program(
+                    session, bore, specs, p["revision"] == definitive, covariance=False
+                )
             except DbError as exc:
                 raise _fail(
                     source,

@@ -57,9 +57,7 @@ def _control(c: str) -> bool:
 def printable(text: object) -> str:
     """``text`` with control characters (but newlines) shown as escapes, never sent raw to
     a terminal (names written before they were refused, messages quoting bad input)."""
-    return "".join(
-        f"\\x{ord(c):02x}" if _control(c) and c != "\n" else c for c in str(text)
-    )
+    return "".join(f"\\x{ord(c):02x}" if _control(c) and c != "\n" else c for c in str(text))
 
 
 def check_name(name: str, where: str, what: str = "a name") -> str:

@@ -152,9 +152,12 @@ class _Builder:
         )
 
 
-def stitch(session: Session, bore: Wellbore, legs: list[Leg], site: Site) -> Definitive:
+def stitch(
+    session: Session, bore: Wellbore, legs: list[Leg], site: Site, covariance: bool = True
+) -> Definitive:
     """The definitive survey of ``bore`` from ``legs`` (checked: ranges, coverage,
-    tie-ons); DbError naming the leg at fault."""
+    tie-ons); DbError naming the leg at fault. Without ``covariance`` (the checks alone,
+    for an import) its ``cov`` is empty."""
     if not legs:
         raise DbError("a program needs at least one leg", "--leg")
     b = _Builder()
@@ -164,7 +167,7 @@ def stitch(session: Session, bore: Wellbore, legs: list[Leg], site: Site) -> Def
         start = 0.0
         tie = (0.0, 0.0, 0.0)
     else:
-        parent_def = definitive(session, bore.parent, site)
+        parent_def = definitive(session, bore.parent, site, covariance)
         start = float(bore.kickoff_md_m)
         p = parent_def.survey
         if not p.md_m[0] < start <= p.md_m[-1] + MD_TOL_M:
@@ -176,12 +179,14 @@ def stitch(session: Session, bore: Wellbore, legs: list[Leg], site: Site) -> Def
         above = p.md_m < start - MD_TOL_M
         for k in np.flatnonzero(above):
             b.add(p.md_m[k], p.inc_deg[k], p.azi_deg[k], -1, int(parent_def.run[k]))
-            base_cov.append(parent_def.cov[k])
+            if covariance:
+                base_cov.append(parent_def.cov[k])
         _, inc_k, azi_k = at_md(arcs(p.md_m, p.inc_deg, p.azi_deg), [min(start, p.md_m[-1])])
         tie = (start, float(inc_k[0]), float(azi_k[0]))
         k_run = int(parent_def.run[min(int(above.sum()), len(p.md_m) - 1)])
         b.add(*tie, -1, k_run)
-        base_cov.append(_interp_cov(p.md_m, parent_def.cov, start))
+        if covariance:
+            base_cov.append(_interp_cov(p.md_m, parent_def.cov, start))
     shared = len(b.md)
     expected_from = start
     ties: list[Leg] = []
@@ -235,7 +240,11 @@ def stitch(session: Session, bore: Wellbore, legs: list[Leg], site: Site) -> Def
         tie = (z, float(inc_z[0]), float(azi_z[0]))
         expected_from = z
     survey = b.survey(bore.name)
-    cov = _covariance(survey, np.array(b.leg), ties, site, base_cov)
+    cov = (
+        _covariance(survey, np.array(b.leg), ties, site, base_cov)
+        if covariance
+        else np.zeros((0, 6))
+    )
     return Definitive(
         wellbore=bore.name,
         revision=0,
@@ -363,11 +372,17 @@ def _check_ties(specs: list[LegSpec], result: Definitive) -> None:
 
 
 def check_program(
-    session: Session, bore: Wellbore, specs: list[LegSpec], current: bool = True
+    session: Session,
+    bore: Wellbore,
+    specs: list[LegSpec],
+    current: bool = True,
+    covariance: bool = True,
 ) -> Definitive:
     """The program ``specs`` of ``bore`` checked as ``db program`` checks it (runs,
-    ranges, coverage, tie-ons; ``current``: no superseded run) and stitched."""
-    result = stitch(session, bore, _resolve(session, bore, specs, current), bore.well.site)
+    ranges, coverage, tie-ons; ``current``: no superseded run) and stitched (with its
+    covariance unless not ``covariance``)."""
+    legs = _resolve(session, bore, specs, current)
+    result = stitch(session, bore, legs, bore.well.site, covariance)
     _check_ties(specs, result)
     return result
 
@@ -463,7 +478,9 @@ def program_of(session: Session, bore: Wellbore, revision: int | None = None) ->
     )
 
 
-def definitive(session: Session, bore: Wellbore, site: Site | None = None) -> Definitive:
+def definitive(
+    session: Session, bore: Wellbore, site: Site | None = None, covariance: bool = True
+) -> Definitive:
     """The definitive survey of ``bore`` (its program recomputed from the runs)."""
     program = program_of(session, bore)
     if program is None:
@@ -472,7 +489,7 @@ def definitive(session: Session, bore: Wellbore, site: Site | None = None) -> De
             "WELLBORE",
         )
     legs = [Leg(leg.run, leg.md_from_m, leg.md_to_m) for leg in program.legs]
-    result = stitch(session, bore, legs, site or bore.well.site)
+    result = stitch(session, bore, legs, site or bore.well.site, covariance)
     result.revision = program.revision
     return result
 
