@@ -59,9 +59,8 @@ import numpy as np
 from boretrace.clearance.scan import Rule
 from boretrace.db import workflow
 from boretrace.db.backup import backup
-from boretrace.calfile import read_json
 from boretrace.db.engine import open_database
-from boretrace.db.field import export_field, import_field, write_field
+from boretrace.db.field import export_field, import_field, read_field, write_field
 from boretrace.db.offsets import db_clearance
 from boretrace.db.program import LegSpec, definitive_of, set_program
 from boretrace.db.runs import Placement, add_imported_survey
@@ -236,14 +235,14 @@ def bench(url: str, wells: int, stations: int, trace: bool, tmp: Path, target: s
     other = open_database(target, create=True)
 
     def import_file():
-        return import_field(other, read_json(exported), "importer", str(exported))
+        return import_field(other, read_field(exported), "importer", str(exported))
 
     counts = ph.run("import", import_file)
     assert counts["runs"] == wells + 1, counts
     found = ph.run("verify", verify, other)
     assert found.ok, found.problems[:5]
     other.close()
-    ours, peer = schema_peer(read_json(exported), min(PEER_WELLS, wells))
+    ours, peer = schema_peer(read_field(exported), min(PEER_WELLS, wells))
     kind = url.split(":", 1)[0]
     per = {k: v / wells for k, v in ph.times.items()}
     print(

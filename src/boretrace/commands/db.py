@@ -752,11 +752,10 @@ def export(
 @fail_cleanly
 def import_cmd(field_file: Path, db_url: str | None, user: str | None) -> None:
     """Import a field exported by `db export` (all of it or nothing)."""
-    from ..calfile import read_json
-    from ..db.field import import_field
+    from ..db.field import import_field, read_field
 
     database, who = _acting(db_url, user, "admin")
-    doc = read_json(field_file)
+    doc = read_field(field_file)
     counts = import_field(database, doc, who, str(field_file))
     click.echo(f"imported {field_file}: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
 

@@ -148,6 +148,31 @@ def write_field(doc: dict[str, Any], path: Path) -> None:
         handle.write("\n")
 
 
+MAX_FIELD_BYTES = 2 * 2**30
+"""The largest field export read (a field of 1 000 wells of 5 000 stations is ~400 MiB)."""
+
+
+def read_field(path: str | Path) -> Any:
+    """A field export's JSON, parsed at the C parser's speed (no per-number hook: the
+    stations are checked as arrays later); DbError naming the line of a syntax error or
+    of a ``NaN``/``Infinity``."""
+    from ..inputs import decode_text, read_bytes
+
+    text = decode_text(read_bytes(path, MAX_FIELD_BYTES), str(path))
+
+    def constant(token: str) -> Any:
+        raise ValueError(f"{token} is not a number JSON allows")
+
+    try:
+        return json.loads(text, parse_constant=constant)
+    except json.JSONDecodeError as exc:
+        raise DbError(f"not valid JSON: {exc.msg}", path, line=exc.lineno) from None
+    except ValueError as exc:  # a constant, or an integer of thousands of digits
+        raise DbError(f"not valid JSON: {exc}", path) from None
+    except RecursionError:
+        raise DbError("not valid JSON: nested too deeply", path) from None
+
+
 def check_document(doc: Any, source: str) -> None:
     """Check a field document against the schema: DbError naming the first bad place.
     The stations are checked by numpy (:func:`_check_stations_of`), the rest by JSON
@@ -195,33 +220,24 @@ def _validator():
     return jsonschema.Draft202012Validator(fast)
 
 
-def _check_stations_of(rows: list, source: str, where: str) -> np.ndarray:
-    """The stations as an (n, 3) array: numbers (not booleans), 3 a row, a survey."""
-    try:
-        values = np.array(rows, dtype=float)
-    except (TypeError, ValueError):
-        values = None
-    if values is None or values.ndim != 2 or values.shape[1] != 3 or _has_non_numbers(rows):
+def _check_stations_of(rows: list, source: str, where: str) -> None:
+    """The stations: rows of 3 JSON numbers (no booleans, strings or nesting), a survey."""
+    cells = np.array(rows, dtype=object) if rows else np.zeros((0, 3), dtype=object)
+    good = cells.ndim == 2 and cells.shape[1] == 3
+    if good:
+        good = set(map(type, cells.ravel().tolist())) <= {float, int}
+    if not good:
         k = next((j for j, r in enumerate(rows) if not _is_row(r)), 0)
         raise DbError("a station is [MD m, inclination deg, azimuth deg]", source,
                       field=f"{where}/{k}")  # fmt: skip
+    values = cells.astype(float)
     problem = station_problem(values[:, 0], values[:, 1], values[:, 2])
     if problem is not None:
         raise DbError(problem, source, field=where)
-    return values
 
 
 def _is_row(row: Any) -> bool:
-    return (
-        isinstance(row, list)
-        and len(row) == 3
-        and all(isinstance(x, int | float) and not isinstance(x, bool) for x in row)
-    )
-
-
-def _has_non_numbers(rows: list) -> bool:
-    """True if a value is a boolean or a string numpy took for a number."""
-    return any(not _is_row(r) for r in rows) if len(rows) < 64 else not all(map(_is_row, rows))
+    return isinstance(row, list) and len(row) == 3 and all(type(x) in (float, int) for x in row)
 
 
 def _fail(source: str, where: str, message: str) -> DbError:

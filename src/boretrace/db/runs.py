@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import yaml
 from numpy.typing import NDArray
-from sqlalchemy import func, insert, select
+from sqlalchemy import func, select
 from sqlalchemy.orm import Session, object_session
 
 from ..calfile import read_json
@@ -36,7 +36,7 @@ from .digests import stations_sha256
 from .engine import Database
 from .errors import DbError
 from .history import check_name, ensure_user, now_text, record
-from .schema import FINAL_STATUSES, Run, RunStation, Site, Well, Wellbore
+from .schema import FINAL_STATUSES, Run, Site, Well, Wellbore
 
 MAX_MD_M = 20000.0
 """The deepest station a run may hold (m): deeper is a corrupt file, not a well."""
@@ -299,10 +299,9 @@ def insert_stations(session: Session, run_id: int, md, inc, azi) -> None:
                 for row in rows:
                     copy.write_row(row)
         return
-    keys = ("run_id", "k", "md_m", "inc_deg", "azi_deg")
-    connection.execute(
-        insert(RunStation.__table__), [dict(zip(keys, r, strict=True)) for r in rows]
-    )
+    raw = connection.connection.driver_connection  # sqlite3: no per-row parameter work
+    raw.executemany("INSERT INTO run_stations (run_id, k, md_m, inc_deg, azi_deg) VALUES "
+                    "(?, ?, ?, ?, ?)", rows)  # fmt: skip
 
 
 def station_problem(md: NDArray, inc: NDArray, azi: NDArray) -> str | None:
@@ -333,12 +332,16 @@ def check_stations(md: NDArray, inc: NDArray, azi: NDArray, where: str | Path) -
 
 def station_arrays(session: Session, run_id: int) -> tuple[NDArray, NDArray, NDArray]:
     """A run's stations (MD, inclination, azimuth) as arrays, read as plain rows."""
-    rows = session.execute(
-        select(RunStation.md_m, RunStation.inc_deg, RunStation.azi_deg)
-        .where(RunStation.run_id == run_id)
-        .order_by(RunStation.k)
-    )
-    values = np.array([tuple(r) for r in rows], dtype=float).reshape(-1, 3)
+    connection = session.connection()
+    query = "SELECT md_m, inc_deg, azi_deg FROM run_stations WHERE run_id = {} ORDER BY k"
+    marker = "%s" if connection.dialect.name == "postgresql" else "?"
+    raw = connection.connection.driver_connection.cursor()  # plain rows, no ORM per row
+    try:
+        raw.execute(query.format(marker), (int(run_id),))
+        rows = raw.fetchall()
+    finally:
+        raw.close()
+    values = np.array(rows, dtype=float).reshape(-1, 3)
     return values[:, 0].copy(), values[:, 1].copy(), values[:, 2].copy()
 
 
