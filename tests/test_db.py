@@ -115,7 +115,7 @@ def test_the_history_is_append_only_in_the_database_itself(db, db_jobs):
     for statement in ("UPDATE events SET user_name = 'mallory'", "DELETE FROM events"):
         # PostgreSQL's application role lacks the right; the owner meets the trigger
         # (tests/test_db_rules.py)
-        with pytest.raises(DbError, match="append-only|permission denied for table events"):
+        with pytest.raises(DbError, match=r"append-only|permission denied for table events"):
             with db.transaction() as s:
                 s.execute(text(statement))
     assert {e["user"] for e in _history(db)} == {"ann"}

@@ -47,7 +47,6 @@ def target(app_db):
     """The target: a database holding another site already (so "unchanged" means
     something)."""
     from boretrace.db.sites import set_site
-
     from boretrace.db.users import bootstrap_admin
 
     db, _ = app_db

@@ -186,7 +186,7 @@ def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
 
 def test_an_approval_written_by_sql_is_detected(field):
     """Four eyes hold (the CHECK passes: decider differs), but no approval was made."""
-    db, owner, _, two = field
+    db, _, _, two = field
     sql(db, f"UPDATE runs SET status = 'approved', decided_by = 'mallory' WHERE id = {two}")
     problems = verify(db).problems
     assert f"run {two} ({WELL}): its status is 'approved', its history says 'submitted'" in problems

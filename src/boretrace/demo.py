@@ -382,12 +382,17 @@ def field_database(
     from .db.offsets import db_clearance
     from .db.program import LegSpec, definitive_of, set_program
     from .db.runs import Placement, add_job_run, add_survey_run
+    from .db.users import add_user, bootstrap_admin
     from .db.workflow import approve, submit
 
     echo("== 6. the field's survey database: approval, definitive survey, clearance")
     path = out_dir / "field.db"
     db = open_database(path, create=True)
     try:
+        # the command line acts only as users the database knows with a role
+        bootstrap_admin(db, "admin")
+        add_user(db, "crew", "surveyor", None, "admin", replace=True)
+        add_user(db, "engineer", "reviewer", None, "admin", replace=True)
         well = read_json(job / "job.json")["well"]
         number = add_job_run(db, job, result.run_id, "crew", Placement(site="demo field"))
         submit(db, str(number), "crew", "in/out comparison passed")

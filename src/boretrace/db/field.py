@@ -228,8 +228,9 @@ def _check_stations_of(rows: list, source: str, where: str) -> None:
         good = set(map(type, cells.ravel().tolist())) <= {float, int}
     if not good:
         k = next((j for j, r in enumerate(rows) if not _is_row(r)), 0)
-        raise DbError("a station is [MD m, inclination deg, azimuth deg]", source,
-                      field=f"{where}/{k}")  # fmt: skip
+        raise DbError(
+            "a station is [MD m, inclination deg, azimuth deg]", source, field=f"{where}/{k}"
+        )
     values = cells.astype(float)
     problem = station_problem(values[:, 0], values[:, 1], values[:, 2])
     if problem is not None:
@@ -244,8 +245,9 @@ def _fail(source: str, where: str, message: str) -> DbError:
     return DbError(message, source, field=where)
 
 
-def _order(names: list[str], parent_of: dict[str, str | None], what: str, source: str,
-           where: str) -> list[str]:  # fmt: skip
+def _order(
+    names: list[str], parent_of: dict[str, str | None], what: str, source: str, where: str
+) -> list[str]:
     """``names`` with each one's parent before it; a cycle refused in one line."""
     done: list[str] = []
     seen: set[str] = set()
@@ -277,13 +279,18 @@ def _elsewhere(r: dict[str, Any], source: str, where: str) -> tuple[str, dict[st
             raise _fail(source, where, "an approved run names its submitter and approver")
         if by in (submitted, r["added_by"]):
             raise _fail(
-                source, where,
+                source,
+                where,
                 f"approved by {by}, its own {'submitter' if by == submitted else 'author'}: "
                 "not an approval (four eyes)",
-            )  # fmt: skip
-        return "imported", {"approved_by": by, "approved_at": r.get("decided_at"),
-                            "submitted_by": submitted, "added_by": r["added_by"],
-                            "comment": r.get("decision_comment")}  # fmt: skip
+            )
+        return "imported", {
+            "approved_by": by,
+            "approved_at": r.get("decided_at"),
+            "submitted_by": submitted,
+            "added_by": r["added_by"],
+            "comment": r.get("decision_comment"),
+        }
     return "draft", {"status": r["status"], **{k: r.get(k) for k in WORKFLOW_KEYS if r.get(k)}}
 
 
@@ -293,9 +300,21 @@ def import_field(db: Database, doc: dict[str, Any], user: str, source: str) -> d
     with db.transaction(f"import {source}") as session:
         ensure_user(session, user)
         counts = _import(session, doc, user, source)
-        record(session, user, "import", "site", doc["site"]["name"], None,
-               {"file": source, "runs": counts["runs"], "wellbores": counts["wellbores"],
-                "exported": doc.get("exported"), "software": doc.get("software")})  # fmt: skip
+        record(
+            session,
+            user,
+            "import",
+            "site",
+            doc["site"]["name"],
+            None,
+            {
+                "file": source,
+                "runs": counts["runs"],
+                "wellbores": counts["wellbores"],
+                "exported": doc.get("exported"),
+                "software": doc.get("software"),
+            },
+        )
         return counts
 
 
@@ -310,9 +329,13 @@ def _import(session, doc: dict[str, Any], user: str, source: str) -> dict[str, i
     for k, w in enumerate(doc["wells"]):
         if w["name"] in wells:
             raise _fail(source, f"wells/{k}", f"well {w['name']} is listed twice")
-        wells[w["name"]] = Well(site=site, name=w["name"], slot_north_m=w["slot_north_m"],
-                                slot_east_m=w["slot_east_m"],
-                                created_at=w.get("created_at") or now_text())  # fmt: skip
+        wells[w["name"]] = Well(
+            site=site,
+            name=w["name"],
+            slot_north_m=w["slot_north_m"],
+            slot_east_m=w["slot_east_m"],
+            created_at=w.get("created_at") or now_text(),
+        )
         session.add(wells[w["name"]])
     listed = {b["name"]: (k, b) for k, b in enumerate(doc["wellbores"])}
     if len(listed) != len(doc["wellbores"]):
@@ -323,26 +346,43 @@ def _import(session, doc: dict[str, Any], user: str, source: str) -> dict[str, i
                 source, f"wellbores/{k}", f"wellbore {name}: no well {b['well']} in the export"
             )
         if b.get("parent") and b["parent"] not in listed:
-            raise _fail(source, f"wellbores/{k}",
-                        f"wellbore {name}: its parent {b['parent']} is not in the export")  # fmt: skip
+            raise _fail(
+                source,
+                f"wellbores/{k}",
+                f"wellbore {name}: its parent {b['parent']} is not in the export",
+            )
         if session.scalar(select(Wellbore).where(Wellbore.name == name)) is not None:
             raise _fail(source, f"wellbores/{k}", f"wellbore {name} is already in the database")
-    order = _order(list(listed), {n: b.get("parent") for n, (_, b) in listed.items()},
-                   "wellbores' parents", source, "wellbores")  # fmt: skip
+    order = _order(
+        list(listed),
+        {n: b.get("parent") for n, (_, b) in listed.items()},
+        "wellbores' parents",
+        source,
+        "wellbores",
+    )
     bores: dict[str, Wellbore] = {}
     for name in order:
         _, b = listed[name]
-        bores[name] = Wellbore(well=wells[b["well"]], name=name, kickoff_md_m=b.get("kickoff_md_m"),
-                               hole_diameter_m=b["hole_diameter_m"],
-                               parent=bores[b["parent"]] if b.get("parent") else None,
-                               created_at=b.get("created_at") or now_text())  # fmt: skip
+        bores[name] = Wellbore(
+            well=wells[b["well"]],
+            name=name,
+            kickoff_md_m=b.get("kickoff_md_m"),
+            hole_diameter_m=b["hole_diameter_m"],
+            parent=bores[b["parent"]] if b.get("parent") else None,
+            created_at=b.get("created_at") or now_text(),
+        )
         session.add(bores[name])
     _import_history(session, doc, set(bores), set(wells), source)
     runs = _import_runs(session, doc, bores, user, source)
     session.flush()
     programs = _import_programs(session, doc, order, listed, bores, runs, user, source)
-    return {"wells": len(wells), "wellbores": len(bores), "runs": len(runs),
-            "programs": programs, "events": len(doc["history"])}  # fmt: skip
+    return {
+        "wells": len(wells),
+        "wellbores": len(bores),
+        "runs": len(runs),
+        "programs": programs,
+        "events": len(doc["history"]),
+    }
 
 
 def _import_history(session, doc, bores: set[str], wells: set[str], source: str) -> None:
@@ -357,12 +397,21 @@ def _import_history(session, doc, bores: set[str], wells: set[str], source: str)
         )
         if not ours:
             raise _fail(
-                source, f"history/{k}",
+                source,
+                f"history/{k}",
                 f"event {e['action']!r} of {e.get('wellbore') or e.get('key')!r}: the file "
                 "brings history only for the site, wells and wellbores it creates",
-            )  # fmt: skip
-        record(session, e["user"], e["action"], e["subject"], e.get("key"), e.get("wellbore"),
-               e["details"], e["time"])  # fmt: skip
+            )
+        record(
+            session,
+            e["user"],
+            e["action"],
+            e["subject"],
+            e.get("key"),
+            e.get("wellbore"),
+            e["details"],
+            e["time"],
+        )
 
 
 def _import_runs(
@@ -381,17 +430,22 @@ def _import_runs(
             raise _fail(source, where, f"run {r['uid']} is listed twice")
         values = np.array(r["stations"], dtype=float)
         if stations_sha256(values[:, 0], values[:, 1], values[:, 2]) != r["stations_sha256"]:
-            raise _fail(source, f"{where}/stations",
-                        f"run {r['uid']}: its stations do not match its stations_sha256 (changed "
-                        "after the export)")  # fmt: skip
+            raise _fail(
+                source,
+                f"{where}/stations",
+                f"run {r['uid']}: its stations do not match its stations_sha256 (changed "
+                "after the export)",
+            )
         if session.scalar(
             select(Run.id).where(
                 (Run.uid == r["uid"]) | (Run.results_digest == r["results_digest"])
             )
         ):
-            raise _fail(source, where,
-                        f"run {r['uid']} (results {r['results_digest'][:12]}…) is already in the "
-                        "database")  # fmt: skip
+            raise _fail(
+                source,
+                where,
+                f"run {r['uid']} (results {r['results_digest'][:12]}…) is already in the database",
+            )
         status[r["uid"]] = _elsewhere(r, source, where)
         fields = {k2: r.get(k2) for k2 in RUN_KEYS if k2 not in WORKFLOW_KEYS}
         run = Run(**fields, wellbore=bores[r["wellbore"]])
@@ -403,13 +457,21 @@ def _import_runs(
         digests.add(r["results_digest"])
         session.add(run)
     by_uid = {r["uid"]: (k, r) for k, r in enumerate(doc["runs"])}
-    _order(list(by_uid), {u: r.get("supersedes") for u, (_, r) in by_uid.items()},
-           "runs' supersedes", source, "runs")  # fmt: skip
+    _order(
+        list(by_uid),
+        {u: r.get("supersedes") for u, (_, r) in by_uid.items()},
+        "runs' supersedes",
+        source,
+        "runs",
+    )
     for uid, (k, r) in by_uid.items():
         if r.get("supersedes"):
             if r["supersedes"] not in runs:
-                raise _fail(source, f"runs/{k}",
-                            f"run {uid} supersedes {r['supersedes']}, not in the export")  # fmt: skip
+                raise _fail(
+                    source,
+                    f"runs/{k}",
+                    f"run {uid} supersedes {r['supersedes']}, not in the export",
+                )
             if runs[r["supersedes"]].wellbore is not runs[uid].wellbore:
                 raise _fail(source, f"runs/{k}", f"run {uid} supersedes a run of another wellbore")
             runs[uid].supersedes = runs[r["supersedes"]]
@@ -419,9 +481,20 @@ def _import_runs(
         insert_stations(session, run.id, values[:, 0], values[:, 1], values[:, 2])
     for uid, run in runs.items():
         run.status = status[uid][0]
-        record(session, user, "import run", "run", uid, run.wellbore.name,
-               {"run": run.id, "status": run.status, "elsewhere": run.elsewhere,
-                "stations_sha256": run.stations_sha256})  # fmt: skip
+        record(
+            session,
+            user,
+            "import run",
+            "run",
+            uid,
+            run.wellbore.name,
+            {
+                "run": run.id,
+                "status": run.status,
+                "elsewhere": run.elsewhere,
+                "stations_sha256": run.stations_sha256,
+            },
+        )
     session.flush()
     return runs
 
@@ -431,8 +504,11 @@ def _import_programs(session, doc, order, listed, bores, runs, user: str, source
     by_bore: dict[str, list[tuple[int, dict[str, Any]]]] = {}
     for k, p in enumerate(doc["programs"]):
         if p["wellbore"] not in bores:
-            raise _fail(source, f"programs/{k}", f"program of {p['wellbore']}: no such wellbore "
-                        "in the export")  # fmt: skip
+            raise _fail(
+                source,
+                f"programs/{k}",
+                f"program of {p['wellbore']}: no such wellbore in the export",
+            )
         by_bore.setdefault(p["wellbore"], []).append((k, p))
     for name in order:
         k_bore, b = listed[name]
@@ -445,15 +521,21 @@ def _import_programs(session, doc, order, listed, bores, runs, user: str, source
             )
         definitive = b.get("definitive_revision")
         if definitive is not None and definitive not in revisions:
-            raise _fail(source, f"wellbores/{k_bore}/definitive_revision",
-                        f"{name}: definitive revision {definitive} names no program in the file")  # fmt: skip
+            raise _fail(
+                source,
+                f"wellbores/{k_bore}/definitive_revision",
+                f"{name}: definitive revision {definitive} names no program in the file",
+            )
         for k, p in programs:
             specs = []
             for j, g in enumerate(p["legs"]):
                 if g["run"] not in runs:
-                    raise _fail(source, f"programs/{k}/legs/{j}",
-                                f"program {name} revision {p['revision']}: run {g['run']} is not "
-                                "in the export")  # fmt: skip
+                    raise _fail(
+                        source,
+                        f"programs/{k}/legs/{j}",
+                        f"program {name} revision {p['revision']}: run {g['run']} is not "
+                        "in the export",
+                    )
                 tie = (g["tie_md_m"], g["tie_inc_deg"], g["tie_azi_deg"])
                 specs.append(LegSpec(str(runs[g["run"]].id), g["md_from_m"], g["md_to_m"], tie))
             try:
@@ -468,9 +550,18 @@ def _import_programs(session, doc, order, listed, bores, runs, user: str, source
                     f"programs/{k}",
                     f"program {name} revision {p['revision']}: {exc.message}",
                 ) from None
-            write_program(session, bore, result, user, p.get("comment"), p["revision"],
-                          p["created_at"], "import program", p["created_by"],
-                          p["revision"] == definitive)  # fmt: skip
+            write_program(
+                session,
+                bore,
+                result,
+                user,
+                p.get("comment"),
+                p["revision"],
+                p["created_at"],
+                "import program",
+                p["created_by"],
+                p["revision"] == definitive,
+            )
         if definitive is not None:
             bore.definitive_revision = definitive
             session.flush()
