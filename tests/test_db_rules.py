@@ -163,7 +163,7 @@ def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
     if db.dialect == "sqlite":
         sql(owner, "DROP TRIGGER stations_final_update")
     else:
-        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER stations_final")
+        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
     sql(owner, f"UPDATE run_stations SET inc_deg = inc_deg + 1 WHERE run_id = {one} AND k = 3")
     problems = verify(db).problems
     assert f"run {one} ({WELL}): its stations do not match its digest" in problems
@@ -214,7 +214,7 @@ def test_the_verify_command_names_the_mismatch_and_exits_1(field, tmp_path):
     if db.dialect == "sqlite":
         sql(owner, "DROP TRIGGER stations_final_delete")
     else:
-        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER stations_final")
+        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
     sql(owner, f"DELETE FROM run_stations WHERE run_id = {one} AND k = 2")
     result = CliRunner().invoke(main, ["db", "verify", "--db", db.url])
     assert result.exit_code == 1, result.output

@@ -58,12 +58,15 @@ _PG_FUNCTIONS: dict[str, str] = {
     "boretrace_run_final": f"""BEGIN
         IF OLD.status IN {FINAL} THEN RAISE EXCEPTION '{RUN_FINAL}'; END IF;
         IF TG_OP = 'DELETE' THEN RETURN OLD; END IF; RETURN NEW; END""",
-    "boretrace_stations_final": f"""BEGIN
-        IF TG_OP <> 'INSERT' AND (SELECT status FROM runs WHERE id = OLD.run_id) IN {FINAL}
-        THEN RAISE EXCEPTION '{STATIONS_FINAL}'; END IF;
-        IF TG_OP <> 'DELETE' AND (SELECT status FROM runs WHERE id = NEW.run_id) IN {FINAL}
-        THEN RAISE EXCEPTION '{STATIONS_FINAL}'; END IF;
-        IF TG_OP = 'DELETE' THEN RETURN OLD; END IF; RETURN NEW; END""",
+    # statement-level, over the statement's rows (a COPY of 5 000 stations runs it once)
+    "boretrace_stations_new_final": f"""BEGIN
+        IF EXISTS (SELECT 1 FROM new_rows n JOIN runs r ON r.id = n.run_id
+                   WHERE r.status IN {FINAL})
+        THEN RAISE EXCEPTION '{STATIONS_FINAL}'; END IF; RETURN NULL; END""",
+    "boretrace_stations_old_final": f"""BEGIN
+        IF EXISTS (SELECT 1 FROM old_rows o JOIN runs r ON r.id = o.run_id
+                   WHERE r.status IN {FINAL})
+        THEN RAISE EXCEPTION '{STATIONS_FINAL}'; END IF; RETURN NULL; END""",
     "boretrace_leg_final_run": f"""BEGIN
         IF (SELECT status FROM runs WHERE id = NEW.run_id) NOT IN {FINAL}
         THEN RAISE EXCEPTION '{LEG_NEEDS_FINAL}'; END IF; RETURN NEW; END""",
@@ -77,8 +80,6 @@ _PG_FUNCTIONS: dict[str, str] = {
 }
 _PG_TRIGGERS: list[tuple[str, str, str, str]] = [
     ("runs_final", "runs", "BEFORE UPDATE OR DELETE", "boretrace_run_final()"),
-    ("stations_final", "run_stations", "BEFORE INSERT OR UPDATE OR DELETE",
-     "boretrace_stations_final()"),
     ("programs_final", "programs", "BEFORE UPDATE OR DELETE",
      f"boretrace_refuse('{PROGRAM_FINAL}')"),
     ("program_legs_final", "program_legs", "BEFORE UPDATE OR DELETE",
@@ -86,6 +87,16 @@ _PG_TRIGGERS: list[tuple[str, str, str, str]] = [
     ("program_legs_final_run", "program_legs", "BEFORE INSERT", "boretrace_leg_final_run()"),
     ("wellbores_definitive", "wellbores", "BEFORE INSERT OR UPDATE", "boretrace_definitive()"),
     ("events_db_user", "events", "BEFORE INSERT", "boretrace_event_db_user()"),
+]  # fmt: skip
+_PG_STATION_TRIGGERS: list[tuple[str, str, str, str]] = [
+    ("stations_final_insert", "AFTER INSERT", "NEW TABLE AS new_rows",
+     "boretrace_stations_new_final()"),
+    ("stations_final_update_new", "AFTER UPDATE", "NEW TABLE AS new_rows",
+     "boretrace_stations_new_final()"),
+    ("stations_final_update_old", "AFTER UPDATE", "OLD TABLE AS old_rows",
+     "boretrace_stations_old_final()"),
+    ("stations_final_delete", "AFTER DELETE", "OLD TABLE AS old_rows",
+     "boretrace_stations_old_final()"),
 ]  # fmt: skip
 NO_TRUNCATE = ("events", "runs", "run_stations", "programs", "program_legs")
 
@@ -110,6 +121,13 @@ def create_rules(conn: Connection) -> None:
         conn.execute(
             text(
                 f"CREATE TRIGGER {name} {when} ON {table} FOR EACH ROW EXECUTE FUNCTION {function}"
+            )
+        )
+    for name, when, tables, function in _PG_STATION_TRIGGERS:
+        conn.execute(
+            text(
+                f"CREATE TRIGGER {name} {when} ON run_stations REFERENCING {tables} "
+                f"FOR EACH STATEMENT EXECUTE FUNCTION {function}"
             )
         )
     for table in NO_TRUNCATE:
