@@ -282,26 +282,44 @@ def _supersedes(session: Session, bore: Wellbore, ref: str | None) -> Run | None
 
 
 def insert_stations(session: Session, run_id: int, md, inc, azi) -> None:
-    """Write a run's stations in the session's transaction, in bulk: PostgreSQL by COPY,
-    SQLite by one executemany (no ORM object per station)."""
-    rows = [
-        (run_id, k, float(a), float(b), float(c))
-        for k, (a, b, c) in enumerate(zip(md, inc, azi, strict=True))
-    ]
-    if not rows:
+    """Write a run's stations in the session's transaction, in bulk: PostgreSQL by one
+    binary COPY built with numpy, SQLite by one executemany (no ORM object per station)."""
+    md, inc, azi = (np.asarray(x, dtype=float).reshape(-1) for x in (md, inc, azi))
+    if not len(md):
         return
     connection = session.connection()
+    raw = connection.connection.driver_connection
     if connection.dialect.name == "postgresql":
-        raw = connection.connection.driver_connection
         columns = "run_id, k, md_m, inc_deg, azi_deg"
         with raw.cursor() as cursor:
-            with cursor.copy(f"COPY run_stations ({columns}) FROM STDIN") as copy:
-                for row in rows:
-                    copy.write_row(row)
+            with cursor.copy(f"COPY run_stations ({columns}) FROM STDIN (FORMAT BINARY)") as copy:
+                copy.write(_binary_copy(run_id, md, inc, azi))
         return
-    raw = connection.connection.driver_connection  # sqlite3: no per-row parameter work
-    raw.executemany("INSERT INTO run_stations (run_id, k, md_m, inc_deg, azi_deg) VALUES "
-                    "(?, ?, ?, ?, ?)", rows)  # fmt: skip
+    n = len(md)
+    rows = zip([run_id] * n, range(n), md.tolist(), inc.tolist(), azi.tolist(), strict=True)
+    raw.executemany(
+        "INSERT INTO run_stations (run_id, k, md_m, inc_deg, azi_deg) VALUES (?, ?, ?, ?, ?)",
+        rows,
+    )
+
+
+_COPY_ROW = np.dtype(
+    [("fields", ">i2"), ("run_len", ">i4"), ("run", ">i4"), ("k_len", ">i4"), ("k", ">i4"),
+     ("md_len", ">i4"), ("md", ">f8"), ("inc_len", ">i4"), ("inc", ">f8"), ("azi_len", ">i4"),
+     ("azi", ">f8")]
+)  # fmt: skip
+_COPY_HEADER = b"PGCOPY\n\xff\r\n\x00" + bytes(8)  # signature, flags, no extension
+
+
+def _binary_copy(run_id: int, md: NDArray, inc: NDArray, azi: NDArray) -> bytes:
+    """PostgreSQL's binary COPY of (run_id int4, k int4, md, inc, azi float8) rows."""
+    rows = np.empty(len(md), dtype=_COPY_ROW)
+    rows["fields"] = 5
+    rows["run_len"], rows["k_len"] = 4, 4
+    rows["md_len"], rows["inc_len"], rows["azi_len"] = 8, 8, 8
+    rows["run"], rows["k"] = run_id, np.arange(len(md))
+    rows["md"], rows["inc"], rows["azi"] = md, inc, azi
+    return _COPY_HEADER + rows.tobytes() + b"\xff\xff"
 
 
 def station_problem(md: NDArray, inc: NDArray, azi: NDArray) -> str | None:
