@@ -357,3 +357,31 @@ def test_a_sidetrack_kicked_off_between_stations_and_its_clearance(db, db_jobs, 
                         lambda _: None, lambda _: None)  # fmt: skip
     rows = scan.rows[WELL]
     assert rows["ref_md_m"].min() > 400.0  # no rows over the shared stations
+
+
+def test_a_run_stored_with_an_iscwsa_json_model_loads_as_that_model(db, db_jobs, tmp_path):
+    """``db add-survey --model FILE.json`` keeps an ISCWSA error-model document as the
+    run's model text; the definitive survey reads it back as ``--model`` reads the file:
+    the same covariance as the built-in model it was exported from."""
+    from boretrace.uncertainty.iscwsa_json import export_document, write_document
+    from boretrace.uncertainty.model import load_model
+
+    path = tmp_path / "gyro-ns.json"
+    write_document(path, export_document(load_model("GYRO-NS")))
+    approved(db, db_jobs, db_jobs.run_in)  # the site
+    covs = {}
+    for name, model, slot in (
+        ("OFF-A", "GYRO-NS", (12.0, -6.0)),
+        ("OFF-J", str(path), (30.0, 4.0)),
+    ):
+        n = add_survey_run(db, db_jobs.offsets["OFF-A"], name, None, model, "ann",
+                           Placement(slot=slot))  # fmt: skip
+        workflow.submit(db, str(n), "ann")
+        workflow.approve(db, str(n), "bob")
+        set_program(db, name, [LegSpec(str(n))], "bob")
+        covs[name] = definitive_of(db, name).cov
+    with db.transaction() as s:
+        stored = s.scalar(select(Run.model_text).where(Run.id == n))
+    assert json.loads(stored)["metadata"]  # kept as the ISCWSA document, not converted
+    assert np.abs(covs["OFF-A"]).max() > 0
+    np.testing.assert_allclose(covs["OFF-J"], covs["OFF-A"], rtol=1e-9, atol=1e-12)

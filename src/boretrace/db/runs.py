@@ -13,6 +13,7 @@ refused. The site, well and wellbore are created on first use.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import uuid
 from dataclasses import dataclass
@@ -31,7 +32,7 @@ from ..errors import InputError
 from ..job.audit import sha256_file
 from ..job.folder import RUNS_DIR, read_job
 from ..trajectory.survey import Survey
-from ..uncertainty.model import MODELS_DIR, ToolModel, builtin_models, model_from_dict
+from ..uncertainty.model import MODELS_DIR, ToolModel, builtin_models, model_from_document
 from .digests import stations_sha256
 from .engine import Database
 from .errors import DbError
@@ -90,14 +91,27 @@ def load_run_model(run: Run) -> ToolModel:
     try:
         return _model_of_text(run.model_text, run.model_name)
     except InputError:  # again, to name the run
-        return model_from_dict(
-            yaml.safe_load(run.model_text), f"model {run.model_name} of run {run.id}"
-        )
+        return _model_from_text(run.model_text, f"model {run.model_name} of run {run.id}")
 
 
 @lru_cache(maxsize=64)
 def _model_of_text(text: str, name: str) -> ToolModel:
-    return model_from_dict(yaml.safe_load(text), f"model {name}")
+    return _model_from_text(text, f"model {name}")
+
+
+def _model_from_text(text: str, source: str) -> ToolModel:
+    """A stored model text, as ``--model`` reads the file: boretrace's YAML or JSON, or an
+    ISCWSA error-model JSON document (JSON first: YAML would read most JSON, not all)."""
+    try:
+        data = json.loads(text)
+    except ValueError:
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise InputError(
+                f"the stored model text is not valid YAML or JSON: {exc}", source
+            ) from None
+    return model_from_document(data, source)
 
 
 def _site_for(
