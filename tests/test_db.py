@@ -24,10 +24,9 @@ from boretrace.uncertainty.propagate import position_covariance
 
 
 @pytest.fixture
-def db(db_url):
-    database = open_database(db_url, create=True)
-    yield database
-    database.close()
+def db(app_db):
+    """The database as the software uses it (PostgreSQL: the application role)."""
+    return app_db[0]
 
 
 def counts(db) -> tuple[int, int, int]:
@@ -114,7 +113,9 @@ def _history(db, wellbore=None):
 def test_the_history_is_append_only_in_the_database_itself(db, db_jobs):
     add_job_run(db, db_jobs.job, db_jobs.run_in, "ann")
     for statement in ("UPDATE events SET user_name = 'mallory'", "DELETE FROM events"):
-        with pytest.raises(DbError, match="append-only"):
+        # PostgreSQL's application role lacks the right; the owner meets the trigger
+        # (tests/test_db_rules.py)
+        with pytest.raises(DbError, match=r"append-only|permission denied for table events"):
             with db.transaction() as s:
                 s.execute(text(statement))
     assert {e["user"] for e in _history(db)} == {"ann"}
@@ -248,10 +249,22 @@ def test_a_field_exports_and_imports_whole(db, db_jobs, db_url, tmp_path):
     result = field.import_field(other, json.loads(path.read_text()), "carl", str(path))
     assert result["runs"] == 3 and result["programs"] == 3
     again = field.export_field(other)
-    for key in ("site", "wells", "wellbores", "runs", "programs"):
+    for key in ("site", "wells", "wellbores", "programs"):
         assert again[key] == doc[key], key
-    assert again["history"][:-1] == doc["history"]
-    assert again["history"][-1]["action"] == "import"
+    # the approvals made elsewhere are kept as such, not as approvals of this database
+    local = {"status", "elsewhere", *field.WORKFLOW_KEYS}
+    for before, after in zip(doc["runs"], again["runs"], strict=True):
+        assert {k: v for k, v in after.items() if k not in local} == {
+            k: v for k, v in before.items() if k not in local
+        }
+        assert after["status"] == "imported" and after["decided_by"] is None
+        assert after["elsewhere"]["approved_by"] == "bob"
+    assert [e["action"] for e in again["history"][-7:]] == ["import run"] * 3 + [
+        "import program"
+    ] * 3 + ["import"]
+    assert [{k: v for k, v in e.items() if k != "db_user"} for e in again["history"][:-7]] == [
+        {k: v for k, v in e.items() if k != "db_user"} for e in doc["history"]
+    ]
     np.testing.assert_allclose(definitive_of(other, WELL).cov, definitive_of(db, WELL).cov)
     with pytest.raises(DbError, match="site field is already in the database"):
         field.import_field(other, doc, "carl", str(path))
@@ -266,7 +279,7 @@ def test_a_field_exports_and_imports_whole(db, db_jobs, db_url, tmp_path):
     with pytest.raises(DbError, match="is not in the export"):
         field.import_field(third, dangling, "carl", "f.json")
     assert counts(third) == (0, 0, 0)
-    newer = {**doc, "version": 2}
+    newer = {**doc, "version": 3}
     with pytest.raises(DbError, match="newer than this boretrace reads"):
         field.check_document(newer, "f.json")
 
@@ -344,3 +357,31 @@ def test_a_sidetrack_kicked_off_between_stations_and_its_clearance(db, db_jobs, 
                         lambda _: None, lambda _: None)  # fmt: skip
     rows = scan.rows[WELL]
     assert rows["ref_md_m"].min() > 400.0  # no rows over the shared stations
+
+
+def test_a_run_stored_with_an_iscwsa_json_model_loads_as_that_model(db, db_jobs, tmp_path):
+    """``db add-survey --model FILE.json`` keeps an ISCWSA error-model document as the
+    run's model text; the definitive survey reads it back as ``--model`` reads the file:
+    the same covariance as the built-in model it was exported from."""
+    from boretrace.uncertainty.iscwsa_json import export_document, write_document
+    from boretrace.uncertainty.model import load_model
+
+    path = tmp_path / "gyro-ns.json"
+    write_document(path, export_document(load_model("GYRO-NS")))
+    approved(db, db_jobs, db_jobs.run_in)  # the site
+    covs = {}
+    for name, model, slot in (
+        ("OFF-A", "GYRO-NS", (12.0, -6.0)),
+        ("OFF-J", str(path), (30.0, 4.0)),
+    ):
+        n = add_survey_run(db, db_jobs.offsets["OFF-A"], name, None, model, "ann",
+                           Placement(slot=slot))  # fmt: skip
+        workflow.submit(db, str(n), "ann")
+        workflow.approve(db, str(n), "bob")
+        set_program(db, name, [LegSpec(str(n))], "bob")
+        covs[name] = definitive_of(db, name).cov
+    with db.transaction() as s:
+        stored = s.scalar(select(Run.model_text).where(Run.id == n))
+    assert json.loads(stored)["metadata"]  # kept as the ISCWSA document, not converted
+    assert np.abs(covs["OFF-A"]).max() > 0
+    np.testing.assert_allclose(covs["OFF-J"], covs["OFF-A"], rtol=1e-9, atol=1e-12)

@@ -260,7 +260,10 @@ def test_the_submitter_cannot_approve_their_own_run(local: UiServer, field_db) -
     assert c.request("/api/run/submit", {"run": "2"})[0] == 200
     code, d = c.request("/api/run/approve", {"run": "2"})
     assert code == 400
-    assert d["error"] == "run 2 was submitted by cid: the approval must come from someone else"
+    assert d["error"] == (
+        "run 2 was submitted by cid: the approval must come from someone else "
+        "(neither its author nor its submitter)"
+    )
 
 
 def test_clearance_of_a_wellbore_against_the_field(local: UiServer) -> None:
@@ -462,11 +465,12 @@ def test_the_tool_and_the_job_belong_to_the_user(team, tool, monkeypatch, db_job
     assert ann.request("/api/connect", {"port": tool.pc})[0] == 200
 
 
-def test_the_command_line_adds_users(field_db) -> None:
+def test_the_command_line_adds_users(field_db, monkeypatch) -> None:
     from click.testing import CliRunner
 
     from boretrace.cli import main
 
+    monkeypatch.setenv("BORETRACE_USER", "cid")  # an admin of the field (db user add needs one)
     db = ["--db", str(field_db)]
     run = CliRunner().invoke
     out = run(main, ["db", "user", "add", "dan", "--role", "reviewer", "--password-stdin", *db],

@@ -13,6 +13,7 @@ refused. The site, well and wellbore are created on first use.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import uuid
 from dataclasses import dataclass
@@ -23,7 +24,7 @@ from typing import Any
 import numpy as np
 import yaml
 from numpy.typing import NDArray
-from sqlalchemy import func, insert, select
+from sqlalchemy import func, select
 from sqlalchemy.orm import Session, object_session
 
 from ..calfile import read_json
@@ -31,11 +32,15 @@ from ..errors import InputError
 from ..job.audit import sha256_file
 from ..job.folder import RUNS_DIR, read_job
 from ..trajectory.survey import Survey
-from ..uncertainty.model import MODELS_DIR, ToolModel, builtin_models, model_from_dict
+from ..uncertainty.model import MODELS_DIR, ToolModel, builtin_models, model_from_document
+from .digests import stations_sha256
 from .engine import Database
 from .errors import DbError
-from .history import ensure_user, now_text, record
-from .schema import Run, RunStation, Site, Well, Wellbore
+from .history import check_name, ensure_user, now_text, record
+from .schema import FINAL_STATUSES, Run, Site, Well, Wellbore
+
+MAX_MD_M = 20000.0
+"""The deepest station a run may hold (m): deeper is a corrupt file, not a well."""
 
 DEFAULT_SITE = "field"
 DEFAULT_HOLE_DIAMETER_M = 0.216
@@ -86,14 +91,27 @@ def load_run_model(run: Run) -> ToolModel:
     try:
         return _model_of_text(run.model_text, run.model_name)
     except InputError:  # again, to name the run
-        return model_from_dict(
-            yaml.safe_load(run.model_text), f"model {run.model_name} of run {run.id}"
-        )
+        return _model_from_text(run.model_text, f"model {run.model_name} of run {run.id}")
 
 
 @lru_cache(maxsize=64)
 def _model_of_text(text: str, name: str) -> ToolModel:
-    return model_from_dict(yaml.safe_load(text), f"model {name}")
+    return _model_from_text(text, f"model {name}")
+
+
+def _model_from_text(text: str, source: str) -> ToolModel:
+    """A stored model text, as ``--model`` reads the file: boretrace's YAML or JSON, or an
+    ISCWSA error-model JSON document (JSON first: YAML would read most JSON, not all)."""
+    try:
+        data = json.loads(text)
+    except ValueError:
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            raise InputError(
+                f"the stored model text is not valid YAML or JSON: {exc}", source
+            ) from None
+    return model_from_document(data, source)
 
 
 def _site_for(
@@ -106,6 +124,7 @@ def _site_for(
     user: str,
 ) -> Site:
     if place.site is not None:
+        check_name(place.site, "--site", "a site's name")
         site = session.scalar(select(Site).where(Site.name == place.site))
     else:
         sites = list(session.scalars(select(Site)))
@@ -160,6 +179,8 @@ def wellbore_for(
     user: str,
 ) -> Wellbore:
     """The wellbore named, created (with its well and site) on first use."""
+    check_name(well_name, "--well", "a well's name")
+    check_name(wellbore_name, "--wellbore", "a wellbore's name")
     bore = session.scalar(select(Wellbore).where(Wellbore.name == wellbore_name))
     if bore is not None:
         if bore.well.name != well_name:
@@ -265,7 +286,7 @@ def _supersedes(session: Session, bore: Wellbore, ref: str | None) -> Run | None
         raise DbError(
             f"run {old.id} is a run of {old.wellbore.name}, not of {bore.name}", "--supersedes"
         )
-    if old.status != "approved":
+    if old.status not in FINAL_STATUSES:
         raise DbError(
             f"run {old.id} is {old.status}: only an approved run is superseded (a draft or "
             "rejected run is simply not used)",
@@ -275,37 +296,84 @@ def _supersedes(session: Session, bore: Wellbore, ref: str | None) -> Run | None
 
 
 def insert_stations(session: Session, run_id: int, md, inc, azi) -> None:
-    """Write a run's stations in the session's transaction, in bulk: PostgreSQL by COPY,
-    SQLite by one executemany (no ORM object per station)."""
-    rows = [
-        (run_id, k, float(a), float(b), float(c))
-        for k, (a, b, c) in enumerate(zip(md, inc, azi, strict=True))
-    ]
-    if not rows:
+    """Write a run's stations in the session's transaction, in bulk: PostgreSQL by one
+    binary COPY built with numpy, SQLite by one executemany (no ORM object per station)."""
+    md, inc, azi = (np.asarray(x, dtype=float).reshape(-1) for x in (md, inc, azi))
+    if not len(md):
         return
     connection = session.connection()
+    raw = connection.connection.driver_connection
     if connection.dialect.name == "postgresql":
-        raw = connection.connection.driver_connection
         columns = "run_id, k, md_m, inc_deg, azi_deg"
         with raw.cursor() as cursor:
-            with cursor.copy(f"COPY run_stations ({columns}) FROM STDIN") as copy:
-                for row in rows:
-                    copy.write_row(row)
+            with cursor.copy(f"COPY run_stations ({columns}) FROM STDIN (FORMAT BINARY)") as copy:
+                copy.write(_binary_copy(run_id, md, inc, azi))
         return
-    keys = ("run_id", "k", "md_m", "inc_deg", "azi_deg")
-    connection.execute(
-        insert(RunStation.__table__), [dict(zip(keys, r, strict=True)) for r in rows]
+    n = len(md)
+    rows = zip([run_id] * n, range(n), md.tolist(), inc.tolist(), azi.tolist(), strict=True)
+    raw.executemany(
+        "INSERT INTO run_stations (run_id, k, md_m, inc_deg, azi_deg) VALUES (?, ?, ?, ?, ?)",
+        rows,
     )
+
+
+_COPY_ROW = np.dtype(
+    [("fields", ">i2"), ("run_len", ">i4"), ("run", ">i4"), ("k_len", ">i4"), ("k", ">i4"),
+     ("md_len", ">i4"), ("md", ">f8"), ("inc_len", ">i4"), ("inc", ">f8"), ("azi_len", ">i4"),
+     ("azi", ">f8")]
+)  # fmt: skip
+_COPY_HEADER = b"PGCOPY\n\xff\r\n\x00" + bytes(8)  # signature, flags, no extension
+
+
+def _binary_copy(run_id: int, md: NDArray, inc: NDArray, azi: NDArray) -> bytes:
+    """PostgreSQL's binary COPY of (run_id int4, k int4, md, inc, azi float8) rows."""
+    rows = np.empty(len(md), dtype=_COPY_ROW)
+    rows["fields"] = 5
+    rows["run_len"], rows["k_len"] = 4, 4
+    rows["md_len"], rows["inc_len"], rows["azi_len"] = 8, 8, 8
+    rows["run"], rows["k"] = run_id, np.arange(len(md))
+    rows["md"], rows["inc"], rows["azi"] = md, inc, azi
+    return _COPY_HEADER + rows.tobytes() + b"\xff\xff"
+
+
+def station_problem(md: NDArray, inc: NDArray, azi: NDArray) -> str | None:
+    """What is wrong with a run's stations (None: nothing): at least two, finite, MD 0 to
+    MAX_MD_M strictly increasing, inclination 0 to 180°, azimuth 0 to 360°."""
+    md, inc, azi = (np.asarray(x, dtype=float) for x in (md, inc, azi))
+    if len(md) < 2:
+        return "a run needs at least two stations"
+    for name, values, lo, hi in (("MD", md, 0.0, MAX_MD_M), ("inclination", inc, 0.0, 180.0),
+                                 ("azimuth", azi, 0.0, 360.0)):  # fmt: skip
+        bad = np.flatnonzero(~(np.isfinite(values) & (values >= lo) & (values <= hi)))
+        if bad.size:
+            k = int(bad[0])
+            return f"station {k + 1}: {name} {float(values[k])!r} is outside {lo:g} to {hi:g}"
+    down = np.flatnonzero(np.diff(md) <= 0)
+    if down.size:
+        k = int(down[0])
+        return f"station {k + 2}: MD {md[k + 1]:g} m does not increase (after {md[k]:g} m)"
+    return None
+
+
+def check_stations(md: NDArray, inc: NDArray, azi: NDArray, where: str | Path) -> None:
+    """DbError naming the first bad station (:func:`station_problem`)."""
+    problem = station_problem(md, inc, azi)
+    if problem is not None:
+        raise DbError(problem, where)
 
 
 def station_arrays(session: Session, run_id: int) -> tuple[NDArray, NDArray, NDArray]:
     """A run's stations (MD, inclination, azimuth) as arrays, read as plain rows."""
-    rows = session.execute(
-        select(RunStation.md_m, RunStation.inc_deg, RunStation.azi_deg)
-        .where(RunStation.run_id == run_id)
-        .order_by(RunStation.k)
-    )
-    values = np.array([tuple(r) for r in rows], dtype=float).reshape(-1, 3)
+    connection = session.connection()
+    query = "SELECT md_m, inc_deg, azi_deg FROM run_stations WHERE run_id = {} ORDER BY k"
+    marker = "%s" if connection.dialect.name == "postgresql" else "?"
+    raw = connection.connection.driver_connection.cursor()  # plain rows, no ORM per row
+    try:
+        raw.execute(query.format(marker), (int(run_id),))
+        rows = raw.fetchall()
+    finally:
+        raw.close()
+    values = np.array(rows, dtype=float).reshape(-1, 3)
     return values[:, 0].copy(), values[:, 1].copy(), values[:, 2].copy()
 
 
@@ -313,9 +381,11 @@ def _add_draft(
     session: Session, bore: Wellbore, survey: Survey, user: str, old: Run | None, **fields: Any
 ) -> Run:
     """A new draft run of ``bore`` with ``survey``'s stations (and ``fields``), flushed."""
+    check_stations(survey.md_m, survey.inc_deg, survey.azi_deg, f"the survey of {bore.name}")
     run = Run(
         uid=uuid.uuid4().hex,
         wellbore=bore,
+        stations_sha256=stations_sha256(survey.md_m, survey.inc_deg, survey.azi_deg),
         md_top_m=float(survey.md_m[0]),
         md_bottom_m=float(survey.md_m[-1]),
         station_count=len(survey),
@@ -567,7 +637,8 @@ def add_imported_survey(
 
 
 def find_run(session: Session, ref: str | int, option: str = "RUN") -> Run:
-    """A run by its number, its uid (or a unique prefix of 6+ characters) or its job run id."""
+    """A run by its number, its uid (or a unique prefix of 6+ characters, matched
+    literally) or its job run id."""
     text = str(ref).strip()
     run = None
     if text.isdigit():
@@ -575,7 +646,8 @@ def find_run(session: Session, ref: str | int, option: str = "RUN") -> Run:
     if run is None:
         matches = list(session.scalars(select(Run).where(Run.job_run_id == text)))
         if not matches and len(text) >= 6:
-            matches = list(session.scalars(select(Run).where(Run.uid.startswith(text))))
+            literal = Run.uid.startswith(text, autoescape=True)  # no LIKE wildcards
+            matches = list(session.scalars(select(Run).where(literal)))
         if len(matches) > 1:
             raise DbError(f"{text!r} names {len(matches)} runs: give the run number", option)
         run = matches[0] if matches else None
@@ -596,8 +668,9 @@ def find_wellbore(session: Session, name: str, option: str = "WELLBORE") -> Well
     return bore
 
 
-def survey_of(run: Run) -> Survey:
-    """The run's stations as a Survey (true north)."""
+def verified_stations(run: Run) -> tuple[NDArray, NDArray, NDArray]:
+    """The run's stations, refused (DbError naming the run) when they no longer match
+    the run's stations digest, or are not a survey (:func:`station_problem`)."""
     session = object_session(run)
     if session is not None and "stations" not in run.__dict__:
         md, inc, azi = station_arrays(session, run.id)
@@ -606,6 +679,21 @@ def survey_of(run: Run) -> Survey:
         md = np.array([s.md_m for s in st])
         inc = np.array([s.inc_deg for s in st])
         azi = np.array([s.azi_deg for s in st])
+    if run.stations_sha256 != stations_sha256(md, inc, azi):
+        raise DbError(
+            f"run {run.id} fails verification: its stations do not match its digest (changed "
+            "after they were written); `boretrace db verify` lists what differs",
+            "--db",
+        )
+    problem = station_problem(md, inc, azi)
+    if problem is not None:
+        raise DbError(f"run {run.id} fails verification: {problem}", "--db")
+    return md, inc, azi
+
+
+def survey_of(run: Run) -> Survey:
+    """The run's stations as a Survey (true north), verified (:func:`verified_stations`)."""
+    md, inc, azi = verified_stations(run)
     return Survey(
         source=f"run {run.id}",
         md_m=md,

@@ -14,8 +14,10 @@
   that is not itself a trusted proxy. The counter is taken before the password is
   checked, so concurrent tries cannot all pass a nearly full window. A session is a
   random id (the cookie: HttpOnly, SameSite=Strict, Path=/) kept in memory here with its
-  own CSRF token; it ends after 30 minutes idle, 12 hours after sign-in, at sign-out, or
-  when the server stops.
+  own CSRF token; it ends after 30 minutes idle, 12 hours after sign-in, at sign-out,
+  when the server stops, or as soon as the user's password or role changes or the user
+  is disabled (each request compares the user's credential stamp in the database with
+  the one at sign-in).
 
 Roles are checked by the server for every action: a surveyor runs the tool, processes
 and submits runs and adds them to the database; a reviewer approves and rejects; an
@@ -70,6 +72,7 @@ class Who:
     sid: str = field(default_factory=lambda: secrets.token_urlsafe(32))
     created: float = 0.0
     last: float = 0.0
+    stamp: str | None = None
 
     def may(self, permission: str | None) -> bool:
         return permission is None or permission in PERMISSIONS.get(self.role, frozenset())
@@ -95,11 +98,13 @@ class Auth:
         local: Who | None = None,
         clock: Clock = time.monotonic,
         trusted_proxies: frozenset[str] = frozenset(),
+        stamp: Callable[[str], str | None] | None = None,
     ) -> None:
         self.team = team
         self.local = local
         self.clock = clock
         self.trusted_proxies = trusted_proxies
+        self.stamp = stamp
         self._lock = threading.Lock()
         self._sessions: dict[str, Who] = {}
         self._failures: dict[tuple[str, str], list[float]] = {}
@@ -132,6 +137,10 @@ class Auth:
             if now - who.last > IDLE_S or now - who.created > ABSOLUTE_S:
                 del self._sessions[sid]
                 return None
+        if self.stamp is not None and self.stamp(who.user) != who.stamp:
+            self.sign_out(sid)  # the password or role changed, or the user was disabled
+            return None
+        with self._lock:
             who.last = now
             return who
 
@@ -154,11 +163,12 @@ class Auth:
                 raise SignInRefused("signin.throttled", s=wait)
             self._failures[key] = [*recent, now]
         role = check(user, password)
+        stamp = self.stamp(user.strip()) if self.stamp is not None and role is not None else None
         with self._lock:
             if role is None:
                 raise PageError("signin.failed")
             self._failures.pop(key, None)
-            who = Who(user.strip(), role, created=now, last=now)
+            who = Who(user.strip(), role, created=now, last=now, stamp=stamp)
             self._sessions[who.sid] = who
             return who
 

@@ -456,7 +456,8 @@ def make_server(
     team = host not in LOCAL_HOSTS if team is None else team
     if team:
         session.auth = Auth(True, clock=clock or time.monotonic,
-                            trusted_proxies=frozenset(trusted_proxies))  # fmt: skip
+                            trusted_proxies=frozenset(trusted_proxies),
+                            stamp=session.credential_stamp)  # fmt: skip
     else:
         session.auth = Auth(False, Who(local_user(), "admin", token=session.token))
     return UiServer(host, port, session)
