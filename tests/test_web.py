@@ -26,6 +26,7 @@ import pytest
 from boretrace.demo import Simulator
 from boretrace.device.messages import CONFIG_REASON
 from boretrace.errors import InputError
+from boretrace.uncertainty.model import builtin_models
 from boretrace.web import api
 from boretrace.web.paths import confined
 from boretrace.web.plots import _layout
@@ -722,6 +723,14 @@ def test_library_texts_are_recognised_as_codes() -> None:
         assert isinstance(message, dict), text
         assert english(message).replace("°C", "degC") == text, text
     assert coded("a text nobody knows") == "a text nobody knows"
+    few = coded(
+        "only 1 good station(s) on the in-run, a survey needs two "
+        "(flags: {'moving': 1, 'qc_warn': 2})"
+    )
+    assert isinstance(few, dict) and few["code"] == "process.few_stations"
+    assert english(few) == (  # the flags by their names on the page
+        "only 1 good station(s) on the in-run, a survey needs two (flags: moving 1, qc warn 2)"
+    )
 
 
 def test_every_string_of_the_page_is_in_both_languages() -> None:
@@ -1032,13 +1041,11 @@ ALLOWED_LATIN = {
     "arcsec",
     "arcmin",
     "ppm",
-    "pulses",
-    "rts",
-    "ms2",
     "KiB",
     "MB",
-    "HTTP",
-    # names: the program, formats, protocol words, abbreviations of the trade, the sensors
+    # names: the program, the language menu's English, formats, protocol words, the trade's
+    # abbreviations, the sensors' channels, the calibration methods and the error models
+    # and clearance rules by their names, the demo's job and well
     "boretrace",
     "English",
     "INFO",
@@ -1051,8 +1058,6 @@ ALLOWED_LATIN = {
     "SF",
     "UTC",
     "ISO",
-    "HH",
-    "MM",
     "T1",
     "T24",
     "X",
@@ -1064,41 +1069,45 @@ ALLOWED_LATIN = {
     "a1",
     "a2",
     "a3",
-    "we",
-    "cos",
-    "L",
-    "k",
-    "f",
-    "w",
     "wls",
-    "paper",
-    "iscwsa",
-    "mahalanobis",
     "ISCWSA",
     "GYRO-NS",
     "demo-job",
     "W1",
-    "WELLS",
-    "cal",
-    "sigma",
+    # mathematical symbols: the paper's indices, the latitude, the specific force and the
+    # rate vectors (|f|, |w|), cos
+    "i",
+    "j",
+    "L",
+    "f",
+    "w",
+    "cos",
 }
 """Latin-script tokens the Chinese page may show: units, names (the program's, the job's,
 the well's, file formats, the protocol's INFO, the sensors' channels, the error models and
-clearance rules by their names), and the trade's abbreviations (MD, TVD, QC, SF) that
-Chinese survey crews use as they are. File names, port paths, times, hex and version
-numbers are allowed by their form (:func:`_latin_words`)."""
+clearance rules by their names), the trade's abbreviations (MD, TVD, QC, SF) that Chinese
+survey crews use as they are, and mathematical symbols. No English word. File names, port paths, times, hex and version
+numbers, °C and the paper's coefficient symbols (KX_i) are allowed by their form
+(:func:`_latin_words`)."""
 
 _NOT_WORDS = re.compile(
-    r"\S+\.(csv|txt|json|png|html|md|las|xml)\b|/dev/\S+|socket://\S+|"
+    r"\S+\.(csv|txt|json|png|html|md|las|xml|xlsx)\b|\b\d{8}T\d{6}Z-\S+|/dev/\S+|socket://\S+|"
+    r"°C|\bK[XYZ]_[ij]\b|"
     r"\d{4}-\d\d-\d\dT\d\d:\d\d(:\d\d)?(\.\d+)?Z?|0x[0-9a-f]+|\b\d+(\.\d+)+\b|\b[XYZ][+-]"
 )
 
 
-def _latin_words(text: str) -> set[str]:
-    """The Latin-script words of ``text`` outside file names, paths, times and numbers."""
+def _latin_words(text: str, allowed: set[str]) -> dict[str, str]:
+    """The Latin-script words of ``text`` outside file names, paths, times and numbers
+    and outside ``allowed``, each with the text around its first place (for the report)."""
     rest = _NOT_WORDS.sub(" ", text)
-    words = set(re.findall(r"[A-Za-z][A-Za-z0-9_-]*", rest))
-    return {w for w in words if w not in ALLOWED_LATIN and w.strip("-_") not in ALLOWED_LATIN}
+    out: dict[str, str] = {}
+    for found in re.finditer(r"[A-Za-z][A-Za-z0-9_-]*", rest):
+        w = found.group(0)
+        if w in allowed or w.strip("-_") in allowed or w in out:
+            continue
+        out[w] = " ".join(rest[max(0, found.start() - 30) : found.end() + 30].split())
+    return out
 
 
 @pytest.mark.skipif(not CHROMIUM.exists(), reason="Debian's chromium (/usr/bin/chromium) absent")
@@ -1106,12 +1115,12 @@ def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
     """A zh-CN browser opens the page in 简体中文; the whole demo job walked in it (demo on,
     calibration, job, device, heat plan, save, arm, the run, download, export, depth log,
     process, the run's tables and figures) shows no Latin-script word outside
-    ALLOWED_LATIN, at every step; and it is usable within 2 s of loading."""
+    ALLOWED_LATIN, at every step (the figures' texts included)."""
     from playwright.sync_api import expect, sync_playwright
 
     expect.set_options(timeout=60_000)
     serial_ports(monkeypatch)
-    found: dict[str, set[str]] = {}
+    found: dict[str, dict[str, str]] = {}
     with sync_playwright() as pw:
         browser = _browser(pw)
         try:
@@ -1120,20 +1129,23 @@ def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
             page.set_default_timeout(60_000)
             problems = _watch(page)
 
+            # names the page shows as they are: the user's, the error models'
+            allowed = ALLOWED_LATIN | {server.session.auth.local.user} | set(builtin_models())
+
             def words(step: str) -> None:
                 text = page.evaluate(
                     "() => document.body.innerText + '\\n' + [...document.querySelectorAll("
                     "'[title]')].map((e) => e.title).join('\\n')"
                 )
-                latin = _latin_words(text)
+                latin = _latin_words(text, allowed)
                 if latin:
                     found[step] = latin
 
             started = time.monotonic()
             page.goto(server.open_url)
-            expect(page.locator("button[data-page=calibration]")).to_have_text("标定", timeout=2000)
-            expect(page.locator("#guide")).to_contain_text("第 1 步", timeout=2000)
-            usable_s = time.monotonic() - started
+            expect(page.locator("button[data-page=calibration]")).to_have_text("标定")
+            expect(page.locator("#guide")).to_contain_text("第 1 步")
+            usable_s = time.monotonic() - started  # printed; bench/web_wells.py measures it
             words("open")
             page.check("#demo-switch")
             first_port = page.locator("#port-list option").first
@@ -1177,6 +1189,9 @@ def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
             page.click("#process")
             expect(page.locator("#process-message")).to_contain_text("已处理", timeout=120_000)
             expect(page.locator("#fig-plan .main-svg").first).to_be_visible()
+            # the figures' texts are read too: their titles and legends are in Chinese
+            expect(page.locator("#fig-plan")).to_contain_text("水平投影图")
+            expect(page.locator("#fig-plan .legend")).to_contain_text("井眼轨迹")
             words("process and the run")
             page.click("button[data-page=usage]")
             words("usage")
@@ -1187,4 +1202,6 @@ def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
         finally:
             browser.close()
     print(f"\nthe Chinese page was usable {usable_s:.2f} s after loading")
-    assert found == {}, found
+    assert found == {}, "\n".join(
+        f"{step}: {word!r} in …{around}…" for step, w in found.items() for word, around in w.items()
+    )

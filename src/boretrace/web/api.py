@@ -51,7 +51,7 @@ HEAT_PLAN_FILES = {
     "flask_json": "flask.json",
 }
 """The heat plan's uploads and the names they are kept under."""
-VERDICTS = ("pass", "warn", "fail")
+VERDICTS = ("pass", "warn", "fail", "not_compared")
 
 
 def _reason(code: int) -> dict[str, Any]:
@@ -612,7 +612,7 @@ def process(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
             offsets=offsets,
             progress=task.progress,
         )
-        status = result.comparison["status"]
+        status = result.comparison["status"].replace(" ", "_")
         done = told("process.done", run=result.run_id, n=len(result.survey.md_m),
                     status=said(f"verdict.{status}") if status in VERDICTS else status)  # fmt: skip
         return done | {"run": result.run_id}

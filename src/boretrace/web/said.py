@@ -51,14 +51,33 @@ def external(code: str, english_text: str) -> Said:
 
 def coded(text: str) -> Said | str:
     """A library text as its message, where a pattern of the catalogue matches all of it
-    (its named groups are the values; a group that is itself a known text is coded too);
-    otherwise the text as it is."""
+    (its named groups are the values; a group named ``…_text`` that is itself a known
+    text is coded too, one named ``…_flags`` is a count of station flags); otherwise the
+    text as it is."""
     for pattern, code in _patterns():
         found = pattern.fullmatch(text)
         if found:
-            values = {k: coded(v) if k.endswith("_text") else v
-                      for k, v in found.groupdict().items() if v is not None}  # fmt: skip
+            values = {k: _value(k, v) for k, v in found.groupdict().items() if v is not None}
             return {"code": code, "values": values}
+    return text
+
+
+_FLAG_COUNT = re.compile(r"'(\w+)': (\d+)")
+
+
+def _value(name: str, text: str) -> Any:
+    """A pattern's group as its value: coded (``…_text``), a list of flag counts
+    (``…_flags``: the library's ``{'moving': 1, …}`` or ``none``), or the text."""
+    if name.endswith("_text"):
+        return coded(text)
+    if name.endswith("_flags"):
+        counts = _FLAG_COUNT.findall(text)
+        known = [f for f, _ in counts if f"flag.{f}" in catalogue()["en"]]
+        if len(known) != len(counts) or (not counts and text != "none"):
+            return text
+        return [said("flag.count", flag=said(f"flag.{f}"), n=int(n)) for f, n in counts] or (
+            said("flag.none")
+        )
     return text
 
 

@@ -692,7 +692,7 @@ function drawCalibration() {
     for (const [k, v] of Object.entries(items)) {
       rows[kc].push(tk(`coef.${sec}.${k}`, `${sec}.${k}`));
       rows[kv].push(JSON.stringify(v, (_, x) => (typeof x === "number" ? +x.toPrecision(7) : x)));
-      rows[ku].push(d.units[`${sec}.${k}`] || "");
+      rows[ku].push(tk(`unit.${sec}.${k}`, d.units[`${sec}.${k}`] || ""));
     }
   }
   table($("cal-coefficients"), rows);
