@@ -1086,9 +1086,9 @@ ALLOWED_LATIN = {
 """Latin-script tokens the Chinese page may show: units, names (the program's, the job's,
 the well's, file formats, the protocol's INFO, the sensors' channels, the error models and
 clearance rules by their names), the trade's abbreviations (MD, TVD, QC, SF) that Chinese
-survey crews use as they are, and mathematical symbols. No English word. File names, port paths, times, hex and version
-numbers, °C and the paper's coefficient symbols (KX_i) are allowed by their form
-(:func:`_latin_words`)."""
+survey crews use as they are, and mathematical symbols. No English word. File names,
+port paths, times, hex and version numbers, °C and the paper's coefficient symbols (KX_i)
+are allowed by their form (:func:`_latin_words`)."""
 
 _NOT_WORDS = re.compile(
     r"\S+\.(csv|txt|json|png|html|md|las|xml|xlsx)\b|\b\d{8}T\d{6}Z-\S+|/dev/\S+|socket://\S+|"
