@@ -21,7 +21,7 @@ runs whose TD lies inside the predicted 95 % ellipsoid (goal 95 ± 2 %), the mea
 Mahalanobis distance (goal 3 ± 0.15), and the 95 % horizontal semi-major axis at TD next
 to GYRO-NS's for the same survey, with the station-spacing (XCL) terms' share.
 
-    python bench/coverage.py [--runs 500] [--spacing 30,100] [--seed 1]
+    python bench/ellipse_coverage.py [--runs 500] [--spacing 30,100] [--seed 1]
 
 ``tests/test_coverage.py`` runs a small version.
 """
@@ -33,11 +33,6 @@ import sys
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-
-# ruff: noqa: E402 (imports follow the path fix)
-# this file shares its name with the `coverage` package that numba probes for: keep the
-# script's own folder off the import path so that `import coverage` finds the package
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,7 +70,6 @@ DWELL_S = 60.0
 def _table(rows: dict[str, list], schema) -> Table:
     """A simulated table as ``read_table`` would give it (via the CSV text)."""
     import tempfile
-    from pathlib import Path
 
     from boretrace.tables import read_table, write_table
 
