@@ -276,6 +276,10 @@ def test_mining_collar_and_survey(listing, tmp_path):
             "azi_ref": "true_north",
             "convergence_deg": "",
             "dip_sign": "negative-down",
+            "tie_on": "arc",
+            "tie_on_offset_north_m": "0.000",
+            "tie_on_offset_east_m": "0.000",
+            "tie_on_offset_tvd_m": "0.000",
         }
     ]
     survey = rows_of(tmp_path / "ddh_survey.csv")
@@ -388,4 +392,7 @@ def test_mining_notes_a_listing_that_does_not_start_at_the_collar(tmp_path):
     path = write_csv(tmp_path / "deep.csv", cols)
     result = run(["export", path, "--format", "mining", "-o", tmp_path / "deep"])
     assert "starts at MD 300 m" in result.output and "not at the collar" in result.output
-    assert rows_of(tmp_path / "deep_survey.csv")[0]["depth_m"] == "300.000"
+    assert "a vertical row at depth 0 is added" in result.output  # the default tie-on: arc
+    assert rows_of(tmp_path / "deep_survey.csv")[0]["depth_m"] == "0.000"
+    run(["export", path, "--format", "mining", "--tie-on", "collar-straight", "-o", tmp_path / "s"])
+    assert rows_of(tmp_path / "s_survey.csv")[0]["depth_m"] == "300.000"

@@ -4,6 +4,7 @@ mining tables)."""
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -47,6 +48,16 @@ COORDINATE = Number(-1e8, 1e8)
     help="Mining dip from horizontal: inc − 90 (negative down) or 90 − inc (positive down).",
 )
 @click.option(
+    "--tie-on",
+    "tie_on",
+    type=click.Choice(["arc", "collar-straight"]),
+    default="arc",
+    show_default=True,
+    help="Mining: 'arc' writes a vertical row at depth 0 so a minimum-curvature desurvey "
+    "follows boretrace's arc to the first station; 'collar-straight' leaves the first "
+    "survey to run straight up to the collar, as mining tools do (the offset is stated).",
+)
+@click.option(
     "--collar-easting", type=COORDINATE, default=None, help="Mining collar easting (CRS unit)."
 )
 @click.option(
@@ -66,6 +77,7 @@ def export(
     well: str | None,
     wellbore: str | None,
     mining_dip_sign: str,
+    tie_on: str,
     collar_easting: float | None,
     collar_northing: float | None,
     collar_elevation: float | None,
@@ -78,7 +90,7 @@ def export(
     from ..export import export_format, export_listing
     from ..export.listing import meta_path, read_listing
     from ..export.metadata import identity
-    from ..export.mining import collar_of, mining_paths
+    from ..export.mining import collar_of, mining_paths, tie_on_offset, write_mining
 
     fmt = export_format(out_file, fmt)
     planned = {"mining": mining_paths(out_file), "csv": (out_file, meta_path(out_file))}
@@ -86,14 +98,27 @@ def export(
     listing = read_listing(listing_file)
     ident = identity(listing, well, wellbore)
     collar = collar_of(listing, collar_easting, collar_northing, collar_elevation)
-    written = export_listing(out_file, fmt, listing, ident, collar, mining_dip_sign)
-    first = (listing["md"][0], listing["north"][0], listing["east"][0])
-    if fmt == "mining" and any(abs(x) > 1e-6 for x in first):
+    if fmt == "mining":
+        written = write_mining(out_file, listing, ident.well, collar, mining_dip_sign, tie_on)
+        north, east, tvd = tie_on_offset(listing, tie_on)
+        first = (listing["md"][0], listing["north"][0], listing["east"][0])
+        if any(abs(x) > 1e-6 for x in first):
+            how = (
+                "a vertical row at depth 0 is added (the arc from the vertical)"
+                if tie_on == "arc"
+                else "mining software runs the first survey straight up to the collar"
+            )
+            click.echo(
+                f"note: the listing starts at MD {first[0]:g} {listing.unit}, north "
+                f"{first[1]:g}, east {first[2]:g}, not at the collar; {how}"
+            )
         click.echo(
-            f"note: the listing starts at MD {first[0]:g} {listing.unit}, north {first[1]:g}, "
-            f"east {first[2]:g}, not at the collar; mining software extends the first survey "
-            "straight up to the collar"
+            f"note: tie-on {tie_on}: a minimum-curvature desurvey from the collar places every "
+            f"station {math.hypot(north, east, tvd):.3f} m from the listing (north {north:+.3f}, "
+            f"east {east:+.3f}, TVD {tvd:+.3f} m); the collar table states it"
         )
+    else:
+        written = export_listing(out_file, fmt, listing, ident, collar, mining_dip_sign)
     names = ", ".join(str(p) for p in written)
     click.echo(f"{len(listing)} stations exported as {fmt}; wrote {names}")
 
@@ -186,9 +211,10 @@ def import_survey(
     if mining or (fmt is None and is_mining_table(survey_file, columns)):
         collars = read_collars(collar, depth_unit) if collar is not None else {}
         lengths = {h: c[3] for h, c in collars.items() if c[3] is not None}
-        holes = read_mining(
+        found = read_mining(
             survey_file, parse_overrides(columns), depth_unit, north, dip_sign, hole, lengths
         )
+        holes = found.holes
         if out_path.exists() and not out_path.is_dir():
             raise InputError("for a mining table -o names a folder", "-o")
         names = {name: _file_name(name) for name in holes}
@@ -200,14 +226,19 @@ def import_survey(
             write_survey_csv(out_path / f"{names[name]}.csv", imported)
         if collars:
             _write_collars(out_path / "collars.csv", {n: collars[n] for n in holes if n in collars})
-        first = next(iter(holes.values()))
-        for note in first.notes:
+        for note in [
+            *found.notes,
+            *(n for h in holes.values() for n in h.notes[len(found.notes) :]),
+        ]:
             click.echo(f"note: {note}", err=True)
+        for name, reason in found.left_out.items():
+            click.echo(f"note: hole {name} left out: {reason}", err=True)
         missing = [n for n in holes if collars and n not in collars]
         if missing:
             click.echo(f"note: no collar for {', '.join(missing[:10])}", err=True)
         click.echo(
-            f"{len(holes)} holes, azimuths from {first.north_reference} north; wrote {out_path}"
+            f"{len(holes)} holes imported, {len(found.left_out)} left out (named above), "
+            f"azimuths from {found.north_reference} north; wrote {out_path}"
         )
         return
     imported = read_any(survey_file, fmt, depth_unit, columns, north)

@@ -22,7 +22,7 @@ from ..trajectory.survey import Survey
 from ..units import LENGTH_M, length_unit
 from .delimited import Table, find_table, read_text
 from .las import read_las
-from .mining import read_collars, read_mining
+from .mining import MiningImport, read_collars, read_mining
 from .own import read_own_csv
 from .roles import parse_overrides
 from .survey import Imported, finish, resolve_north, resolve_unit, write_survey_csv
@@ -43,6 +43,7 @@ _EXTENSIONS = {
 __all__ = [
     "FORMATS",
     "Imported",
+    "MiningImport",
     "detect_format",
     "import_survey",
     "is_mining_table",

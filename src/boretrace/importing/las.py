@@ -54,11 +54,27 @@ def _from_lasio(text: str, source: str) -> LasData:
     finally:
         quiet.setLevel(level)
     curves = [Curve(c.mnemonic, c.unit or "", c.descr or "") for c in las.curves]
-    values = {c.mnemonic: np.asarray(las[c.mnemonic], dtype=float) for c in las.curves}
-    rows = len(next(iter(values.values()))) if values else 0
+    rows = len(las.curves[0].data) if las.curves else 0
+    lines = _data_lines(text, rows)
+    values = {c.mnemonic: _numbers(c.data, c.mnemonic, lines, source) for c in las.curves}
     well = {k.mnemonic: (k.unit or "", str(k.value)) for k in las.well}
     params = {k.mnemonic: str(k.value) for k in las.params}
-    return LasData(curves, values, _data_lines(text, rows), well, params)
+    return LasData(curves, values, lines, well, params)
+
+
+def _numbers(data: NDArray, mnemonic: str, lines: NDArray, source: str) -> NDArray:
+    """A curve's values as numbers; text in a data row names its line and curve."""
+    if data.dtype.kind in "fiu":
+        return np.asarray(data, dtype=float)
+    out = np.empty(len(data))
+    for k, cell in enumerate(data):
+        try:
+            out[k] = float(cell)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"not a number in a data row: {str(cell)!r}", source, int(lines[k]), mnemonic
+            ) from None
+    return out
 
 
 def _las3(text: str, source: str) -> LasData:

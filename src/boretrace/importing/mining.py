@@ -5,11 +5,14 @@ Dip is measured from the horizontal, so inclination = 90° − dip with dip coun
 positive downward. Tables use either sign for "down": ``--dip-sign down`` says a positive
 dip points down, ``up`` that a negative one does. Where neither the option nor the file
 says, dips that all have one sign are taken as pointing down (a note says so); mixed
-signs leave it open and are refused. Sentinels such as 90000 or −999 mean no data.
+signs leave it open and are refused. Sentinels such as 90000, 9999 or −999 mean no data:
+each one found is stated (column, value, rows) and every hole that is left out is named
+with its reason (:class:`MiningImport`).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -23,11 +26,55 @@ from .survey import Imported, finish, resolve_north, resolve_unit
 SENTINELS = (90000.0, -90000.0, 9999.0, -999.0, -9999.0, -99999.0, 99999.0, -99.0, 1e30, -1e30)
 
 
+@dataclass(frozen=True)
+class MiningImport:
+    """The holes read from a mining table, the holes left out (id → reason) and what the
+    file said besides (sentinels found, the dip sign taken)."""
+
+    holes: dict[str, Imported]
+    left_out: dict[str, str] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    north_reference: str = "unknown"
+
+
 def _sentinel(values: NDArray) -> NDArray:
     bad = ~np.isfinite(values)
     for s in SENTINELS:
         bad |= np.isclose(values, s)
     return bad
+
+
+def _sentinel_notes(columns: dict[str, NDArray], lines: NDArray) -> list[str]:
+    """One line per column and sentinel value found: how many rows, the first line."""
+    notes = []
+    for name, values in columns.items():
+        for s in SENTINELS:
+            hit = np.flatnonzero(np.isclose(values, s))
+            if hit.size:
+                notes.append(
+                    f"{name}: {hit.size} row(s) hold {s:g}, a no-data sentinel "
+                    f"(first on line {int(lines[hit[0]])}): taken as no data"
+                )
+    return notes
+
+
+def _left_out_reason(
+    rows: NDArray, nodata: NDArray, md_cell: str, md: NDArray, length: float | None
+) -> str:
+    """Why a hole with fewer than two usable stations is left out, in words."""
+    mine = np.flatnonzero(rows)
+    good = mine[~nodata[mine]]
+    sentinel_depths = [f"{md[k]:g}" for k in mine if nodata[k] and _sentinel(md[k : k + 1])[0]]
+    parts = [f"{good.size} station(s) with data of {mine.size} row(s)"]
+    if sentinel_depths:
+        parts.append(f"{md_cell} {', '.join(sorted(set(sentinel_depths)))} is a no-data sentinel")
+    if good.size == 1:
+        parts.append(
+            "no hole length in a collar table to take the one survey straight to"
+            if length is None
+            else f"its length {length:g} m is not beyond the survey's depth"
+        )
+    return "; ".join(parts)
 
 
 def _hole_ids(table: Table) -> list[str]:
@@ -43,8 +90,9 @@ def read_mining(
     dip_sign: str | None = None,
     hole: str | None = None,
     lengths: dict[str, float] | None = None,
-) -> dict[str, Imported]:
-    """Every hole of a mining survey table (or only ``hole``), as surveys in metres."""
+) -> MiningImport:
+    """Every hole of a mining survey table (or only ``hole``), as surveys in metres, with
+    the holes left out and the sentinels found stated."""
     source = str(path)
     table = find_table(path, overrides, ("hole", "md", "dip", "azi"), mining=True)
     unit = resolve_unit(
@@ -58,10 +106,13 @@ def read_mining(
     holes = _hole_ids(table)
     md, dip, azi = (table.column(r) for r in ("md", "dip", "azi"))
     lines = np.array(table.lines)
+    cells = {r: table.header.cells[table.header.columns[r]].strip() for r in ("md", "dip", "azi")}
+    notes = _sentinel_notes({cells["md"]: md, cells["dip"]: dip, cells["azi"]: azi}, lines)
     nodata = _sentinel(md) | _sentinel(dip)
-    azi = np.where(_sentinel(azi), 0.0, azi)  # a vertical hole may have no azimuth
+    if _sentinel(azi).any():
+        notes.append(f"{cells['azi']}: a no-data azimuth is taken as 0 (a vertical hole has none)")
+    azi = np.where(_sentinel(azi), 0.0, azi)
     signs = {float(np.sign(d)) for d in dip[~nodata] if d != 0}
-    notes: list[str] = []
     if dip_sign is None:
         if len(signs) > 1:
             raise InputError(
@@ -79,33 +130,41 @@ def read_mining(
     down = dip if dip_sign == "down" else -dip
     inc = 90.0 - down
     stated = table.north
+    north_reference = resolve_north(stated, north, source)
     out: dict[str, Imported] = {}
+    left_out: dict[str, str] = {}
     names = [h for k, h in enumerate(holes) if h and holes.index(h) == k]
     if hole is not None:
         if hole not in names:
             raise InputError(f"no hole {hole!r} (holes: {', '.join(names[:10])}…)", "--hole")
         names = [hole]
     lengths = lengths or {}
+    hole_ids = np.array(holes, dtype=object)
     for name in names:
-        rows = np.flatnonzero(np.array([h == name for h in holes]) & ~nodata)
+        of_hole = hole_ids == name
+        rows = np.flatnonzero(of_hole & ~nodata)
         h_md, h_inc, h_azi, h_lines = md[rows], inc[rows], azi[rows], lines[rows]
         end = lengths.get(name)
+        hole_notes = []
         if len(rows) == 1 and end is not None and end / LENGTH_M[unit] > h_md[0]:
             # one survey: a straight hole to the length the collar table gives
             h_md = np.append(h_md, end / LENGTH_M[unit])
             h_inc, h_azi, h_lines = (np.append(a, a[-1]) for a in (h_inc, h_azi, h_lines))
-            notes.append(f"hole {name}: one survey, taken straight to its length {end:g} m")
+            hole_notes.append(f"hole {name}: one survey, taken straight to its length {end:g} m")
         if len(h_md) < 2:
-            notes.append(f"hole {name}: fewer than two stations with data, left out")
+            left_out[name] = _left_out_reason(of_hole, nodata, cells["md"], md, end)
             continue
-        cell = table.header.cells[table.header.columns["md"]].strip()
-        survey = finish(source, h_md, unit, h_inc, h_azi, h_lines, {}, {"md_m": cell})
+        survey = finish(source, h_md, unit, h_inc, h_azi, h_lines, {}, {"md_m": cells["md"]})
         out[name] = Imported(
-            survey, resolve_north(stated, north, source), list(notes), {"hole": name}, {}, unit
+            survey, north_reference, [*notes, *hole_notes], {"hole": name}, {}, unit
         )
     if not out:
-        raise InputError("no hole has two stations with data", source)
-    return out
+        raise InputError(
+            f"no hole has two stations with data ({len(left_out)} left out, e.g. "
+            f"{next(iter(left_out), '')}: {next(iter(left_out.values()), '')})",
+            source,
+        )
+    return MiningImport(out, left_out, notes, north_reference)
 
 
 def read_collars(
