@@ -24,8 +24,8 @@ from boretrace.sim.run import (
     toolface_at,
     write_run,
 )
-from boretrace.sim.well import Profile, make_well, well_at
-from boretrace.sim.winch import Winch, counter_depth, tension_kn
+from boretrace.sim.well import Profile, make_well, temperature_at, well_at
+from boretrace.sim.winch import Winch, counter_depth, stretch_m, tension_kn, thermal_m
 from boretrace.tables import Column, parse_time, read_table
 
 START = datetime(2026, 6, 1, 8, 0, 0, tzinfo=UTC)
@@ -104,19 +104,31 @@ def test_run_json_round_trips_and_bad_values_are_named(plan, tmp_path):
         read_run(path)
 
 
-def test_winch_counter_tension_and_stretch():
+def test_winch_counter_tension_stretch_and_heat():
     well = make_well(Profile())
-    winch = Winch(scale_error=4e-4, offset_m=0.3)
+    winch = Winch(scale_error=4e-4, offset_m=0.3, stiffness_factor=0.97, slip=1e-4)
+    cable = winch.cable
     md = np.array([0.0, 1500.0, 3000.0])
     still = tension_kn(well, winch, md, 0.0)
     tvd = well_at(well, md)[0][:, 2]
-    np.testing.assert_allclose(still, 0.8 + 0.8 * tvd / 1000.0)
+    w, tool = cable.weight_in_fluid_n_per_m, cable.tool_weight_in_fluid_n
+    np.testing.assert_allclose(still * 1000, np.maximum(tool + w * tvd, 50.0))
     going_in, coming_out = tension_kn(well, winch, md, 1.0), tension_kn(well, winch, md, -1.0)
     assert np.all(going_in[1:] < still[1:]) and np.all(coming_out[1:] > still[1:])
-    reading = counter_depth(winch, md, still)
-    stretch = md - (reading - winch.offset_m) / (1 + winch.scale_error)
-    assert stretch[0] == 0.0 and 1.0 < stretch[-1] < 5.0  # metres at TD
-    assert reading[-1] == pytest.approx(0.3 + 1.0004 * (3000.0 - stretch[-1]))
+    # the stretch, integrated here point by point along the cable of a still tool at TD
+    x = np.linspace(0.0, 3000.0, 30001)
+    z = well_at(well, x)[0][:, 2]
+    along = tool + w * (z[-1] - z)
+    by_hand = np.sum(0.5 * (along[1:] + along[:-1]) * np.diff(x)) / winch.axial_stiffness_n
+    assert stretch_m(well, winch, md, 0.0)[-1] == pytest.approx(by_hand, rel=2e-3)
+    heat = temperature_at(well, x) - well.surface_temp_c
+    hot = cable.thermal_expansion_per_k * np.sum(0.5 * (heat[1:] + heat[:-1]) * np.diff(x))
+    assert thermal_m(well, winch, md)[-1] == pytest.approx(hot, rel=2e-3)
+    assert 1.0 < by_hand < 5.0 and 2.0 < hot < 8.0  # metres at TD
+    reading = counter_depth(well, winch, md, 0.0, np.array([0.0, 0.0, 500.0]))
+    paid = md + cable.measure_point_offset_m - stretch_m(well, winch, md, 0.0)
+    paid -= thermal_m(well, winch, md)
+    np.testing.assert_allclose(reading, 0.3 + 1.0004 * paid - np.array([0, 0, 0.05]))
 
 
 def test_job_inputs_from_a_seed(tmp_path):
@@ -136,7 +148,8 @@ def test_job_inputs_from_a_seed(tmp_path):
     assert t[-1] >= a.run.end_s
     md = depth_at(a.run, t)
     velocity = np.gradient(md, t)
-    expected = counter_depth(a.winch, md, tension_kn(a.well, a.winch, md, velocity))
+    pulled = np.concatenate([[0.0], np.cumsum(np.maximum(-np.diff(md), 0.0))])
+    expected = counter_depth(a.well, a.winch, md, velocity, pulled)
     assert np.max(np.abs(log["depth_m"] - expected)) <= 0.005 + 1e-9  # the counter's cm
     noise = log["tension_kn"] - tension_kn(a.well, a.winch, md, velocity)
     assert np.std(noise) == pytest.approx(a.winch.tension_noise_kn, rel=0.1)

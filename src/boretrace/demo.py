@@ -38,6 +38,7 @@ from .job.folder import init_job, update_job
 from .job.process import JobResult, process_job
 from .sim.job import JobInputs, calibrate_job, make_job_inputs, tool_config
 from .sim.module import Control, Scenario, load_scenario, serve
+from .sim.run import depth_at
 from .sim.well import read_well, temperature_at
 from .tables import Column, format_time, parse_time, read_table
 from .trajectory.interpolate import arcs, at_md
@@ -278,6 +279,7 @@ def run_demo(
                 "warmup_s": cfg.warmup_s,
                 "averaging_s": cfg.averaging_s,
             },
+            cable=demo_cable(inputs),
         )
         clock_check(client, job, lambda: float(true_now))
         info = client.info()
@@ -436,6 +438,30 @@ def field_database(
         db.close()
 
 
+def demo_cable(inputs: JobInputs) -> dict[str, object]:
+    """The crew's description of the virtual winch's cable and tool for job.json: the
+    preset's nominal figures (the true stiffness differs by a few per cent)."""
+    cable = inputs.winch.cable
+    return {
+        "preset": cable.name,
+        "tool_mass_kg": cable.tool_mass_kg,
+        "tool_volume_l": cable.tool_volume_l,
+        "fluid_density_kg_m3": cable.fluid_density_kg_m3,
+        "measure_point_offset_m": cable.measure_point_offset_m,
+    }
+
+
+def depth_errors(result: JobResult, inputs: JobInputs, cfg: Config) -> tuple[float, float, float]:
+    """The TD station's true MD and its depth error (m) before and after the corrections:
+    the counter's reading and the corrected MD against the sensor's true depth."""
+    st = result.stations
+    k = int(np.argmax(np.where(st["used"], st["md_m"], -np.inf)))
+    slot = int(st["seq"][k])
+    start = cfg.first_time - CLOCK_ERROR_S + slot * cfg.interval_s - inputs.run.start_unix_s
+    true_md = float(depth_at(inputs.run, start + cfg.averaging_s / 2))
+    return true_md, float(st["counter_md_m"][k] - true_md), float(st["md_m"][k] - true_md)
+
+
 def instrument_errors(result: JobResult, inputs: JobInputs, cfg: Config) -> tuple[NDArray, NDArray]:
     """Inclination and azimuth errors of the used stations against the probe's true attitude
     during each one's measurement: sensors and calibration only, no depth error."""
@@ -487,7 +513,14 @@ def accuracy(
     i_inc, i_azi = instrument_errors(result, inputs, cfg)
     figures["instrument_inc_rms_deg"] = float(np.sqrt(np.mean(i_inc**2)))
     figures["instrument_azi_rms_deg"] = float(np.sqrt(np.mean(i_azi**2)))
+    td_md, before, after = depth_errors(result, inputs, cfg)
+    figures |= {"td_depth_error_before_m": before, "td_depth_error_after_m": after}
     echo("== 5. accuracy against the virtual well's truth")
+    echo(
+        f"  depth at TD (true {td_md:.2f} m MD): the counter reads {before:+.2f} m off; "
+        f"corrected for stretch, thermal expansion and the measure point {after:+.2f} m "
+        "(what remains is the counter wheel's own scale error, zero and slip)"
+    )
     echo(
         f"  instrument (angles against the probe's true attitude at each station): inclination"
         f" RMS {figures['instrument_inc_rms_deg']:.4f} deg, azimuth (inc >= 3 deg) RMS "

@@ -34,12 +34,14 @@ MANUAL = (Column("record", lo=0.0, hi=2.0**32), md_column())
 
 @dataclass(frozen=True)
 class DepthLog:
-    """A checked depth log: times (s since 1970 UTC), depths (m), optional winch speed."""
+    """A checked depth log: times (s since 1970 UTC), depths (m), optional winch speed
+    and surface tension."""
 
     source: str
     time_s: NDArray
     depth_m: NDArray
     speed_m_s: NDArray | None
+    tension_kn: NDArray | None = None
 
     @property
     def span(self) -> tuple[float, float]:
@@ -74,7 +76,8 @@ def read_depth_log(path: str | Path) -> DepthLog:
             "time",
         )
     speed = table["speed_m_s"] if table.has("speed_m_s") else None
-    return DepthLog(table.path, t, table["depth_m"], speed)
+    tension = table["tension_kn"] if table.has("tension_kn") else None
+    return DepthLog(table.path, t, table["depth_m"], speed, tension)
 
 
 def read_manual(path: str | Path) -> dict[int, float]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import shutil
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -45,6 +45,11 @@ MAX_SERIAL = 2**32 - 1
 """Largest tool serial number (the controller reports it as 32 bits)."""
 
 REQUIRED_KEYS = ("format", "version", "well", "latitude_deg", "longitude_deg", "height_m")
+OPTIONAL_BLOCKS = ("cable", "qc", "calibration", "checks", "survey")
+"""Optional set-up blocks of job.json, kept as written and checked where they are used:
+``cable`` (job.cable), ``qc`` (job.field_qc), ``calibration`` (validity, job.checks),
+``checks`` (pre-/post-job reference stand, job.checks), ``survey`` (depth reference,
+operating mode: the report)."""
 """Keys job.json must have; ``clock_checks`` and the rest may be absent or null."""
 
 
@@ -76,6 +81,7 @@ class Job:
     clock_checks: tuple[ClockCheck, ...]
     settings: dict[str, Any] | None
     datum_elevation_m: float | None
+    blocks: dict[str, Any] = field(default_factory=dict)  # optional set-up: cable, qc …
 
     @property
     def site(self) -> Site:
@@ -180,6 +186,7 @@ def read_job(job_dir: str | Path) -> Job:
         clock_checks=_clock_checks(doc, source),
         settings=settings,
         datum_elevation_m=datum,
+        blocks={k: doc[k] for k in OPTIONAL_BLOCKS if k in doc},
     )
 
 
@@ -201,7 +208,7 @@ def job_document(job: Job) -> dict[str, Any]:
     }
     if job.datum_elevation_m is not None:
         doc["datum_elevation_m"] = job.datum_elevation_m
-    return doc
+    return doc | job.blocks
 
 
 def job_location(job: Job) -> Location:

@@ -49,7 +49,8 @@ CLEARANCE_LEVELS = (1.5, 1.0)
 EXPORTS = (("txt", ".txt"), ("csv", ".csv"), ("xlsx", ".xlsx"), ("las", ".las"), ("witsml", ".xml"))
 
 RECORD_TABLE = (
-    "seq", "tool_time", "time", "duration_s", "md_m", "depth_span_m", "speed_m_s", "leg",
+    "seq", "tool_time", "time", "duration_s", "md_m", "counter_md_m", "depth_correction_m",
+    "depth_span_m", "speed_m_s", "leg",
     "used", "flags", "qc", "inc_deg", "azi_deg", "gtf_deg", "gyro_tf_deg", "sigma_inc_deg",
     "sigma_azi_deg", "g_total_ms2", "earth_rate_h_deg_h", "earth_rate_v_deg_h",
     "module_inc_deg", "module_azi_deg", "module_tf_deg", "d_inc_deg", "d_azi_deg",

@@ -47,8 +47,10 @@ from ..trajectory.survey import Survey, make_survey
 from ..uncertainty.model import ToolModel, load_model
 from ..uncertainty.propagate import Covariance, full_matrix, position_covariance
 from .audit import append_audit, relative, sha256_file
+from .cable import read_cable
 from .clock import ClockModel, fit_clock
 from .depth import DepthLog, read_depth_log, read_manual
+from .depth_correction import DepthCorrection, correct_log, temperature_log
 from .folder import (
     CAL_FILE,
     DEPTH_LOG_FILE,
@@ -223,6 +225,8 @@ class MergeStep:
     merged: Merged
     table: Table
     thermal: ThermalModel | None
+    depth_correction: DepthCorrection | None = None
+    counter_md_m: NDArray | None = None  # each record's depth as the counter read it
 
 
 @dataclass
@@ -261,13 +265,46 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     depth_data, depth_path = _depth_source(job, opts.depth, notes)
     records = download.records
     merged = merge_depths(records, clock, depth_data, opts.merge_limits, str(depth_path))
+    counter_md = merged.md_m
+    correction = None
+    if isinstance(depth_data, DepthLog):
+        correction = _depth_correction(job, depth_data, records, merged, notes)
+        if correction is not None:
+            merged = merge_depths(
+                records, clock, correction.corrected, opts.merge_limits, str(depth_path)
+            )
     source = str(download.path)
     table = station_table(records, list(merged.time), source)
     if not len(table):
         raise InputError("no record carries raw sensor means: nothing to solve", source)
     thermal = read_thermal(cal_doc, str(cal_path))
     return MergeStep(job, location, notes, tool_model, cal_path, sensor, cal_doc, noise,
-                     download, clock, depth_data, depth_path, merged, table, thermal)  # fmt: skip
+                     download, clock, depth_data, depth_path, merged, table, thermal,
+                     correction, counter_md)  # fmt: skip
+
+
+def _depth_correction(
+    job: Job, log: DepthLog, records: list[Record], merged: Merged, notes: list[str]
+) -> DepthCorrection | None:
+    """The cable's corrections to the depth log (job.json ``cable``), the temperature log
+    from the still records' PT100 readings at their counter depths; None without a cable."""
+    if "cable" not in job.blocks:
+        notes.append(
+            "warning: job.json describes no cable: depths are the counter's, not corrected "
+            "for stretch, thermal expansion or the measure point (docs/job.md, cable)"
+        )
+        return None
+    cable = read_cable(job.blocks["cable"], job.file(JOB_FILE))
+    still = np.array([not {"moving", "surface_check", "depth_gap"} & set(f) for f in merged.flags])
+    pt100 = np.array([np.nan if r.borehole_temp_c is None else r.borehole_temp_c for r in records])
+    temps = temperature_log(
+        np.where(still, merged.md_m, np.nan), pt100, "PT100 at the still records"
+    )
+    correction = correct_log(log, cable, temps)
+    notes.extend(correction.notes)
+    failed = correction.closure.status == "fail"
+    notes.append(("warning: " if failed else "") + correction.closure.describe())
+    return correction
 
 
 def solve_step(m: MergeStep) -> dict[str, NDArray]:
@@ -289,6 +326,9 @@ def qc_step(m: MergeStep, solved: dict[str, NDArray], opts: ProcessOptions) -> Q
     good &= ~dup
     used = good & (legs == opts.leg)
     stations = _station_columns(m.download.records, merged, solved, flags, legs, used)
+    counter = merged.md_m if m.counter_md_m is None else m.counter_md_m
+    stations["counter_md_m"] = counter
+    stations["depth_correction_m"] = merged.md_m - counter
     if used.sum() < 2:
         raise InputError(
             f"only {int(used.sum())} good station(s) on the {opts.leg}-run, a survey needs two "
@@ -395,6 +435,8 @@ def write_step(
             paths=written.paths,
             run_dir=tmp,
         )
+        if m.depth_correction is not None:
+            manifest["depth"] = m.depth_correction.summary()
         write_json(tmp / "run.json", manifest)
         os.chmod(tmp, 0o777 & ~_umask())
         os.rename(tmp, run_dir)

@@ -204,9 +204,9 @@ def make_job_inputs(
             "units": {
                 "winch.scale_error": "fraction: the counter reads (1 + e) x the cable paid out",
                 "winch.offset_m": "m, added to the counter",
-                "winch.stretch_m_per_km_kn": "m of stretch per km of cable per kN of tension",
-                "winch.tool_weight_kn": "kN, buoyed",
-                "winch.cable_weight_kn_per_km": "kN per km, buoyed",
+                "winch.stiffness_factor": "true axial stiffness EA / the cable's nominal EA",
+                "winch.slip": "m the counter loses per m of cable pulled out",
+                "winch.cable": "the cable's nominal figures (job.cable.Cable, units in names)",
                 "flask.heat_capacity_j_k": "J/K",
                 "flask.conductance_w_k": "W/K",
                 "flask.module_power_w": "W while the module is on",

@@ -1,79 +1,153 @@
 """The surface winch's depth log: what the depth counter and the load cell record.
 
-The counter measures the cable paid out, not the probe's depth: the cable stretches
-under its tension, the counter wheel has a scale error and the zero an offset.
+The counter measures the cable that passes its wheel, not the sensor's depth. Along the
+cable, from the surface (x = 0) to the tool at MD L (the hole's TVD z(x), its
+along-hole horizontal part H(x) = ∫ sin I, friction μ against the motion):
 
-    tension     T = W_tool + w·TVD − sign(v)·μ·(w·H + W_tool·sin I) + noise      (kN)
-    stretch     s = c · (MD / 1000) · (T + W_tool) / 2                              (m)
-    counter     D = offset + (1 + ε) · (MD − s)                                    (m)
+    tension    T(x) = W + w·(z(L) − z(x)) − sign(v)·μ·(w·(H(L) − H(x)) + W·sin I(L))
+    stretch    s = ∫₀ᴸ T(x) / EA dx                    (integrated along the real hole)
+    thermal    e = α · ∫₀ᴸ (T_formation(x) − T_surface) dx
+    counter    D = offset + (1 + ε)·(L + m − s − e) − slip · (cable pulled out so far)
 
-H = ∫ sin I dMD is the along-hole length's horizontal part (the cable lying on the low
-side); friction acts against the motion (lowers the tension running in, raises it
-running out) and vanishes at a stop. The stretch uses the mean of the surface and
-tool-end tensions, i.e. a linear tension profile along the cable; the load cell
-records the tension with its noise, the stretch follows the noise-free one. Defaults: a 3/16"
-mono-conductor cable, w = 0.8 N/m buoyed, EA ≈ 2 MN (c = 0.5 m per km per kN), an
-80 kg probe with its flask (W = 0.8 kN buoyed), μ = 0.2, tension noise 0.02 kN;
-random per job: ε ~ N(0, 5e-4) (0.5 m/km), offset ~ U(−0.5, 0.5) m.
+W and w are the tool's and the cable's weight in the well fluid, m the sensor's
+measure-point offset (the counter is zeroed with the tool's zero point, m below the
+sensor, at the depth reference), slip the counter wheel's slip while pulling out (it
+makes the depth closure at surface). The load cell records T(0) with noise; the stretch
+follows the noise-free tension. The cable's nominal figures are a ``job.cable.Cable``
+(the crew's description of it); the true axial stiffness differs from the nominal by a
+random few per cent per job. Random per job: ε ~ N(0, 2·10⁻⁴) (0.2 m/km, a calibrated
+measuring wheel), offset ~ U(−0.3, 0.3) m, EA × (1 + N(0, 0.03)), slip ~ U(0, 2·10⁻⁴).
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from datetime import timedelta
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..job.cable import Cable
 from ..tables import format_time
 from .run import RunPlan, depth_at
-from .well import Well, well_at
+from .well import Well, temperature_at, well_at
+
+STEP_M = 2.0
+"""Integration step along the cable, m."""
 
 
 @dataclass(frozen=True)
 class Winch:
-    """Depth-counter errors and the cable's load model (see the module docstring)."""
+    """Depth-counter errors, the cable and the tool on it (see the module docstring)."""
 
+    cable: Cable = field(default_factory=Cable)
     scale_error: float = 0.0
     offset_m: float = 0.0
-    stretch_m_per_km_kn: float = 0.5
-    tool_weight_kn: float = 0.8
-    cable_weight_kn_per_km: float = 0.8
+    stiffness_factor: float = 1.0  # true EA / nominal EA
+    slip: float = 0.0  # counter loss per m of cable pulled out
     friction: float = 0.2
     tension_noise_kn: float = 0.02
     sample_s: float = 1.0
 
     @classmethod
-    def random(cls, rng: np.random.Generator) -> Winch:
-        """A winch with a random counter scale error and zero offset."""
-        return cls(scale_error=float(rng.normal(0.0, 5e-4)), offset_m=float(rng.uniform(-0.5, 0.5)))
+    def random(cls, rng: np.random.Generator, cable: Cable | None = None) -> Winch:
+        """A winch with random counter errors and a cable a few per cent off its nominal."""
+        return cls(
+            cable=cable or Cable(),
+            scale_error=float(rng.normal(0.0, 2e-4)),
+            offset_m=float(rng.uniform(-0.3, 0.3)),
+            stiffness_factor=float(1.0 + rng.normal(0.0, 0.03)),
+            slip=float(rng.uniform(0.0, 2e-4)),
+        )
 
-    def to_dict(self) -> dict[str, float]:
+    @property
+    def axial_stiffness_n(self) -> float:
+        """The cable's true EA, N."""
+        return self.cable.axial_stiffness_n * self.stiffness_factor
+
+    def to_dict(self) -> dict[str, object]:
         """The parameters, for ``job_truth.json``."""
-        return asdict(self)
+        out = asdict(self)
+        out["cable"] = self.cable.to_dict()
+        out["true_axial_stiffness_mn"] = self.axial_stiffness_n / 1e6
+        return out
+
+
+@dataclass(frozen=True)
+class _Hole:
+    """Cumulative integrals along the hole on a fine MD grid, for the cable's integrals."""
+
+    md: NDArray
+    z: NDArray
+    h: NDArray
+    sin_inc: NDArray
+    z_int: NDArray  # ∫₀ˣ z
+    h_int: NDArray  # ∫₀ˣ H
+    heat_int: NDArray  # ∫₀ˣ (T − T_surface)
+
+
+def _cumulative(y: NDArray, x: NDArray) -> NDArray:
+    return np.concatenate([[0.0], np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(x))])
+
+
+def _hole(well: Well) -> _Hole:
+    md = np.arange(0.0, well.md_m[-1] + STEP_M, STEP_M)
+    pos, inc, _ = well_at(well, md)
+    sin_inc = np.sin(np.radians(inc))
+    h = _cumulative(sin_inc, md)
+    heat = temperature_at(well, md) - well.surface_temp_c
+    return _Hole(md, pos[:, 2], h, sin_inc, _cumulative(pos[:, 2], md), _cumulative(h, md),
+                 _cumulative(heat, md))  # fmt: skip
+
+
+def _at(hole: _Hole, values: NDArray, md: NDArray) -> NDArray:
+    return np.interp(md, hole.md, values)
 
 
 def tension_kn(well: Well, winch: Winch, md_m: ArrayLike, velocity_m_s: ArrayLike) -> NDArray:
-    """Noise-free surface tension, kN, with the probe at ``md_m`` moving at ``velocity``
+    """Noise-free surface tension, kN, with the tool at ``md_m`` moving at ``velocity``
     (positive running in)."""
-    md = np.asarray(md_m, dtype=float)
-    pos, inc, _ = well_at(well, md)
-    sin_inc = np.sin(np.radians(well.inc_deg))
-    lying = np.concatenate(
-        [[0.0], np.cumsum(0.5 * (sin_inc[1:] + sin_inc[:-1]) * np.diff(well.md_m))]
-    )
-    horizontal_km = np.interp(md, well.md_m, lying) / 1000.0
-    w, tool = winch.cable_weight_kn_per_km, winch.tool_weight_kn
-    drag = winch.friction * (w * horizontal_km + tool * np.sin(np.radians(inc)))
-    weight = tool + w * pos[..., 2] / 1000.0
-    return np.maximum(weight - np.sign(velocity_m_s) * drag, 0.05)
+    return _surface_tension_n(_hole(well), winch, np.asarray(md_m, float), velocity_m_s) / 1000
 
 
-def counter_depth(winch: Winch, md_m: ArrayLike, tension: ArrayLike) -> NDArray:
-    """What the depth counter reads with the probe at ``md_m`` under surface tension, m."""
-    md = np.asarray(md_m, dtype=float)
-    stretch = winch.stretch_m_per_km_kn * md / 1000.0 * 0.5 * (tension + winch.tool_weight_kn)
-    return winch.offset_m + (1.0 + winch.scale_error) * (md - stretch)
+def _surface_tension_n(hole: _Hole, winch: Winch, md: NDArray, velocity: ArrayLike) -> NDArray:
+    w, tool = winch.cable.weight_in_fluid_n_per_m, winch.cable.tool_weight_in_fluid_n
+    drag = winch.friction * (w * _at(hole, hole.h, md) + tool * _at(hole, hole.sin_inc, md))
+    return np.maximum(tool + w * _at(hole, hole.z, md) - np.sign(velocity) * drag, 50.0)
+
+
+def stretch_m(well: Well, winch: Winch, md_m: ArrayLike, velocity_m_s: ArrayLike) -> NDArray:
+    """The cable's true elastic stretch with the tool at ``md_m``, m: ∫ T(x)/EA dx."""
+    hole, md = _hole(well), np.asarray(md_m, dtype=float)
+    return _stretch(hole, winch, md, velocity_m_s)
+
+
+def _stretch(hole: _Hole, winch: Winch, md: NDArray, velocity: ArrayLike) -> NDArray:
+    """∫₀ᴸ T(x) dx / EA with T(x) = T(0) − w·z(x) + sign(v)·μ·w·H(x) (the tension falls
+    along the cable by the weight below the surface and the drag above the point)."""
+    w = winch.cable.weight_in_fluid_n_per_m
+    top = _surface_tension_n(hole, winch, md, velocity)
+    drag = np.sign(velocity) * winch.friction * w * _at(hole, hole.h_int, md)
+    integral = md * top - w * _at(hole, hole.z_int, md) + drag
+    return np.maximum(integral, 0.0) / winch.axial_stiffness_n
+
+
+def thermal_m(well: Well, winch: Winch, md_m: ArrayLike) -> NDArray:
+    """The cable's true thermal extension with the tool at ``md_m``, m."""
+    hole = _hole(well)
+    return winch.cable.thermal_expansion_per_k * _at(hole, hole.heat_int, np.asarray(md_m, float))
+
+
+def counter_depth(
+    well: Well, winch: Winch, md_m: ArrayLike, velocity_m_s: ArrayLike, pulled_m: ArrayLike
+) -> NDArray:
+    """What the depth counter reads with the sensor at ``md_m`` (module docstring), m."""
+    hole, md = _hole(well), np.asarray(md_m, dtype=float)
+    cable_len = md + winch.cable.measure_point_offset_m
+    s = _stretch(hole, winch, md, velocity_m_s)
+    e = winch.cable.thermal_expansion_per_k * _at(hole, hole.heat_int, md)
+    paid = cable_len - s - e
+    return winch.offset_m + (1.0 + winch.scale_error) * paid - winch.slip * np.asarray(pulled_m)
 
 
 def depth_log(
@@ -84,9 +158,11 @@ def depth_log(
     t = np.arange(0.0, run.end_s + tail_s, winch.sample_s)
     md = depth_at(run, t)
     velocity = np.gradient(md, t)
-    true_tension = tension_kn(well, winch, md, velocity)
-    depth = counter_depth(winch, md, true_tension)
-    tension = true_tension + rng.normal(0.0, winch.tension_noise_kn, t.shape)
+    pulled = np.concatenate([[0.0], np.cumsum(np.maximum(-np.diff(md), 0.0))])
+    hole = _hole(well)
+    tension = _surface_tension_n(hole, winch, md, velocity) / 1000.0
+    depth = counter_depth(well, winch, md, velocity, pulled)
+    tension = tension + rng.normal(0.0, winch.tension_noise_kn, t.shape)
     speed = np.gradient(depth, t)
     start = run.start_time
     return {
