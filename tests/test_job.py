@@ -109,7 +109,11 @@ def test_listing_follows_the_true_well(case, result):
 
 def test_in_out_comparison_passes_at_matching_depths(result):
     summary = result.comparison
-    assert summary["status"] == "pass"
+    # 7 pairs, each within tolerance and the differences as the noise predicts, but the
+    # rule asks at least 10 (job.json qc.min_pairs): not a pass, and a warning says why
+    assert summary["status"] == "too few pairs"
+    assert summary["test"]["status"] == "pass"
+    assert any("only 7 pairs, the rule asks at least 10" in n for n in result.notes)
     assert summary["pairs"] == 7 and summary["passed"] == 7
     assert summary["max_abs_d_inc_deg"] < 0.01
     pairs = np.genfromtxt(result.outputs["inout"], delimiter=",", names=True, dtype=None)
@@ -151,7 +155,7 @@ def test_reprocessing_keeps_every_run_and_same_inputs_give_same_results(case, re
     cli = CliRunner().invoke(main, ["process", str(job)])
     assert cli.exit_code == 0, cli.output
     again = next((job / "runs").iterdir())
-    assert f"wrote {again}" in cli.output and "in/out comparison: pass" in cli.output
+    assert f"wrote {again}" in cli.output and "in/out comparison: too few pairs" in cli.output
     for name in DETERMINISTIC:
         assert (result.run_dir / name).read_bytes() == (again / name).read_bytes()
     before = {p: p.read_bytes() for p in again.rglob("*") if p.is_file()}

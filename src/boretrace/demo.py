@@ -290,8 +290,9 @@ def run_demo(
         client.arm()
         echo(f"armed; the probe goes in at {_iso(run.start_unix_s)}")
         scenario = load_scenario(
-            inputs.well_csv, inputs.well_json, inputs.run_json, inputs.truth_json, cal, seed=seed
-        )
+            inputs.well_csv, inputs.well_json, inputs.run_json, inputs.truth_json, cal,
+            seed=seed, changes=inputs.changes,
+        )  # fmt: skip
         echo(
             f"== 3. the run: {cfg.count} measurements over "
             f"{(cfg.first_time + cfg.count * cfg.interval_s - tool_now) / 3600:.1f} h, "

@@ -6,7 +6,9 @@ they are within ``md_match_m``. A pair passes when the inclinations agree within
 ``inc_deg`` and the azimuths within ``azi_high_deg`` (mean inclination ≥
 ``high_inc_deg``) or ``azi_low_deg`` (below); below ``azi_min_inc_deg`` the azimuth is
 not compared (near vertical it is not defined well enough to mean anything, the rule of
-the station QC). The comparison passes when every pair does.
+the station QC). The comparison passes when there are at least ``min_pairs`` pairs (the
+usual rule asks 10; fewer is ``too few pairs``), every pair passes, and the statistical
+test of the differences against their predicted σ (``job.field_qc``) passes.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from numpy.typing import NDArray
 from ..attitude import wrap180
 from ..survey import NEAR_VERTICAL_DEG
 
-PASS, FAIL, NOT_COMPARED = "pass", "fail", "not compared"
+PASS, FAIL, NOT_COMPARED, TOO_FEW = "pass", "fail", "not compared", "too few pairs"
 
 
 @dataclass(frozen=True)
@@ -33,6 +35,7 @@ class InOutTolerances:
     high_inc_deg: float = 10.0
     azi_min_inc_deg: float = NEAR_VERTICAL_DEG
     md_match_m: float = 1.0
+    min_pairs: int = 10
 
 
 DEFAULT_TOLERANCES = InOutTolerances()
@@ -45,6 +48,7 @@ class Comparison:
     pairs: dict[str, NDArray]
     status: str
     tolerances: InOutTolerances
+    test: dict[str, Any] | None = None  # the statistical test (job.field_qc.InOutTest)
 
     def summary(self) -> dict[str, Any]:
         """Counts, worst differences and the verdict (the run's record and the report)."""
@@ -58,8 +62,22 @@ class Comparison:
             "failed": int(np.sum(result == FAIL)),
             "max_abs_d_inc_deg": float(d_inc.max()) if d_inc.size else None,
             "max_abs_d_azi_deg": float(d_azi.max()) if d_azi.size else None,
+            **_moments(self.pairs),
             "tolerances": asdict(self.tolerances),
+            "test": self.test,
         }
+
+
+def _moments(pairs: dict[str, NDArray]) -> dict[str, float | None]:
+    """Mean and standard deviation of the differences (azimuth: the compared ones)."""
+    out: dict[str, float | None] = {}
+    for name, values in (
+        ("d_inc", pairs["d_inc_deg"]),
+        ("d_azi", pairs["d_azi_deg"][pairs["azi_compared"]]),
+    ):
+        out[f"mean_{name}_deg"] = float(np.mean(values)) if values.size else None
+        out[f"std_{name}_deg"] = float(np.std(values, ddof=1)) if values.size > 1 else None
+    return out
 
 
 def compare_legs(
@@ -104,8 +122,13 @@ def compare_legs(
         "azi_compared": compared,
         "result": result,
     }
-    if not len(i):
-        status = NOT_COMPARED
-    else:
-        status = PASS if np.all(result == PASS) else FAIL
-    return Comparison(pairs, status, tol)
+    return Comparison(pairs, verdict(result, tol), tol)
+
+
+def verdict(result: NDArray, tol: InOutTolerances, test_status: str = PASS) -> str:
+    """The comparison's status from the pairs' results and the statistical test's."""
+    if not len(result):
+        return NOT_COMPARED
+    if np.any(result == FAIL) or test_status == FAIL:
+        return FAIL
+    return TOO_FEW if len(result) < tol.min_pairs else PASS

@@ -21,7 +21,7 @@ import shutil
 import tempfile
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -51,6 +51,18 @@ from .cable import read_cable
 from .clock import ClockModel, fit_clock
 from .depth import DepthLog, read_depth_log, read_manual
 from .depth_correction import DepthCorrection, correct_log, temperature_log
+from .field_qc import (
+    QcSettings,
+    azimuth_warning,
+    flask_warning,
+    inout_test,
+    pair_sigma,
+    rate_warning,
+    read_qc,
+    spacing_warning,
+    station_errors,
+    temperature_rate_c_min,
+)
 from .folder import (
     CAL_FILE,
     DEPTH_LOG_FILE,
@@ -63,7 +75,14 @@ from .folder import (
     job_location,
     read_job,
 )
-from .inout import DEFAULT_TOLERANCES, Comparison, InOutTolerances, compare_legs
+from .inout import (
+    DEFAULT_TOLERANCES,
+    TOO_FEW,
+    Comparison,
+    InOutTolerances,
+    compare_legs,
+    verdict,
+)
 from .merge import (
     DEFAULT_MERGE,
     EXCLUDING,
@@ -240,6 +259,7 @@ class QcStep:
     comparison: Comparison
     cov: Covariance
     clearance: Scan | None
+    qc: dict[str, Any] = field(default_factory=dict)  # field QC: settings, test, warnings
 
 
 def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
@@ -270,9 +290,12 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     if isinstance(depth_data, DepthLog):
         correction = _depth_correction(job, depth_data, records, merged, notes)
         if correction is not None:
-            merged = merge_depths(
+            # the depth from the corrected log; the motion (speed, span, flags) from the
+            # counter's own, which the load cell's noise in the stretch does not disturb
+            at_sensor = merge_depths(
                 records, clock, correction.corrected, opts.merge_limits, str(depth_path)
             )
+            merged = replace(merged, md_m=at_sensor.md_m)
     source = str(download.path)
     table = station_table(records, list(merged.time), source)
     if not len(table):
@@ -336,17 +359,77 @@ def qc_step(m: MergeStep, solved: dict[str, NDArray], opts: ProcessOptions) -> Q
             source,
         )
     survey = _survey(stations, used, source, m.notes)
+    settings = read_qc(m.job.blocks.get("qc"), m.job.file(JOB_FILE))
+    tolerances = replace(opts.tolerances, min_pairs=settings.min_pairs)
     comparison = compare_legs(
         stations["seq"], merged.md_m, stations["inc_deg"], stations["azi_deg"], legs, good,
-        opts.tolerances,
+        tolerances,
     )  # fmt: skip
+    comparison, field_checks = _field_qc(m, stations, comparison, settings)
     cov = position_covariance(survey, m.model, m.job.site, per_term=False)
     clearance = None
     if opts.offsets is not None:
         clearance = scan_file(Path(opts.offsets), m.job.well, m.job.site, None, None, Rule(),
                               CLEARANCE_LEVELS, False, {m.job.well: (survey, m.model)},
                               "--offsets")  # fmt: skip
-    return QcStep(flags, stations, survey, comparison, cov, clearance)
+    return QcStep(flags, stations, survey, comparison, cov, clearance, field_checks)
+
+
+def _field_qc(
+    m: MergeStep, stations: dict[str, NDArray], comparison: Comparison, settings: QcSettings
+) -> tuple[Comparison, dict[str, Any]]:
+    """The in/out statistical test and the field warnings (job.field_qc); the warnings
+    also go into the run's notes."""
+    records = m.download.records
+    raw = np.array([r.raw if r.status & 0x02 else (np.nan,) * 6 for r in records], dtype=float)
+    errors = station_errors(m.sensor, m.noise, raw, stations["duration_s"], settings)
+    index = {int(s): k for k, s in enumerate(stations["seq"])}
+    pairs = dict(comparison.pairs)
+    i = np.array([index[int(s)] for s in pairs["record_in"]], dtype=int)
+    o = np.array([index[int(s)] for s in pairs["record_out"]], dtype=int)
+    s_inc, s_azi = pair_sigma(errors, i, o, stations["inc_deg"], stations["gtf_deg"], settings)
+    pairs["sigma_d_inc_deg"], pairs["sigma_d_azi_deg"] = s_inc, s_azi
+    pairs["z_inc"] = pairs["d_inc_deg"] / s_inc
+    pairs["z_azi"] = np.where(pairs["azi_compared"], pairs["d_azi_deg"] / s_azi, np.nan)
+    test = inout_test(pairs["z_inc"], pairs["z_azi"], pairs["azi_compared"], settings.significance)
+    status = verdict(pairs["result"], comparison.tolerances, test.status)
+    checked = replace(comparison, pairs=pairs, status=status, test=test.to_dict())
+    used = np.asarray(stations["used"], dtype=bool)
+    sigma_azi = errors.azimuth_sigma_deg()
+    stations["sigma_azi_pred_deg"] = sigma_azi
+    rate = temperature_rate_c_min(stations["module_temp_c"], m.merged.end_s)
+    stations["module_temp_rate_c_min"] = rate
+    azi_text, worst_p95 = azimuth_warning(
+        sigma_azi[used], stations["inc_deg"][used], m.job.latitude_deg,
+        settings.azimuth_target_deg,
+    )  # fmt: skip
+    warnings = [
+        w
+        for w in (
+            None if status != TOO_FEW else (
+                f"in/out comparison: only {len(i)} pairs, the rule asks at least "
+                f"{settings.min_pairs}"
+            ),
+            spacing_warning(stations["md_m"][used], settings.max_station_spacing_m),
+            azi_text,
+            flask_warning(stations["module_temp_c"], stations["md_m"], stations["seq"], settings),
+            *rate_warning(rate, used, stations["seq"], settings,
+                          None if m.thermal is None else m.thermal.range_c,
+                          stations["module_temp_c"]),
+        )
+        if w
+    ]  # fmt: skip
+    m.notes.extend(f"warning: {w}" for w in warnings)
+    m.notes.append(test.describe())
+    return checked, {
+        "settings": asdict(settings),
+        "test": test.to_dict(),
+        "worst_azimuth_p95_deg": worst_p95,
+        "max_module_temp_c": float(np.nanmax(stations["module_temp_c"]))
+        if np.isfinite(stations["module_temp_c"]).any()
+        else None,
+        "warnings": warnings,
+    }
 
 
 def _run_inputs(m: MergeStep, opts: ProcessOptions) -> tuple[dict[str, Path], dict[str, Any]]:
@@ -437,6 +520,7 @@ def write_step(
         )
         if m.depth_correction is not None:
             manifest["depth"] = m.depth_correction.summary()
+        manifest["qc"] = qc.qc
         write_json(tmp / "run.json", manifest)
         os.chmod(tmp, 0o777 & ~_umask())
         os.rename(tmp, run_dir)

@@ -17,7 +17,7 @@ choice comes from the seed (independent streams per part), so a seed is a job.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import timedelta
 from pathlib import Path
 
@@ -29,6 +29,7 @@ from ..calibration.data import rotation_data, six_position_data
 from ..device.messages import Config
 from ..fileio import write_json
 from ..tables import ROTATION, SIX_POSITION, format_time, parse_time, read_table, write_table
+from .changes import ProbeChanges
 from .flask import Flask
 from .motion import attitude_at
 from .run import RunPlan, plan_run, write_run
@@ -58,6 +59,7 @@ class JobInputs:
     run: RunPlan
     winch: Winch
     flask: Flask
+    changes: ProbeChanges = field(default_factory=ProbeChanges)
 
     def path(self, name: str) -> Path:
         """A file of the job's folder."""
@@ -161,8 +163,13 @@ def make_job_inputs(
     start_time: str = "2026-06-01T08:00:00Z",
     bottom_hole_temp_c: float = 250.0,
     calibration_dwell_s: float = 120.0,
+    changes: ProbeChanges | None = None,
 ) -> JobInputs:
-    """Write every input of a job (see the module docstring) and return their paths."""
+    """Write every input of a job (see the module docstring) and return their paths.
+
+    ``changes``: the probe's housing misalignment and bias change in the hole; by default
+    small ones from the seed (misalignment 0.01°, gyro 0.01 deg/h, accelerometer 10 µg
+    1σ per axis, the change at the arrival at TD), the honest run's."""
     out_dir = Path(out_dir)
     profile = Profile.random(np.random.default_rng([seed, 1]), td_m)
     well = make_well(
@@ -187,7 +194,10 @@ def make_job_inputs(
     )
     winch_rng = np.random.default_rng([seed, 3])
     winch = Winch.random(winch_rng)
-    inputs = JobInputs(out_dir, seed, well, run, winch, Flask())
+    if changes is None:
+        at_td = float(run.arrive_s[int(np.argmax(run.md_m))])
+        changes = ProbeChanges.random(np.random.default_rng([seed, 4]), 0.01, 0.01, 10.0, at_td)
+    inputs = JobInputs(out_dir, seed, well, run, winch, Flask(), changes)
     write_well(out_dir, well)
     write_run(inputs.run_json, run)
     write_table(inputs.depth_log_csv, depth_log(well, run, winch, winch_rng), LOG_FORMATS)
@@ -201,7 +211,10 @@ def make_job_inputs(
             "seed": seed,
             "winch": winch.to_dict(),
             "flask": inputs.flask.to_dict(),
+            "probe_changes": changes.to_dict(),
             "units": {
+                "probe_changes": "misalignment deg about x, y; bias changes deg/h and ug from "
+                "after_s (s after the run's start)",
                 "winch.scale_error": "fraction: the counter reads (1 + e) x the cable paid out",
                 "winch.offset_m": "m, added to the counter",
                 "winch.stiffness_factor": "true axial stiffness EA / the cable's nominal EA",

@@ -39,6 +39,7 @@ from ..device.framing import FrameError, FrameReader, decode_frame, encode_frame
 from ..device.messages import PROTOCOL_VERSION
 from ..sensors import SensorModel
 from ..survey.solve import solve_outputs
+from .changes import ProbeChanges
 from .flask import Flask, advance
 from .motion import window_means
 from .probe import NoiseSource, NoiseSpec, noisy_outputs
@@ -65,6 +66,7 @@ class Scenario:
     flask: Flask = field(default_factory=Flask)
     seed: int = 0
     serial: int = 7001
+    changes: ProbeChanges = field(default_factory=ProbeChanges)
 
 
 def load_scenario(
@@ -74,12 +76,17 @@ def load_scenario(
     truth_json: Path,
     cal_json: Path,
     seed: int = 0,
+    changes: ProbeChanges | None = None,
 ) -> Scenario:
-    """Read the job's files (InputError names the bad file and key)."""
+    """Read the job's files (InputError names the bad file and key); ``changes``: the
+    probe's misalignment and bias change in this run (none by default)."""
     probe, noise = read_truth(truth_json)
     calibration, _ = read_calibration(cal_json)
     well = read_well(well_csv, well_json)
-    return Scenario(well, read_run(run_json), probe, noise, calibration, seed=seed)
+    return Scenario(
+        well, read_run(run_json), probe, noise, calibration, seed=seed,
+        changes=changes or ProbeChanges(),
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -128,10 +135,14 @@ class VirtualModule:
         """Average over [t0, t0 + averaging] (s after the run's start) and solve it."""
         sc = self.scenario
         end = t0_s + averaging_s
-        rate, force = window_means(sc.well, sc.run, sc.well.site, t0_s, averaging_s)
+        rate, force = sc.changes.sensed(
+            *window_means(sc.well, sc.run, sc.well.site, t0_s, averaging_s)
+        )
         gyro, accel = noisy_outputs(
             sc.probe, self.noise, rate, force, t0_s + averaging_s / 2, averaging_s
         )
+        gyro_change, accel_change = sc.changes.bias_outputs(sc.probe, t0_s)
+        gyro, accel = gyro + gyro_change, accel + accel_change
         gyro32, accel32 = (np.asarray(v, dtype=np.float32).astype(float) for v in (gyro, accel))
         angles = solve_outputs(sc.calibration, gyro32[None], accel32[None])
         on = max(t0_s - sc.run.warmup_s, self.temp_at_s)

@@ -47,18 +47,27 @@ def solve_outputs(model: SensorModel, gyro: NDArray, accel: NDArray) -> dict[str
     return result
 
 
+def angle_jacobian(model: SensorModel, gyro: NDArray, accel: NDArray, step: NDArray) -> NDArray:
+    """∂angle/∂output (deg per pulse/s) of each angle at each station, shape (n, 4, 6), by
+    central differences of ``step`` (n, 6) pulses/s (0 where a step is 0); angles in
+    ``ANGLES`` order."""
+    raw = np.concatenate([gyro, accel], axis=1)
+    jac = np.zeros((len(raw), len(ANGLES), 6))
+    for c in range(6):
+        delta = np.zeros_like(raw)
+        delta[:, c] = step[:, c]
+        up = solve_outputs(model, *np.split(raw + delta, 2, axis=1))
+        down = solve_outputs(model, *np.split(raw - delta, 2, axis=1))
+        for a, name in enumerate(ANGLES):
+            width = np.where(step[:, c] > 0, 2.0 * step[:, c], np.inf)
+            jac[:, a, c] = wrap180(up[name] - down[name]) / width
+    return jac
+
+
 def angle_sigma(
     model: SensorModel, gyro: NDArray, accel: NDArray, sigma_out: NDArray
 ) -> dict[str, NDArray]:
     """1σ of each angle from independent output noise ``sigma_out`` (n, 6), first order."""
-    raw = np.concatenate([gyro, accel], axis=1)
-    var = {name: np.zeros(len(raw)) for name in ANGLES}
-    for c in range(6):
-        step = np.zeros_like(raw)
-        step[:, c] = 1e-3 * sigma_out[:, c]
-        up = solve_outputs(model, *np.split(raw + step, 2, axis=1))
-        down = solve_outputs(model, *np.split(raw - step, 2, axis=1))
-        for name in ANGLES:
-            slope = wrap180(up[name] - down[name]) / 2e-3
-            var[name] += slope**2
-    return {f"sigma_{name}": np.sqrt(v) for name, v in var.items()}
+    jac = angle_jacobian(model, gyro, accel, 1e-3 * sigma_out)
+    var = np.einsum("nac,nc->na", jac**2, sigma_out**2)
+    return {f"sigma_{name}": np.sqrt(var[:, a]) for a, name in enumerate(ANGLES)}
