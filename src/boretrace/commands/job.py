@@ -192,6 +192,14 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     help="WELLS.csv of the field (boretrace clearance) with a row for the job's well: adds "
     "the new survey's clearance against the other wells to the run and its report.",
 )
+@click.option(
+    "--gyro-bias",
+    type=click.Choice(["report", "apply"]),
+    default="report",
+    show_default=True,
+    help="The in-run multi-station gyro bias estimate: report it, or also apply it to the "
+    "calibration for this run (where the stations' toolfaces differ enough).",
+)
 @intervals_option
 @accept_failed_option
 @fail_cleanly
@@ -205,6 +213,7 @@ def process(
     intervals: str,
     accept_failed: bool,
     offsets_file: Path | None,
+    gyro_bias: str,
 ) -> None:
     """Process JOB into JOB/runs/<run-id>/: survey from the raw records, trajectory,
     uncertainty, in/out comparison, report (HTML + PNG) and exports; with --offsets, the
@@ -222,9 +231,13 @@ def process(
         temperature_intervals_m=parse_intervals(intervals),
         accept_failed_calibration=accept_failed,
         offsets=offsets_file,
+        gyro_bias=gyro_bias,
     )
     for note in result.notes:
-        click.echo(f"note: {note}")
+        if note.startswith("warning: "):
+            click.echo(note, err=True)
+        else:
+            click.echo(f"note: {note}")
     summary = result.comparison
     sigma = result.covariance_td_m2.diagonal() ** 0.5
     click.echo(

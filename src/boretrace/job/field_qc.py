@@ -57,6 +57,8 @@ class QcSettings:
     flask_margin_c: float = 10.0
     temp_rate_min_c_min: float = -1.0
     temp_rate_max_c_min: float = 1.0
+    bias_min_stations: int = 5
+    bias_max_resultant: float = 0.7
 
 
 _LIMITS = {
@@ -73,6 +75,8 @@ _LIMITS = {
     "flask_margin_c": (0.0, 200.0),
     "temp_rate_min_c_min": (-100.0, 100.0),
     "temp_rate_max_c_min": (-100.0, 100.0),
+    "bias_min_stations": (3, 10000),
+    "bias_max_resultant": (0.0, 1.0),
 }
 
 
@@ -88,10 +92,11 @@ def read_qc(block: Any, source: str | Path) -> QcSettings:
     values = {
         k: json_number(block, k, source, f"qc.{k}", *_LIMITS[k]) for k in _LIMITS if k in block
     }
-    if "min_pairs" in values:
-        if values["min_pairs"] != int(values["min_pairs"]):
-            raise InputError("expected a whole number", source, field="qc.min_pairs")
-        values["min_pairs"] = int(values["min_pairs"])
+    for key in ("min_pairs", "bias_min_stations"):
+        if key in values:
+            if values[key] != int(values[key]):
+                raise InputError("expected a whole number", source, field=f"qc.{key}")
+            values[key] = int(values[key])
     settings = QcSettings(**values)
     if settings.temp_rate_min_c_min >= settings.temp_rate_max_c_min:
         raise InputError("the rate range is empty", source, field="qc.temp_rate_min_c_min")

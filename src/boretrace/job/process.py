@@ -53,6 +53,7 @@ from .depth import DepthLog, read_depth_log, read_manual
 from .depth_correction import DepthCorrection, correct_log, temperature_log
 from .field_qc import (
     QcSettings,
+    StationErrors,
     azimuth_warning,
     flask_warning,
     inout_test,
@@ -92,6 +93,7 @@ from .merge import (
     duplicate_depths,
     merge_depths,
 )
+from .multistation import BiasEstimate, corrected_model, estimate_gyro_bias
 from .outputs import CLEARANCE_LEVELS, write_run
 from .records import Download, read_download
 from .stations import solve_records, station_table
@@ -223,6 +225,10 @@ class ProcessOptions:
     temperature_intervals_m: Sequence[float] | None = None
     accept_failed_calibration: bool = False
     offsets: str | Path | None = None
+    gyro_bias: str = "report"
+
+
+GYRO_BIAS_MODES = ("report", "apply")
 
 
 @dataclass
@@ -270,6 +276,8 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     notes: list[str] = []
     if opts.leg not in LEGS:
         raise InputError(f"unknown leg {opts.leg!r}; choose in or out", "--leg")
+    if opts.gyro_bias not in GYRO_BIAS_MODES:
+        raise InputError(f"unknown mode {opts.gyro_bias!r}; choose report or apply", "--gyro-bias")
     vs = opts.vs_azimuth_deg
     if vs is not None and not math.isfinite(vs):
         raise InputError(f"expected a finite number, got {vs!r}", "--vs-azimuth")
@@ -419,8 +427,10 @@ def _field_qc(
         )
         if w
     ]  # fmt: skip
+    bias = _gyro_bias(m, stations, errors, settings)
     m.notes.extend(f"warning: {w}" for w in warnings)
     m.notes.append(test.describe())
+    m.notes.append(bias.describe())
     return checked, {
         "settings": asdict(settings),
         "test": test.to_dict(),
@@ -429,7 +439,27 @@ def _field_qc(
         if np.isfinite(stations["module_temp_c"]).any()
         else None,
         "warnings": warnings,
+        "gyro_bias": bias.to_dict(),
     }
+
+
+def _gyro_bias(
+    m: MergeStep, stations: dict[str, NDArray], errors: StationErrors, settings: QcSettings
+) -> BiasEstimate:
+    """The multi-station gyro bias over the good stations of both legs (job.multistation),
+    each station's rate σ from its white noise and per-power-up repeatability."""
+    good = np.array(["qc_fail" not in f and "moving" not in f for f in stations["flags"]])
+    good &= np.array(["surface_check" not in f for f in stations["flags"]])
+    raw = np.array([r.raw for r in m.download.records], dtype=float)
+    force = m.sensor.specific_force(raw[:, 3:])
+    rate = m.sensor.angular_rate(raw[:, :3], force)
+    rate[~good | ~np.all(np.isfinite(errors.sigma_random), axis=1)] = np.nan
+    inverse = np.linalg.inv(m.sensor.gyro_scale)
+    sigma = np.sqrt(errors.sigma_random[:, :3] ** 2 @ (inverse**2).T)  # independent channels
+    return estimate_gyro_bias(
+        rate, stations["inc_deg"], stations["azi_deg"], stations["gtf_deg"], sigma, m.job.site,
+        settings.bias_min_stations, settings.bias_max_resultant,
+    )  # fmt: skip
 
 
 def _run_inputs(m: MergeStep, opts: ProcessOptions) -> tuple[dict[str, Path], dict[str, Any]]:
@@ -569,6 +599,7 @@ def process_job(
     accept_failed_calibration: bool = False,
     offsets: str | Path | None = None,
     progress: Callable[[str, int, int], None] | None = None,
+    gyro_bias: str = "report",
 ) -> JobResult:
     """Process a job folder into ``JOB/runs/<run-id>/`` and append the run to the audit log:
     :func:`merge_step`, :func:`solve_step`, :func:`qc_step`, :func:`write_step`.
@@ -584,7 +615,8 @@ def process_job(
     nothing is written.
     """
     opts = ProcessOptions(cal, model, vs_azimuth_deg, depth, leg, merge_limits, tolerances,
-                          temperature_intervals_m, accept_failed_calibration, offsets)  # fmt: skip
+                          temperature_intervals_m, accept_failed_calibration, offsets,
+                          gyro_bias)  # fmt: skip
     say = progress or (lambda step, done, total: None)
     say("reading the job and merging the depths", 0, 4)
     merged = merge_step(job_dir, opts)
@@ -592,6 +624,15 @@ def process_job(
     solved = solve_step(merged)
     say("quality checks, legs, the survey and its uncertainty", 2, 4)
     qc = qc_step(merged, solved, opts)
+    estimate = qc.qc["gyro_bias"]
+    if opts.gyro_bias == "apply" and estimate["estimable"]:
+        bias = np.array(estimate["bias_deg_h"])
+        merged.notes.append(f"multi-station gyro bias applied: {estimate['text']}")
+        merged = replace(merged, sensor=corrected_model(merged.sensor, bias))
+        qc = qc_step(merged, solve_step(merged), opts)
+        qc.qc["gyro_bias"] = {**qc.qc["gyro_bias"], "applied_deg_h": bias.tolist()}
+    elif opts.gyro_bias == "apply":
+        merged.notes.append(f"warning: --gyro-bias apply: {estimate['text']}; nothing applied")
     say("writing the run: listing, exports, plots and report", 3, 4)
     return write_step(merged, qc, opts, now)
 
