@@ -130,9 +130,10 @@ class JobCase:
         )
 
 
-def slots() -> list[Slot]:
+def slots(post_check: bool = False) -> list[Slot]:
     """A surface check, 16 in-run stations every 50 m with two records taken while moving,
-    a failed measurement, and 7 out-run stations every 100 m."""
+    a failed measurement, and 7 out-run stations every 100 m (and, with ``post_check``,
+    a surface check after the run)."""
     out = [Slot(0.0, "", surface=True)]
     for depth in np.arange(50.0, 801.0, 50.0):
         out.append(Slot(float(depth), "in"))
@@ -140,7 +141,7 @@ def slots() -> list[Slot]:
             out.append(Slot(None, "in"))  # the winch keeps going through this measurement
     out.append(Slot(None, "out", failed=True))
     out += [Slot(float(d), "out") for d in np.arange(700.0, 99.0, -100.0)]
-    return out
+    return out + ([Slot(0.0, "", surface=True)] if post_check else [])
 
 
 def write_cal(path: Path, probe: SensorModel, noise: NoiseSpec, bias_shift: float = 0.0) -> Path:
@@ -168,12 +169,16 @@ def build_job(
     offset_s: float = 30.0,
     drift_ppm: float = 150.0,
     clock_checks: int = 2,
+    check_attitude: tuple[float, float] = (0.8, 200.0),
+    post_check: bool = False,
 ) -> JobCase:
-    """Make the job folder ``root/job`` with raw records, depth log and clock checks."""
+    """Make the job folder ``root/job`` with raw records, depth log and clock checks; the
+    surface checks stand at ``check_attitude`` (inclination, azimuth: by default the rig
+    floor's mouse hole, slightly tilted)."""
     rng = np.random.default_rng(seed)
     probe, noise = random_probe(rng), NoiseSpec.quiet()
     site = Site(LATITUDE, HEIGHT)
-    plan = slots()
+    plan = slots(post_check)
     n = len(plan)
     case = JobCase(
         job_dir=root / "job",
@@ -198,7 +203,8 @@ def build_job(
     tool_end = []
     for k, slot in enumerate(plan):
         if slot.surface:
-            due_true = T0.timestamp() - 400.0  # MEASURE_NOW on the surface before lowering
+            # MEASURE_NOW on the surface before lowering, or well after the probe is out
+            due_true = T0.timestamp() - 400.0 if k == 0 else knots_t[-1] + 1200.0
         else:
             due_true = float(case.true_s(first_due_tool + (k - 1) * INTERVAL_S))
         end_true = due_true + AVERAGING_S
@@ -221,7 +227,7 @@ def build_job(
         inc, azi = truth_angles(np.array([max(depth, 0.0)]))
         inc, azi = float(inc[0]), float(azi[0])
         if slot.surface:
-            inc, azi = 0.8, 200.0  # standing in the rig floor's mouse hole, slightly tilted
+            inc, azi = check_attitude
         tf = float(rng.uniform(0.0, 360.0))
         case.inc[k], case.azi[k] = inc, azi
         rot = body_from_angles(inc, azi, tf)

@@ -159,6 +159,25 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     click.echo(f"{count} records; wrote {out_file}")
 
 
+@job.command("cal-history")
+@click.argument(
+    "cal_files", metavar="CAL.json...", nargs=-1, required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+)  # fmt: skip
+@click.option("--serial", type=int, default=None, help="The tool serial (files may state it).")
+@out_file_option("History CSV (the plot is written beside it as .png).")
+@fail_cleanly
+def job_cal_history(cal_files: tuple[Path, ...], serial: int | None, out_file: Path) -> None:
+    """A tool's calibration history: coefficients by date, their drift per year, a plot."""
+    from ..job.cal_history import PLOTTED, history, write_history
+
+    hist = history(cal_files, serial)
+    written = write_history(out_file, hist)
+    for name in (n for n in hist.names if n.startswith(PLOTTED)):
+        click.echo(f"{name}: {hist.slope_per_year(name):+.4g} per year over the history")
+    click.echo(f"{len(hist.entries)} calibrations; wrote {', '.join(map(str, written))}")
+
+
 @click.command("process")
 @JOB_ARGUMENT
 @click.option(

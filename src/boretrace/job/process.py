@@ -48,6 +48,7 @@ from ..uncertainty.model import ToolModel, load_model
 from ..uncertainty.propagate import Covariance, full_matrix, position_covariance
 from .audit import append_audit, relative, sha256_file
 from .cable import read_cable
+from .checks import CheckStations, Validity, calibration_validity, check_stations
 from .clock import ClockModel, fit_clock
 from .depth import DepthLog, read_depth_log, read_manual
 from .depth_correction import DepthCorrection, correct_log, temperature_log
@@ -252,6 +253,7 @@ class MergeStep:
     thermal: ThermalModel | None
     depth_correction: DepthCorrection | None = None
     counter_md_m: NDArray | None = None  # each record's depth as the counter read it
+    validity: Validity | None = None  # the calibration's at the survey's date
 
 
 @dataclass
@@ -304,6 +306,7 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
                 records, clock, correction.corrected, opts.merge_limits, str(depth_path)
             )
             merged = replace(merged, md_m=at_sensor.md_m)
+    validity = _validity(job, cal_doc, cal_path, merged, notes)
     source = str(download.path)
     table = station_table(records, list(merged.time), source)
     if not len(table):
@@ -311,7 +314,28 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     thermal = read_thermal(cal_doc, str(cal_path))
     return MergeStep(job, location, notes, tool_model, cal_path, sensor, cal_doc, noise,
                      download, clock, depth_data, depth_path, merged, table, thermal,
-                     correction, counter_md)  # fmt: skip
+                     correction, counter_md, validity)  # fmt: skip
+
+
+def _validity(
+    job: Job, cal_doc: dict[str, Any], cal_path: Path, merged: Merged, notes: list[str]
+) -> Validity:
+    """The calibration's validity at the survey's first record (job.checks); refused when
+    it is not valid and job.json says ``calibration.refuse_expired``."""
+    times = merged.end_s[np.isfinite(merged.end_s)]
+    when = datetime.fromtimestamp(float(times.min()), UTC) if times.size else datetime.now(UTC)
+    validity = calibration_validity(
+        cal_doc, job.blocks.get("calibration"), when, job.file(JOB_FILE)
+    )
+    if validity.status != "valid":
+        if validity.refuse:
+            raise InputError(
+                f"{validity.describe()}; job.json says refuse_expired", cal_path, field="created"
+            )
+        notes.append(f"warning: {validity.describe()}")
+    else:
+        notes.append(validity.describe())
+    return validity
 
 
 def _depth_correction(
@@ -428,6 +452,8 @@ def _field_qc(
         if w
     ]  # fmt: skip
     bias = _gyro_bias(m, stations, errors, settings)
+    checks = _check_stations(m, stations)
+    warnings += checks.warnings()
     m.notes.extend(f"warning: {w}" for w in warnings)
     m.notes.append(test.describe())
     m.notes.append(bias.describe())
@@ -440,7 +466,28 @@ def _field_qc(
         else None,
         "warnings": warnings,
         "gyro_bias": bias.to_dict(),
+        "checks": checks.to_dict(),
+        "calibration_validity": None if m.validity is None else m.validity.to_dict(),
     }
+
+
+def _check_stations(m: MergeStep, stations: dict[str, NDArray]) -> CheckStations:
+    """The pre-/post-job checks on the reference stand (job.checks); refused when one
+    failed and job.json says ``checks.refuse_failed``."""
+    surface = np.array(["surface_check" in f for f in stations["flags"]])
+    downhole = ~surface & np.isfinite(stations["md_m"])
+    checks = check_stations(
+        m.job.blocks.get("checks"), surface, np.where(downhole, m.merged.end_s, np.nan),
+        m.merged.end_s, stations["seq"], stations["inc_deg"], stations["azi_deg"],
+        m.job.file(JOB_FILE),
+    )  # fmt: skip
+    if checks.failed and checks.refuse:
+        raise InputError(
+            "; ".join(checks.warnings()) + "; job.json says refuse_failed",
+            m.job.file(JOB_FILE),
+            field="checks",
+        )
+    return checks
 
 
 def _gyro_bias(
@@ -623,12 +670,13 @@ def process_job(
     say("solving the stations", 1, 4)
     solved = solve_step(merged)
     say("quality checks, legs, the survey and its uncertainty", 2, 4)
+    before = list(merged.notes)
     qc = qc_step(merged, solved, opts)
     estimate = qc.qc["gyro_bias"]
     if opts.gyro_bias == "apply" and estimate["estimable"]:
         bias = np.array(estimate["bias_deg_h"])
-        merged.notes.append(f"multi-station gyro bias applied: {estimate['text']}")
-        merged = replace(merged, sensor=corrected_model(merged.sensor, bias))
+        applied = [*before, f"multi-station gyro bias applied: {estimate['text']}"]
+        merged = replace(merged, sensor=corrected_model(merged.sensor, bias), notes=applied)
         qc = qc_step(merged, solve_step(merged), opts)
         qc.qc["gyro_bias"] = {**qc.qc["gyro_bias"], "applied_deg_h": bias.tolist()}
     elif opts.gyro_bias == "apply":
