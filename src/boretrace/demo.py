@@ -19,7 +19,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import numpy as np
@@ -238,7 +238,9 @@ def run_demo(
     out_dir = Path(out_dir)
     _fresh(out_dir)
     echo(f"== 1. the virtual instrument (seed {seed})")
-    inputs = make_job_inputs(out_dir / "inputs", seed)
+    # the survey starts at the next whole hour, after the turntable calibration
+    start = datetime.now(UTC).replace(minute=0, second=0, microsecond=0) + timedelta(hours=1)
+    inputs = make_job_inputs(out_dir / "inputs", seed, start_time=_iso(start.timestamp()))
     well, run = inputs.well, inputs.run
     bottom_c = float(temperature_at(well, well.td_m))
     echo(

@@ -3,8 +3,9 @@ stand.
 
 **Validity.** A calibration is valid for ``validity_days`` after its ``created`` date
 (default 180 days, job.json ``calibration.validity_days``); the survey's date is the
-first record's clock-corrected time. An expired (or undated) calibration is a warning in
-every output; with ``calibration.refuse_expired`` the run is refused.
+first record's clock-corrected time. An expired, undated or later calibration (made
+after the survey) is a warning in every output; with ``calibration.refuse_expired`` the
+run is refused.
 
 **Check stations.** MEASURE NOW records taken at the surface (``surface_check``) before
 the first down-hole record are the pre-job checks, those after the last one the post-job
@@ -51,8 +52,10 @@ class Validity:
 
     @property
     def status(self) -> str:
-        if self.expires is None:
+        if self.created is None or self.expires is None:
             return "undated"
+        if self.survey_time < self.created:
+            return "after the survey"
         return "valid" if self.survey_time <= self.expires else "expired"
 
     def describe(self) -> str:
@@ -60,6 +63,8 @@ class Validity:
             return "calibration undated: its validity cannot be checked"
         days = (self.expires - self.survey_time).total_seconds() / 86400.0
         when = f"{days:.0f} days left" if days >= 0 else f"expired {-days:.0f} days before"
+        if self.status == "after the survey":
+            when = "the calibration was made after the survey: it cannot vouch for it"
         return (
             f"calibration of {format_time(self.created)[:10]} valid {self.validity_days:g} days, "
             f"to {format_time(self.expires)[:10]}: {self.status} at the survey of "

@@ -8,6 +8,7 @@ they were made. See docs/job.md for every column.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -24,7 +25,7 @@ from ..export.las import epoch_seconds, render_time_las
 from ..export.listing import read_listing
 from ..export.metadata import identity
 from ..export.mining import collar_of
-from ..fileio import write_text
+from ..fileio import write_json, write_text
 from ..planning import GradientFit, fit_gradients
 from ..plot.covariance import read_covariance
 from ..survey.files import FORMATS as SURVEY_FORMATS
@@ -40,6 +41,7 @@ from .clock import ClockModel
 from .folder import Job, copy_in
 from .inout import Comparison
 from .merge import Merged
+from .qa_report import Section, as_json, qa_sections, text_block
 from .records import RAW_COLUMNS, Download
 from .report import write_report
 
@@ -203,6 +205,20 @@ def _time_log(path: Path, job: Job, download: Download, stations: Mapping[str, N
     write_text(path, text)
 
 
+def _qa_into_exports(folder: Path, well_file: str, sections: list[Section]) -> None:
+    """The QA sections into the TXT export's header (after its own items) and the CSV
+    export's meta file (``survey_report``)."""
+    txt = folder / f"{well_file}.txt"
+    text = txt.read_text(encoding="utf-8")
+    head, sep, rest = text.partition("\n\n")
+    head2, sep2, table = rest.partition("\n\n")
+    write_text(txt, head + sep + head2 + sep2 + text_block(sections) + "\n" + table)
+    meta = folder / f"{well_file}.csv.meta.json"
+    doc = json.loads(meta.read_text(encoding="utf-8"))
+    doc["survey_report"] = as_json(sections)
+    write_json(meta, doc)
+
+
 def _pair_file(path: Path, comparison: Comparison) -> None:
     write_table(path, {k: _blank_nan(np.asarray(v)) for k, v in comparison.pairs.items()})
 
@@ -267,6 +283,8 @@ def write_run(
     well_file: str,
     temperature_breaks_m: Sequence[float] | None = None,
     clearance: Scan | None = None,
+    field_qc: Mapping[str, Any] | None = None,
+    depth: Mapping[str, Any] | None = None,
 ) -> WrittenRun:
     """Write every file of a run into ``out``; return what was written."""
     tool = f"boretrace FOG probe, serial {download.serial}"
@@ -315,6 +333,17 @@ def write_run(
     ):
         paths[f"export_{p.name}"] = p.relative_to(out)
 
+    sections = qa_sections(
+        job=job, run_id=run_id, created=format_time(created),
+        tie=json.loads((out / paths["listing_meta"]).read_text(encoding="utf-8"))["tie_on"],
+        serial=download.serial, model_name=model.name, calibration=calibration,
+        stations=stations, leg=leg, depth_source=relative(merged.depth_source, job.path),
+        comparison=comparison.summary(), field_qc=dict(field_qc or {}),
+        depth=None if depth is None else dict(depth), notes=notes, source=job.path / "job.json",
+    )  # fmt: skip
+    _qa_into_exports(out / "exports", well_file, sections)
+    paths["report_report.txt"] = Path("report") / "report.txt"
+    write_text(out / paths["report_report.txt"], text_block(sections))
     ellipses = read_covariance(out / paths["covariance"], listing)
     facts = _facts(
         job,
@@ -342,6 +371,7 @@ def write_run(
         comparison,
         (tvd, gradients),
         clearance,
+        sections,
     ):
         paths[f"report_{p.name}"] = p.relative_to(out)
     return WrittenRun(paths, deterministic, listing_cols)

@@ -576,6 +576,8 @@ def write_step(
             well_file=_safe_name(job.well),
             temperature_breaks_m=opts.temperature_intervals_m,
             clearance=qc.clearance,
+            field_qc=qc.qc,
+            depth=None if m.depth_correction is None else m.depth_correction.summary(),
         )
         results_digest = digest({name: sha256_file(tmp / p) for name, p in written.deterministic})
         manifest = _manifest(

@@ -1,9 +1,12 @@
-"""The run report: an HTML page with the trajectory figures, the station/QC table, the
-in/out comparison and the temperature log, and the PNGs it shows.
+"""The run report: an HTML page with the QA sections (job.qa_report), the trajectory
+figures, the station/QC table, the in/out comparison and the temperature log, and the
+PNGs it shows.
 
 The trajectory figures and summary are :mod:`boretrace.plot`'s own; this adds what only
 a job has: every record with its flags, both legs, and the temperatures against depth.
 Like the plot page it is self-contained (inline CSS, no scripts) apart from the PNGs.
+Printed (print CSS, A4 portrait, 12 mm margins) every section starts a new page, wide
+tables shrink to the page's width, and rows and figures are not split across pages.
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ from ..planning import GradientFit
 from ..plot import draw_all, save_png
 from ..plot.clearance import draw_clearance
 from ..plot.covariance import Ellipses
-from ..plot.page import figures_html, page_head, summary_rows
+from ..plot.page import STYLE, figures_html, summary_rows
 from .inout import Comparison
+from .qa_report import Section
 
 TemperatureLog = tuple[np.ndarray, GradientFit | None]
 """Every record's TVD (NaN where none) and the gradient fit of the used stations."""
@@ -83,6 +87,41 @@ PAIR_COLUMNS = (
 )
 
 
+PRINT_STYLE = """
+section.page { margin-bottom: 2em; }
+table.wide { font-size: 0.8em; }
+.warning { color: #a00; font-weight: bold; }
+@page { size: A4 portrait; margin: 12mm; }
+@media print {
+  body { max-width: none; margin: 0; font-size: 9pt; }
+  section.page { break-before: page; margin: 0; }
+  section.page:first-of-type { break-before: auto; }
+  table { width: 100%; table-layout: fixed; }
+  table.wide { font-size: 5.5pt; }
+  td, th { padding: 0.1em 0.25em; overflow-wrap: anywhere; word-break: break-word; }
+  tr, figure, img { break-inside: avoid; }
+  img { box-sizing: border-box; max-height: 235mm; width: auto; max-width: 100%; }
+}
+"""
+
+
+def report_head(title: str) -> str:
+    """The start of the report page: the plot page's style plus the print rules."""
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{html.escape(title)}</title>
+<style>{STYLE}{PRINT_STYLE}</style>
+</head>
+<body>"""
+
+
+def section_html(key: str, title: str, body: str) -> str:
+    """One page of the report."""
+    return f'<section class="page" id="{key}">\n<h2>{html.escape(title)}</h2>\n{body}\n</section>'
+
+
 def _cell(value: Any, fmt: str) -> str:
     if value is None or value == "" or (isinstance(value, float) and math.isnan(value)):
         return ""
@@ -93,7 +132,9 @@ def _cell(value: Any, fmt: str) -> str:
     return fmt.format(value)
 
 
-def html_table(columns: Mapping[str, Sequence[Any]], spec: Sequence[tuple[str, str, str]]) -> str:
+def html_table(
+    columns: Mapping[str, Sequence[Any]], spec: Sequence[tuple[str, str, str]], wide: bool = False
+) -> str:
     """A table of the ``spec`` columns (key, title, format) present in ``columns``."""
     present = [s for s in spec if s[0] in columns]
     head = "".join(f"<th>{html.escape(title)}</th>" for _, title, _ in present)
@@ -107,14 +148,17 @@ def html_table(columns: Mapping[str, Sequence[Any]], spec: Sequence[tuple[str, s
         + "</tr>"
         for k in range(n)
     )
-    return f"<table>\n<tr>{head}</tr>\n{body}\n</table>"
+    kind = ' class="wide"' if wide else ""
+    return f"<table{kind}>\n<tr>{head}</tr>\n{body}\n</table>"
 
 
 def _pairs_table(rows: Sequence[tuple[str, str]]) -> str:
-    body = "\n".join(
-        f"<tr><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>" for a, b in rows
-    )
-    return f"<table>\n{body}\n</table>"
+    def row(a: str, b: str) -> str:
+        mark = ' class="warning"' if a.lower().startswith("warning") else ""
+        return f"<tr{mark}><th>{html.escape(a)}</th><td>{html.escape(b)}</td></tr>"
+
+    body = "\n".join(row(a, b) for a, b in rows)
+    return f'<table class="pairs">\n{body}\n</table>'
 
 
 def temperature_figure(stations: Mapping[str, Any]) -> Figure:
@@ -290,14 +334,15 @@ def render_report(
     figures: Sequence[tuple[str, str]],
     temperature: TemperatureLog | None = None,
     clearance: Scan | None = None,
+    sections: Sequence[Section] = (),
 ) -> str:
-    """The report page's HTML; ``figures`` are (file name, caption) of PNGs beside it."""
+    """The report page's HTML; ``figures`` are (file name, caption) of PNGs beside it;
+    ``sections`` the QA pages that come first."""
     summary = comparison.summary()
     verdict = [
         ("Result", summary["status"]),
         ("Pairs", f"{summary['pairs']} ({summary['passed']} pass, {summary['failed']} fail)"),
     ]
-    figs = figures_html(figures)
     fit = None if temperature is None else temperature[1]
     if fit is None:
         gradients = "<p>No gradient fit (fewer than two used stations with a PT100 reading).</p>"
@@ -307,24 +352,25 @@ def render_report(
             f"<p>Piecewise linear in TVD, intervals {how}, residual {fit.rms_c:.3f} degC rms."
             f"</p>\n{html_table(fit.table(), GRADIENT_COLUMNS)}"
         )
-    return f"""{page_head(title)}
-<h2>Run</h2>
-{_pairs_table(facts)}
-<h2>Trajectory summary</h2>
-{_pairs_table(summary_rows(listing, ellipses))}
-<h2>In-run / out-run comparison</h2>
-{_pairs_table(verdict)}
-{html_table(comparison.pairs, PAIR_COLUMNS)}
-<h2>Clearance against offset wells</h2>
-{clearance_html(clearance)}
-<h2>Temperature log: geothermal gradient</h2>
-{gradients}
-<h2>Stations and quality checks</h2>
-{html_table(stations, STATION_COLUMNS)}
-<h2>Figures</h2>
-{figs}
-<h2>Listing metadata</h2>
-{_pairs_table(header_items(listing, ident))}
+    pages = [
+        *(section_html(sec.key, sec.title, _pairs_table(sec.rows)) for sec in sections),
+        section_html("run", "Run", _pairs_table(facts)),
+        section_html("trajectory", "Trajectory summary",
+                     _pairs_table(summary_rows(listing, ellipses))),
+        section_html("inout", "In-run / out-run comparison",
+                     _pairs_table(verdict) + "\n" + html_table(comparison.pairs, PAIR_COLUMNS,
+                                                               wide=True)),
+        section_html("clearance", "Clearance against offset wells", clearance_html(clearance)),
+        section_html("temperature", "Temperature log: geothermal gradient", gradients),
+        section_html("stations", "Stations and quality checks",
+                     html_table(stations, STATION_COLUMNS, wide=True)),
+        section_html("figures", "Figures", figures_html(list(figures))),
+        section_html("metadata", "Listing metadata", _pairs_table(header_items(listing, ident))),
+    ]  # fmt: skip
+    body = "\n".join(pages)
+    return f"""{report_head(title)}
+<h1>{html.escape(title)}</h1>
+{body}
 </body>
 </html>
 """
@@ -341,6 +387,7 @@ def write_report(
     comparison: Comparison,
     temperature: TemperatureLog | None = None,
     clearance: Scan | None = None,
+    sections: Sequence[Section] = (),
 ) -> list[Path]:
     """Draw every figure, then write the PNGs and ``index.html``; return the paths."""
     drawn = draw_report(listing, ellipses, stations, comparison, temperature, clearance)
@@ -363,6 +410,7 @@ def write_report(
             captions,
             temperature,
             clearance,
+            sections,
         ),
     )
     return [*written, page]
