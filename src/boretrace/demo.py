@@ -282,7 +282,11 @@ def run_demo(
                 "averaging_s": cfg.averaging_s,
             },
             cable=demo_cable(inputs),
-        )
+            # the counter is zeroed at ground level; the virtual site's height stands in
+            # for its elevation above sea level
+            survey={"depth_reference": "GL", "depth_reference_elevation_m": well.height_m,
+                    "ground_elevation_m": well.height_m, "company": "boretrace demo"},
+        )  # fmt: skip
         clock_check(client, job, lambda: float(true_now))
         info = client.info()
         tool_now, _ = client.get_time()

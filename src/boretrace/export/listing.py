@@ -109,6 +109,10 @@ REQUIRED_ROLES = ("md", "inc", "azi", "tvd", "north", "east", "dls", "vs")
 """Roles a listing must have; the others are carried through when present."""
 
 
+ReportSection = tuple[str, tuple[tuple[str, str], ...]]
+"""A survey-report section as the meta file carries it: its title and (item, value) rows."""
+
+
 @dataclass(frozen=True)
 class Meta:
     """The listing's meta file, checked; None where the file (or the key) is absent."""
@@ -129,6 +133,8 @@ class Meta:
     wellbore: str | None
     error_model: str | None = None  # the covariance block's model
     confidence: float | None = None  # and the confidence of its ellipse columns
+    warnings: tuple[str, ...] = ()  # what every export must state (an expired calibration…)
+    report: tuple[ReportSection, ...] = ()  # the survey report's sections (job.qa_report)
 
 
 @dataclass(frozen=True)
@@ -367,7 +373,46 @@ def read_meta(path: str | Path) -> Meta:
         well=_text(doc, "well", source),
         wellbore=_text(doc, "wellbore", source),
         **_covariance_block(doc, source),
+        warnings=_warnings(doc, source),
+        report=_report(doc, source),
     )
+
+
+def _line(value: Any, source: str, key: str) -> str:
+    """One line of header text: a string without control characters."""
+    if not isinstance(value, str) or any(unicodedata.category(c) == "Cc" for c in value):
+        raise InputError(f"expected one line of text, got {value!r}", source, field=key)
+    return value
+
+
+def _warnings(doc: dict[str, Any], source: str) -> tuple[str, ...]:
+    """The meta file's ``warnings``: a list of one-line texts (absent: none)."""
+    value = doc.get("warnings") or []
+    if not isinstance(value, list):
+        raise InputError("expected a list of texts", source, field="warnings")
+    return tuple(_line(w, source, f"warnings[{k}]") for k, w in enumerate(value))
+
+
+def _report(doc: dict[str, Any], source: str) -> tuple[ReportSection, ...]:
+    """The meta file's ``survey_report``: sections of ``section`` (title) and ``rows``
+    ([item, value] pairs); absent: none."""
+    value = doc.get("survey_report") or []
+    if not isinstance(value, list):
+        raise InputError("expected a list of sections", source, field="survey_report")
+    sections = []
+    for k, sec in enumerate(value):
+        key = f"survey_report[{k}]"
+        if not isinstance(sec, dict) or not isinstance(sec.get("rows"), list):
+            raise InputError("expected an object with section and rows", source, field=key)
+        title = _line(sec.get("section"), source, f"{key}.section")
+        rows = []
+        for j, row in enumerate(sec["rows"]):
+            if not isinstance(row, list) or len(row) != 2:
+                raise InputError("expected [item, value]", source, field=f"{key}.rows[{j}]")
+            rows.append((_line(row[0], source, f"{key}.rows[{j}]"),
+                         _line(row[1], source, f"{key}.rows[{j}]")))  # fmt: skip
+        sections.append((title, tuple(rows)))
+    return tuple(sections)
 
 
 def _covariance_block(doc: dict[str, Any], source: str) -> dict[str, Any]:

@@ -7,6 +7,7 @@ One place builds these statements so that every format says the same thing, and 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
@@ -15,7 +16,7 @@ from .. import __version__
 from ..errors import InputError
 from ..inputs import name_problem
 from ..tables import format_time
-from .listing import Listing
+from .listing import Listing, ReportSection
 
 UNKNOWN = "unknown"
 NORTH_WORDS = {"true": "true north", "grid": "grid north", "unknown": UNKNOWN}
@@ -108,7 +109,8 @@ def uncertainty_text(listing: Listing) -> str:
 
 def header_items(listing: Listing, ident: Identity) -> list[tuple[str, str]]:
     """(label, value) pairs, in print order, for every export's header block (the error
-    model and what the uncertainty columns mean only where the listing has them)."""
+    model and what the uncertainty columns mean only where the listing has them; each of
+    the meta file's warnings, such as an expired calibration, right after the names)."""
     meta = listing.meta
     uncertainty = []
     if listing.has("cov_nn"):
@@ -119,6 +121,7 @@ def header_items(listing: Listing, ident: Identity) -> list[tuple[str, str]]:
     return [
         ("Well", ident.well),
         ("Wellbore", ident.wellbore),
+        *(("Warning", w) for w in meta.warnings),
         ("Length unit", listing.unit),
         ("Angle unit", "deg"),
         ("DLS unit", listing.field("dls").unit),
@@ -163,7 +166,26 @@ def meta_document(listing: Listing, ident: Identity) -> dict[str, object]:
         "well": ident.well,
         "wellbore": ident.wellbore,
         **({"covariance": covariance} if covariance else {}),
+        **({"warnings": list(meta.warnings)} if meta.warnings else {}),
+        **({"survey_report": report_document(meta.report)} if meta.report else {}),
         "listing": listing.source,
         "exported": format_time(ident.created),
         "software": f"boretrace {__version__}",
     }
+
+
+def report_lines(sections: Sequence[ReportSection]) -> list[str]:
+    """The survey report's sections as text: each title in capitals, then its rows as
+    ``item : value`` (the TXT export's header and the run's ``report.txt``)."""
+    if not sections:
+        return []
+    width = max(len(item) for _, rows in sections for item, _ in rows)
+    out: list[str] = []
+    for title, rows in sections:
+        out += [title.upper(), *(f"{item:<{width}} : {value}" for item, value in rows), ""]
+    return out[:-1]
+
+
+def report_document(sections: Sequence[ReportSection]) -> list[dict[str, object]]:
+    """The sections as the meta files carry them (``survey_report``)."""
+    return [{"section": title, "rows": [list(r) for r in rows]} for title, rows in sections]

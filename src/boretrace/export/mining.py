@@ -15,6 +15,9 @@ station is the **tie-on convention**, stated in the collar table (``tie_on``):
 - ``collar-straight``: the stations as they are; mining tools then run the first survey
   straight up to the collar, so every station moves by the same offset from the listing
   (:func:`tie_on_offset`, stated in ``tie_on_offset_*``).
+
+Where the listing's meta file has warnings (an expired calibration, a failed pre-/post-job
+check), the collar table has a ``warnings`` column that holds them, ``; ``-separated.
 """
 
 from __future__ import annotations
@@ -138,6 +141,7 @@ def write_mining(
             "tie_on_offset_north_m": [offset[0]],
             "tie_on_offset_east_m": [offset[1]],
             "tie_on_offset_tvd_m": [offset[2]],
+            **({"warnings": ["; ".join(listing.meta.warnings)]} if listing.meta.warnings else {}),
         },
         {
             "easting": ".3f",

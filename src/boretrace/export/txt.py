@@ -2,7 +2,8 @@
 
 This is the sheet a survey crew hands over: every line fits a monospaced printout, the
 header names the well, units, north reference, convergence, CRS, datum, tool and
-calibration, and ``boretrace import`` reads it back.
+calibration (with every warning of the meta file, and a job run's survey report, its
+sections after the header items), and ``boretrace import`` reads it back.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from pathlib import Path
 
 from ..fileio import write_text
 from .listing import Listing
-from .metadata import Identity, header_items
+from .metadata import Identity, header_items, report_lines
 from .text import cell
 
 TITLE = "BORETRACE SURVEY LISTING"
@@ -29,6 +30,8 @@ def render_txt(listing: Listing, ident: Identity) -> str:
     width = max(len(label) for label, _ in items)
     lines = [TITLE, ""]
     lines += [f"{label:<{width}} : {value}" for label, value in items]
+    if listing.meta.report:  # the survey report's sections (a job's run)
+        lines += ["", *report_lines(listing.meta.report)]
     columns = [
         [f.title, unit_label(f.unit), *(cell(f, v) for v in listing[f.role])]
         for f in listing.fields

@@ -8,7 +8,6 @@ they were made. See docs/job.md for every column.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -23,9 +22,9 @@ from ..clearance.run import Scan, write_clearance
 from ..export import export_listing
 from ..export.las import epoch_seconds, render_time_las
 from ..export.listing import read_listing
-from ..export.metadata import identity
+from ..export.metadata import identity, report_document
 from ..export.mining import collar_of
-from ..fileio import write_json, write_text
+from ..fileio import write_text
 from ..planning import GradientFit, fit_gradients
 from ..plot.covariance import read_covariance
 from ..survey.files import FORMATS as SURVEY_FORMATS
@@ -42,7 +41,7 @@ from .clock import ClockModel
 from .folder import Job, copy_in
 from .inout import Comparison
 from .merge import Merged
-from .qa_report import Section, as_json, qa_sections, text_block
+from .qa_report import Section, SurveyBlock, as_meta, qa_sections, text_block, warnings_of
 from .records import RAW_COLUMNS, Download
 from .report import write_report
 
@@ -124,9 +123,13 @@ def _listing(
     calibration: str,
     cov: Covariance,
     model: str,
+    datum_m: float | None,
+    report: tuple[Section, ...] | list[Section],
+    warnings: list[str],
 ) -> dict[str, Any]:
     """The trajectory listing (minimum curvature, true north, metres, the covariance of
-    ``model`` at every station) and its meta file."""
+    ``model`` at every station) and its meta file, which carries the run's warnings and
+    survey report into every export (export.metadata)."""
     tie = compute.SURFACE
     frame = compute.frame("true", "true", None)
     rows = compute.station_rows(survey, tie, frame)
@@ -136,7 +139,7 @@ def _listing(
         vs_source = "closure azimuth at TD"
     else:
         vs, vs_source = float(np.mod(vs_azimuth_deg, 360.0)), "--vs-azimuth"
-    datum = job.datum_elevation_m or 0.0
+    datum = datum_m or 0.0
     table = columns(rows, "true", "m", vs, datum)
     table = with_covariance(table, cov.nev[matched_rows(cov.md_m, rows.md_m)], CONFIDENCE)
     meta = {
@@ -158,6 +161,8 @@ def _listing(
         "well": job.well,
         "wellbore": job.wellbore,
         "covariance": covariance_meta(model, CONFIDENCE),
+        "warnings": warnings,
+        "survey_report": report_document(as_meta(list(report))),
     }
     write_listing(path, table, meta)
     return table
@@ -209,20 +214,6 @@ def _time_log(path: Path, job: Job, download: Download, stations: Mapping[str, N
     ]
     text = render_time_las(epoch_seconds(stations["time"][k]), curves, job.well, params)
     write_text(path, text)
-
-
-def _qa_into_exports(folder: Path, well_file: str, sections: list[Section]) -> None:
-    """The QA sections into the TXT export's header (after its own items) and the CSV
-    export's meta file (``survey_report``)."""
-    txt = folder / f"{well_file}.txt"
-    text = txt.read_text(encoding="utf-8")
-    head, sep, rest = text.partition("\n\n")
-    head2, sep2, table = rest.partition("\n\n")
-    write_text(txt, head + sep + head2 + sep2 + text_block(sections) + "\n" + table)
-    meta = folder / f"{well_file}.csv.meta.json"
-    doc = json.loads(meta.read_text(encoding="utf-8"))
-    doc["survey_report"] = as_json(sections)
-    write_json(meta, doc)
 
 
 def _pair_file(path: Path, comparison: Comparison) -> None:
@@ -291,6 +282,7 @@ def write_run(
     clearance: Scan | None = None,
     field_qc: Mapping[str, Any] | None = None,
     depth: Mapping[str, Any] | None = None,
+    survey_block: SurveyBlock | None = None,
 ) -> WrittenRun:
     """Write every file of a run into ``out``; return what was written."""
     tool = f"boretrace FOG probe, serial {download.serial}"
@@ -312,9 +304,17 @@ def write_run(
     _station_file(out / paths["stations"], table)
     write_table(out / paths["records"], {c: _blank_nan(stations[c]) for c in RECORD_TABLE})
     _survey_file(out / paths["survey"], survey)
+    block = survey_block or SurveyBlock(None, job.datum_elevation_m, None, None, {})
+    sections = qa_sections(
+        job=job, tie={**compute.SURFACE.as_dict(), "rule": compute.SURFACE_RULE},
+        serial=download.serial, model_name=model.name, calibration=calibration,
+        stations=stations, leg=leg, depth_source=relative(merged.depth_source, job.path),
+        comparison=comparison.summary(), field_qc=dict(field_qc or {}),
+        depth=None if depth is None else dict(depth), notes=notes, survey=block,
+    )  # fmt: skip
     listing_cols = _listing(
         out / paths["listing"], job, location, survey, vs_azimuth_deg, tool, calibration, cov,
-        model.name,
+        model.name, block.reference_elevation_m, sections, warnings_of(notes),
     )  # fmt: skip
     cov_meta = covariance_file_meta(
         model, job.site, compute.SURFACE, compute.SURFACE_RULE, cov, CONFIDENCE
@@ -344,15 +344,6 @@ def write_run(
     ):
         paths[f"export_{p.name}"] = p.relative_to(out)
 
-    sections = qa_sections(
-        job=job, run_id=run_id, created=format_time(created),
-        tie=json.loads((out / paths["listing_meta"]).read_text(encoding="utf-8"))["tie_on"],
-        serial=download.serial, model_name=model.name, calibration=calibration,
-        stations=stations, leg=leg, depth_source=relative(merged.depth_source, job.path),
-        comparison=comparison.summary(), field_qc=dict(field_qc or {}),
-        depth=None if depth is None else dict(depth), notes=notes, source=job.path / "job.json",
-    )  # fmt: skip
-    _qa_into_exports(out / "exports", well_file, sections)
     paths["report_report.txt"] = Path("report") / "report.txt"
     write_text(out / paths["report_report.txt"], text_block(sections))
     ellipses = read_covariance(out / paths["covariance"], listing)

@@ -97,6 +97,7 @@ from .merge import (
 )
 from .multistation import BiasEstimate, corrected_model, estimate_gyro_bias
 from .outputs import CLEARANCE_LEVELS, write_run
+from .qa_report import SurveyBlock, read_survey_block
 from .records import Download, read_download
 from .stations import solve_records, station_table
 
@@ -256,6 +257,7 @@ class MergeStep:
     depth_correction: DepthCorrection | None = None
     counter_md_m: NDArray | None = None  # each record's depth as the counter read it
     validity: Validity | None = None  # the calibration's at the survey's date
+    survey_block: SurveyBlock | None = None  # job.json's survey block (job.qa_report)
 
 
 @dataclass
@@ -313,6 +315,7 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
             )
             merged = replace(merged, md_m=at_sensor.md_m)
     validity = _validity(job, cal_doc, cal_path, merged, notes)
+    block = read_survey_block(job.blocks.get("survey"), job.datum_elevation_m, job.file(JOB_FILE))
     source = str(download.path)
     table = station_table(records, list(merged.time), source)
     if not len(table):
@@ -320,7 +323,7 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     thermal = read_thermal(cal_doc, str(cal_path))
     return MergeStep(job, location, notes, tool_model, cal_path, sensor, cal_doc, noise,
                      download, clock, depth_data, depth_path, merged, table, thermal,
-                     correction, counter_md, validity)  # fmt: skip
+                     correction, counter_md, validity, block)  # fmt: skip
 
 
 def _validity(
@@ -584,6 +587,7 @@ def write_step(
             clearance=qc.clearance,
             field_qc=qc.qc,
             depth=None if m.depth_correction is None else m.depth_correction.summary(),
+            survey_block=m.survey_block,
         )
         results_digest = digest({name: sha256_file(tmp / p) for name, p in written.deterministic})
         manifest = _manifest(

@@ -1,12 +1,14 @@
 """What a client's QA checks line by line, as sections of (item, value) rows: the report
-prints one page per section, and the TXT export and the CSV export's meta carry the same
-rows.
+prints one page per section, and the listing's meta file carries the same rows
+(``survey_report``) into the TXT export's header, the CSV export's meta file and the
+run's ``report/report.txt``.
 
 Sections: the survey and its tie-on, the survey program, depth, calibration and the
 pre-/post-job checks, the QC summary. The depth reference comes from job.json's
 ``survey`` block (``depth_reference``: RKB, DF, GL or MSL; ``depth_reference_elevation_m``,
-else ``datum_elevation_m``; ``ground_elevation_m``; ``operating_mode``; ``company``,
-``client``, ``field``); the operating mode otherwise from the tool settings.
+else the job's ``datum_elevation_m``, and the two must agree where both are given; it is
+the listing's datum, TVDSS = TVD − it; ``ground_elevation_m``; ``operating_mode``;
+``company``, ``client``, ``field``); the operating mode otherwise from the tool settings.
 """
 
 from __future__ import annotations
@@ -19,7 +21,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..errors import InputError
+from ..export.listing import ReportSection
+from ..export.metadata import report_lines
 from ..inputs import json_number
+
+WARNING = "warning: "
 
 DEPTH_REFERENCES = {
     "RKB": "rotary kelly bushing",
@@ -54,7 +60,8 @@ class SurveyBlock:
 
 
 def read_survey_block(block: Any, datum_m: float | None, source: str | Path) -> SurveyBlock:
-    """The ``survey`` block; InputError naming ``survey.<key>``."""
+    """The ``survey`` block; InputError naming ``survey.<key>``; ``datum_m`` is the job's
+    ``datum_elevation_m``, which a stated reference elevation must match."""
     block = block or {}
     if not isinstance(block, dict):
         raise InputError("expected an object", source, field="survey")
@@ -73,6 +80,13 @@ def read_survey_block(block: Any, datum_m: float | None, source: str | Path) -> 
         return json_number(block, key, source, f"survey.{key}", -12000.0, 12000.0)
 
     elevation = number("depth_reference_elevation_m")
+    if elevation is not None and datum_m is not None and abs(elevation - datum_m) > 1e-6:
+        raise InputError(
+            f"{elevation:g} m differs from the job's datum_elevation_m {datum_m:g} m: the "
+            "depth reference is the listing's datum, give one value",
+            source,
+            field="survey.depth_reference_elevation_m",
+        )
     names = {k: str(block[k]) for k in ("company", "client", "field") if block.get(k)}
     mode = block.get("operating_mode")
     return SurveyBlock(
@@ -107,8 +121,6 @@ def _operating_mode(settings: dict[str, Any] | None, given: str | None) -> str:
 def qa_sections(
     *,
     job: Any,
-    run_id: str,
-    created: str,
     tie: dict[str, Any],
     serial: int,
     model_name: str,
@@ -120,10 +132,11 @@ def qa_sections(
     field_qc: dict[str, Any],
     depth: dict[str, Any] | None,
     notes: list[str],
-    source: str | Path,
+    survey: SurveyBlock,
 ) -> list[Section]:
-    """The QA sections of a run (module docstring)."""
-    survey = read_survey_block(job.blocks.get("survey"), job.datum_elevation_m, source)
+    """The QA sections of a run (module docstring): only what the inputs decide, so that
+    the same inputs give the same listing meta file (the run's id and time are in the
+    report's Run page and the exports' own header items)."""
     ref = survey.depth_reference
     ref_text = (
         f"{ref} ({DEPTH_REFERENCES[ref]})"
@@ -137,12 +150,10 @@ def qa_sections(
         f"{_f(tie.get('azi_deg'), '.3f')} deg, TVD {_f(tie.get('tvd_m'), '.2f')} m, N "
         f"{_f(tie.get('north_m'), '.2f')} m, E {_f(tie.get('east_m'), '.2f')} m"
     )
-    warnings = [n[len("warning: ") :] for n in notes if n.startswith("warning: ")]
+    warnings = warnings_of(notes)
     first = [
         ("Well / wellbore", f"{job.well} / {job.wellbore}"),
         *((k.capitalize(), v) for k, v in survey.names.items()),
-        ("Run", run_id),
-        ("Processed", created),
         ("Site", f"lat {job.latitude_deg:.6f} deg, lon {job.longitude_deg:.6f} deg, "
                  f"height {job.height_m:.1f} m (WGS84)"),
         ("CRS", job.crs or "none (local north/east from the wellhead)"),
@@ -260,15 +271,16 @@ def _qc_rows(
     return rows
 
 
+def warnings_of(notes: list[str]) -> list[str]:
+    """The run's warnings: its notes that start ``warning: ``, without that prefix."""
+    return [n[len(WARNING) :] for n in notes if n.startswith(WARNING)]
+
+
+def as_meta(sections: list[Section]) -> tuple[ReportSection, ...]:
+    """The sections as the listing's meta file states them (export.listing.Meta.report)."""
+    return tuple((s.title, tuple(s.rows)) for s in sections)
+
+
 def text_block(sections: list[Section]) -> str:
-    """The sections as the plain-text header of the TXT export (and report.txt)."""
-    width = max(len(item) for s in sections for item, _ in s.rows)
-    out = []
-    for s in sections:
-        out += [s.title.upper(), *(f"{item:<{width}} : {value}" for item, value in s.rows), ""]
-    return "\n".join(out)
-
-
-def as_json(sections: list[Section]) -> list[dict[str, Any]]:
-    """The sections for the CSV export's meta file."""
-    return [{"section": s.title, "rows": [list(r) for r in s.rows]} for s in sections]
+    """The sections as plain text (``report/report.txt``; the TXT export's header)."""
+    return "\n".join(report_lines(as_meta(sections))) + "\n"

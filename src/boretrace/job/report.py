@@ -337,7 +337,7 @@ def render_report(
     sections: Sequence[Section] = (),
 ) -> str:
     """The report page's HTML; ``figures`` are (file name, caption) of PNGs beside it;
-    ``sections`` the QA pages that come first."""
+    ``sections`` the QA pages that come first, after the listing's warnings."""
     summary = comparison.summary()
     verdict = [
         ("Result", summary["status"]),
@@ -368,9 +368,12 @@ def render_report(
         section_html("metadata", "Listing metadata", _pairs_table(header_items(listing, ident))),
     ]  # fmt: skip
     body = "\n".join(pages)
+    warnings = "".join(
+        f'<p class="warning">Warning: {html.escape(w)}</p>\n' for w in listing.meta.warnings
+    )
     return f"""{report_head(title)}
 <h1>{html.escape(title)}</h1>
-{body}
+{warnings}{body}
 </body>
 </html>
 """
