@@ -237,8 +237,14 @@ def test_demo_runs_the_whole_job(tmp_path):
     inc = float(re.search(r"inclination RMS ([0-9.]+) deg, azimuth", out).group(1))
     azi = float(re.search(r"azimuth \(inc >= 3 deg\) RMS ([0-9.]+) deg", out).group(1))
     assert inc < 0.15 and azi < 1.5  # the paper's figures, with a wide margin
+    # the TD depth against the virtual well: the cable's corrections remove most of it
+    depth = re.search(r"counter reads ([-+0-9.]+) m off; corrected .* ([-+0-9.]+) m \(", out)
+    before, after = float(depth.group(1)), float(depth.group(2))
+    assert abs(before) > 3.0 and abs(after) < 0.3 * abs(before)
     runs = list((tmp_path / "demo" / "job" / "runs").iterdir())
     assert len(runs) == 1 and (runs[0] / "run.json").exists()
+    report = (runs[0] / "report" / "report.txt").read_text()
+    assert "GL (ground level)" in report and "mono-3/16" in report
     # the field database: approved by a second user, clearance against two offset wells
     assert "== 6." in out and "the crew cannot approve its own run" in out
     assert "run 1 approved by engineer (submitted by crew)" in out
