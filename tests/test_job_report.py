@@ -19,6 +19,7 @@ from test_job_data import build_job, write_cal
 
 from boretrace.cli import main
 from boretrace.errors import InputError
+from boretrace.export.listing import read_listing
 from boretrace.importing import import_survey
 from boretrace.job import process_job, update_job
 from boretrace.sim.probe import NoiseSpec
@@ -281,3 +282,29 @@ def test_the_report_prints_on_a4_one_section_per_page(good, tmp_path):
     top = A4_PT[1] - MARGIN_PT
     assert all(top - 40 < y <= top for _, y in at[1:])  # and at the top of it
     assert len(pages) >= len(numbers)
+
+
+def test_warnings_and_report_in_a_meta_file_are_checked(good, tmp_path):
+    run, _ = good
+    listing = run.run_dir / "listing.csv"
+    doc = json.loads((run.run_dir / "listing.csv.meta.json").read_text())
+    meta = read_listing(listing).meta
+    assert meta.warnings == tuple(doc["warnings"]) and meta.report[0][0] == SECTIONS[0]
+    for key, value, field in (
+        ("warnings", "none", "warnings"),
+        ("warnings", ["fine", 3], "warnings[1]"),
+        ("warnings", ["two\nlines"], "warnings[0]"),
+        ("survey_report", {"section": "x"}, "survey_report"),
+        ("survey_report", [{"section": "x"}], "survey_report[0]"),
+        ("survey_report", [{"section": "x", "rows": [["a", "b"], ["c"]]}],
+         "survey_report[0].rows[1]"),
+    ):  # fmt: skip
+        copy = tmp_path / f"{field}.csv"
+        copy.write_bytes(listing.read_bytes())
+        Path(f"{copy}.meta.json").write_text(json.dumps({**doc, key: value}))
+        with pytest.raises(InputError) as err:
+            read_listing(copy)
+        assert err.value.field == field
+    result = CliRunner().invoke(main, ["export", str(copy), "-o", str(tmp_path / "x.txt")])
+    assert result.exit_code == 2 and "survey_report[0].rows[1]" in result.output
+    assert not (tmp_path / "x.txt").exists()
