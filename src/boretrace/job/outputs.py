@@ -22,7 +22,7 @@ from ..clearance.run import Scan, write_clearance
 from ..export import export_listing
 from ..export.las import epoch_seconds, render_time_las
 from ..export.listing import read_listing
-from ..export.metadata import identity
+from ..export.metadata import identity, report_document
 from ..export.mining import collar_of
 from ..fileio import write_text
 from ..planning import GradientFit, fit_gradients
@@ -41,6 +41,7 @@ from .clock import ClockModel
 from .folder import Job, copy_in
 from .inout import Comparison
 from .merge import Merged
+from .qa_report import Section, SurveyBlock, as_meta, qa_sections, text_block, warnings_of
 from .records import RAW_COLUMNS, Download
 from .report import write_report
 
@@ -50,7 +51,8 @@ CLEARANCE_LEVELS = (1.5, 1.0)
 EXPORTS = (("txt", ".txt"), ("csv", ".csv"), ("xlsx", ".xlsx"), ("las", ".las"), ("witsml", ".xml"))
 
 RECORD_TABLE = (
-    "seq", "tool_time", "time", "duration_s", "md_m", "depth_span_m", "speed_m_s", "leg",
+    "seq", "tool_time", "time", "duration_s", "md_m", "counter_md_m", "depth_correction_m",
+    "depth_span_m", "speed_m_s", "leg",
     "used", "flags", "qc", "inc_deg", "azi_deg", "gtf_deg", "gyro_tf_deg", "sigma_inc_deg",
     "sigma_azi_deg", "g_total_ms2", "earth_rate_h_deg_h", "earth_rate_v_deg_h",
     "module_inc_deg", "module_azi_deg", "module_tf_deg", "d_inc_deg", "d_azi_deg",
@@ -121,9 +123,13 @@ def _listing(
     calibration: str,
     cov: Covariance,
     model: str,
+    datum_m: float | None,
+    report: tuple[Section, ...] | list[Section],
+    warnings: list[str],
 ) -> dict[str, Any]:
     """The trajectory listing (minimum curvature, true north, metres, the covariance of
-    ``model`` at every station) and its meta file."""
+    ``model`` at every station) and its meta file, which carries the run's warnings and
+    survey report into every export (export.metadata)."""
     tie = compute.SURFACE
     frame = compute.frame("true", "true", None)
     rows = compute.station_rows(survey, tie, frame)
@@ -133,7 +139,7 @@ def _listing(
         vs_source = "closure azimuth at TD"
     else:
         vs, vs_source = float(np.mod(vs_azimuth_deg, 360.0)), "--vs-azimuth"
-    datum = job.datum_elevation_m or 0.0
+    datum = datum_m or 0.0
     table = columns(rows, "true", "m", vs, datum)
     table = with_covariance(table, cov.nev[matched_rows(cov.md_m, rows.md_m)], CONFIDENCE)
     meta = {
@@ -155,6 +161,8 @@ def _listing(
         "well": job.well,
         "wellbore": job.wellbore,
         "covariance": covariance_meta(model, CONFIDENCE),
+        "warnings": warnings,
+        "survey_report": report_document(as_meta(list(report))),
     }
     write_listing(path, table, meta)
     return table
@@ -272,6 +280,9 @@ def write_run(
     well_file: str,
     temperature_breaks_m: Sequence[float] | None = None,
     clearance: Scan | None = None,
+    field_qc: Mapping[str, Any] | None = None,
+    depth: Mapping[str, Any] | None = None,
+    survey_block: SurveyBlock | None = None,
 ) -> WrittenRun:
     """Write every file of a run into ``out``; return what was written."""
     tool = f"boretrace FOG probe, serial {download.serial}"
@@ -293,9 +304,17 @@ def write_run(
     _station_file(out / paths["stations"], table)
     write_table(out / paths["records"], {c: _blank_nan(stations[c]) for c in RECORD_TABLE})
     _survey_file(out / paths["survey"], survey)
+    block = survey_block or SurveyBlock(None, job.datum_elevation_m, None, None, {})
+    sections = qa_sections(
+        job=job, tie={**compute.SURFACE.as_dict(), "rule": compute.SURFACE_RULE},
+        serial=download.serial, model_name=model.name, calibration=calibration,
+        stations=stations, leg=leg, depth_source=relative(merged.depth_source, job.path),
+        comparison=comparison.summary(), field_qc=dict(field_qc or {}),
+        depth=None if depth is None else dict(depth), notes=notes, survey=block,
+    )  # fmt: skip
     listing_cols = _listing(
         out / paths["listing"], job, location, survey, vs_azimuth_deg, tool, calibration, cov,
-        model.name,
+        model.name, block.reference_elevation_m, sections, warnings_of(notes),
     )  # fmt: skip
     cov_meta = covariance_file_meta(
         model, job.site, compute.SURFACE, compute.SURFACE_RULE, cov, CONFIDENCE
@@ -325,6 +344,8 @@ def write_run(
     ):
         paths[f"export_{p.name}"] = p.relative_to(out)
 
+    paths["report_report.txt"] = Path("report") / "report.txt"
+    write_text(out / paths["report_report.txt"], text_block(sections))
     ellipses = read_covariance(out / paths["covariance"], listing)
     facts = _facts(
         job,
@@ -352,6 +373,7 @@ def write_run(
         comparison,
         (tvd, gradients),
         clearance,
+        sections,
     ):
         paths[f"report_{p.name}"] = p.relative_to(out)
     return WrittenRun(paths, deterministic, listing_cols)
