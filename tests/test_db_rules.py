@@ -182,6 +182,8 @@ def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
     sql(owner, f"UPDATE runs SET stations_sha256 = '{forged}' WHERE id = {one}")
     problems = verify(db).problems
     assert f"run {one} ({WELL}): its digest differs from the one its approval recorded" in problems
+    with pytest.raises(DbError, match=f"{WELL} fails verification: run {one} .*its digest differs"):
+        definitive_of(db, WELL)
 
 
 def test_an_approval_written_by_sql_is_detected(field):
@@ -191,6 +193,21 @@ def test_an_approval_written_by_sql_is_detected(field):
     problems = verify(db).problems
     assert f"run {two} ({WELL}): its status is 'approved', its history says 'submitted'" in problems
     assert f"run {two} ({WELL}): its decided by is 'mallory', its history says None" in problems
+    with pytest.raises(DbError, match=f"{WELL} fails verification: run {two} .*'approved'"):
+        set_program(db, WELL, [LegSpec(str(two))], "bob")
+    assert definitive_of(db, WELL).revision == 1  # run one, untouched, is still used
+
+
+def test_a_changed_event_of_the_wellbore_makes_its_definitive_survey_refused(field):
+    db, owner, _, _ = field
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER events_no_update")
+    else:
+        sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    sql(owner, "UPDATE events SET user_name = 'mallory' WHERE action = 'approve'")
+    with pytest.raises(DbError, match=f"{WELL} fails verification: history event .*approve by "
+                       "mallory.*does not match its hash"):  # fmt: skip
+        definitive_of(db, WELL)
 
 
 def test_changed_program_legs_past_the_triggers_are_detected(field):

@@ -540,9 +540,15 @@ def _import_programs(session, doc, order, listed, bores, runs, user: str, source
                 specs.append(LegSpec(str(runs[g["run"]].id), g["md_from_m"], g["md_to_m"], tie))
             try:
                 # the checks of `db program`; the covariance, computed from the runs
-                # whenever the survey is read, is not needed to check it
+                # whenever the survey is read, is not needed to check it; the file's
+                # history is written at commit, its digests were checked as it was read
                 result = check_program(
-                    session, bore, specs, p["revision"] == definitive, covariance=False
+                    session,
+                    bore,
+                    specs,
+                    p["revision"] == definitive,
+                    covariance=False,
+                    evidence=False,
                 )
             except DbError as exc:
                 raise _fail(

@@ -153,11 +153,17 @@ class _Builder:
 
 
 def stitch(
-    session: Session, bore: Wellbore, legs: list[Leg], site: Site, covariance: bool = True
+    session: Session,
+    bore: Wellbore,
+    legs: list[Leg],
+    site: Site,
+    covariance: bool = True,
+    evidence: bool = True,
 ) -> Definitive:
     """The definitive survey of ``bore`` from ``legs`` (checked: ranges, coverage,
     tie-ons); DbError naming the leg at fault. Without ``covariance`` (the checks alone,
-    for an import) its ``cov`` is empty."""
+    for an import) its ``cov`` is empty; ``evidence``: the parent's definitive survey is
+    checked against its history (:func:`definitive`)."""
     if not legs:
         raise DbError("a program needs at least one leg", "--leg")
     b = _Builder()
@@ -167,7 +173,7 @@ def stitch(
         start = 0.0
         tie = (0.0, 0.0, 0.0)
     else:
-        parent_def = definitive(session, bore.parent, site, covariance)
+        parent_def = definitive(session, bore.parent, site, covariance, evidence)
         start = float(bore.kickoff_md_m)
         p = parent_def.survey
         if not p.md_m[0] < start <= p.md_m[-1] + MD_TOL_M:
@@ -381,12 +387,16 @@ def check_program(
     specs: list[LegSpec],
     current: bool = True,
     covariance: bool = True,
+    evidence: bool = True,
 ) -> Definitive:
     """The program ``specs`` of ``bore`` checked as ``db program`` checks it (runs,
-    ranges, coverage, tie-ons; ``current``: no superseded run) and stitched (with its
-    covariance unless not ``covariance``)."""
+    ranges, coverage, tie-ons; ``current``: no superseded run; ``evidence``: the runs
+    and the parent's definitive survey against their history, :func:`check_evidence`)
+    and stitched (with its covariance unless not ``covariance``)."""
     legs = _resolve(session, bore, specs, current)
-    result = stitch(session, bore, legs, bore.well.site, covariance)
+    if evidence:
+        check_evidence(session, bore, [leg.run for leg in legs], None)
+    result = stitch(session, bore, legs, bore.well.site, covariance, evidence)
     _check_ties(specs, result)
     return result
 
@@ -482,10 +492,34 @@ def program_of(session: Session, bore: Wellbore, revision: int | None = None) ->
     )
 
 
+def check_evidence(
+    session: Session, bore: Wellbore, runs: list[Run], program: Program | None
+) -> None:
+    """DbError when ``runs`` of ``bore`` or its ``program`` fail ``db verify`` against the
+    wellbore's history (a status, approver or digest written past boretrace, a changed
+    event or program): they are refused, not silently used."""
+    from .verify import wellbore_problems
+
+    problems = wellbore_problems(session, bore, list(dict.fromkeys(runs)), program)
+    if problems:
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise DbError(
+            f"{bore.name} fails verification: {problems[0]}{more}; `boretrace db verify` "
+            "lists what differs",
+            "--db",
+        )
+
+
 def definitive(
-    session: Session, bore: Wellbore, site: Site | None = None, covariance: bool = True
+    session: Session,
+    bore: Wellbore,
+    site: Site | None = None,
+    covariance: bool = True,
+    evidence: bool = True,
 ) -> Definitive:
-    """The definitive survey of ``bore`` (its program recomputed from the runs)."""
+    """The definitive survey of ``bore`` (its program recomputed from the runs, which
+    with ``evidence`` are first checked against their history, :func:`check_evidence`;
+    their stations are always checked against their digests)."""
     program = program_of(session, bore)
     if program is None:
         raise DbError(
@@ -493,7 +527,9 @@ def definitive(
             "WELLBORE",
         )
     legs = [Leg(leg.run, leg.md_from_m, leg.md_to_m) for leg in program.legs]
-    result = stitch(session, bore, legs, site or bore.well.site, covariance)
+    if evidence:
+        check_evidence(session, bore, [leg.run for leg in legs], program)
+    result = stitch(session, bore, legs, site or bore.well.site, covariance, evidence)
     result.revision = program.revision
     return result
 

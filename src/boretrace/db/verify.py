@@ -86,12 +86,8 @@ def _chain(session, events: list[Event], problems: list[str]) -> None:
                 f"history event {e.id} ({e.action} by {e.user_name}): the chain is broken "
                 "before it (an event was removed or changed)"
             )
-        if e.hash != event_sha256(e.prev_hash or "", event_fields(e)):
-            problems.append(
-                f"history event {e.id} ({e.action} by {e.user_name}): its content does not "
-                "match its hash (changed after it was written)"
-            )
         prev = e.hash or ""
+    _unsealed(events, problems)
     head = session.get(HistoryHead, 1)
     last = events[-1].id if events else 0
     if head is None or head.hash != prev or head.last_id != last:
@@ -101,7 +97,8 @@ def _chain(session, events: list[Event], problems: list[str]) -> None:
         )
 
 
-def _runs_against_history(runs: list[Run], events: list[Event], problems: list[str]) -> None:
+def _expected_runs(events: list[Event]) -> dict[str, dict]:
+    """Each run's status, users and approved digest as its workflow events leave them."""
     expected: dict[str, dict] = {}
     for e in events:
         if e.subject != "run" or e.subject_key is None:
@@ -118,26 +115,36 @@ def _runs_against_history(runs: list[Run], events: list[Event], problems: list[s
         elif e.action == "import run":
             state.update(status=e.details.get("status"), submitted_by=None, decided_by=None,
                          stations_sha256=e.details.get("stations_sha256"))  # fmt: skip
+    return expected
+
+
+def _run_against(run: Run, state: dict | None, problems: list[str]) -> None:
+    label = f"run {run.id} ({run.wellbore.name})"
+    if state is None:
+        problems.append(f"{label}: no history event added it")
+        return
+    for key in ("status", "submitted_by", "decided_by", "added_by"):
+        if key in state and getattr(run, key) != state[key]:
+            problems.append(
+                f"{label}: its {key.replace('_', ' ')} is {getattr(run, key)!r}, its "
+                f"history says {state[key]!r}"
+            )
+    if run.status == "approved" and run.decided_by in (run.submitted_by, run.added_by):
+        problems.append(f"{label}: approved by {run.decided_by}, its own author or submitter")
+    sealed = state.get("stations_sha256")
+    if sealed is not None and sealed != run.stations_sha256:
+        problems.append(f"{label}: its digest differs from the one its approval recorded")
+
+
+def _runs_against_history(runs: list[Run], events: list[Event], problems: list[str]) -> None:
+    expected = _expected_runs(events)
     for run in runs:
-        label = f"run {run.id} ({run.wellbore.name})"
-        state = expected.get(run.uid)
-        if state is None:
-            problems.append(f"{label}: no history event added it")
-            continue
-        for key in ("status", "submitted_by", "decided_by", "added_by"):
-            if key in state and getattr(run, key) != state[key]:
-                problems.append(
-                    f"{label}: its {key.replace('_', ' ')} is {getattr(run, key)!r}, its "
-                    f"history says {state[key]!r}"
-                )
-        if run.status == "approved" and run.decided_by in (run.submitted_by, run.added_by):
-            problems.append(f"{label}: approved by {run.decided_by}, its own author or submitter")
-        sealed = state.get("stations_sha256")
-        if sealed is not None and sealed != run.stations_sha256:
-            problems.append(f"{label}: its digest differs from the one its approval recorded")
+        _run_against(run, expected.get(run.uid), problems)
 
 
-def _programs_against_history(session, events: list[Event], problems: list[str]) -> int:
+def _recorded_programs(events: list[Event]) -> tuple[dict[tuple[str, int], list], dict[str, int]]:
+    """Each program's legs as its event recorded them, and each wellbore's definitive
+    revision as the history leaves it."""
     recorded: dict[tuple[str, int], list] = {}
     definitive: dict[str, int] = {}
     for e in events:
@@ -146,23 +153,69 @@ def _programs_against_history(session, events: list[Event], problems: list[str])
             recorded[(e.wellbore, revision)] = e.details.get("legs", [])
             if e.details.get("definitive", True):
                 definitive[e.wellbore] = revision
+    return recorded, definitive
+
+
+def _program_against(p: Program, recorded: dict[tuple[str, int], list], problems: list[str]):
+    name = p.wellbore.name
+    legs = recorded.get((name, p.revision))
+    label = f"program {name} revision {p.revision}"
+    if legs is None:
+        problems.append(f"{label}: no history event made it")
+        return
+    now = [(g.run.uid, g.md_from_m, g.md_to_m, [g.tie_md_m, g.tie_inc_deg, g.tie_azi_deg])
+           for g in p.legs]  # fmt: skip
+    then = [(g["run_uid"], g["md_from_m"], g["md_to_m"], g["tie_on"]) for g in legs]
+    if now != then:
+        problems.append(f"{label}: its legs differ from those its history recorded")
+
+
+def _definitive_against(bore: Wellbore, definitive: dict[str, int], problems: list[str]) -> None:
+    if bore.definitive_revision != definitive.get(bore.name):
+        problems.append(
+            f"wellbore {bore.name}: its definitive revision is {bore.definitive_revision}, "
+            f"its history says {definitive.get(bore.name)}"
+        )
+
+
+def _unsealed(events: list[Event], problems: list[str]) -> None:
+    """Events whose content no longer matches their own hash (the chain itself is walked
+    only by :func:`verify`)."""
+    for e in events:
+        if e.hash != event_sha256(e.prev_hash or "", event_fields(e)):
+            problems.append(
+                f"history event {e.id} ({e.action} by {e.user_name}): its content does not "
+                "match its hash (changed after it was written)"
+            )
+
+
+def wellbore_problems(
+    session, bore: Wellbore, runs: list[Run], program: Program | None
+) -> list[str]:
+    """What ``db verify`` says of ``runs`` of ``bore`` and its ``program`` against the
+    wellbore's own history (one indexed query: what ``db definitive``, ``db program`` and
+    the Wells page check before they use them; the stations are checked as they are read,
+    :func:`.runs.verified_stations`)."""
+    events = list(
+        session.scalars(select(Event).where(Event.wellbore == bore.name).order_by(Event.id))
+    )
+    problems: list[str] = []
+    _unsealed(events, problems)
+    expected = _expected_runs(events)
+    for run in runs:
+        _run_against(run, expected.get(run.uid), problems)
+    if program is not None:
+        recorded, definitive = _recorded_programs(events)
+        _program_against(program, recorded, problems)
+        _definitive_against(bore, definitive, problems)
+    return problems
+
+
+def _programs_against_history(session, events: list[Event], problems: list[str]) -> int:
+    recorded, definitive = _recorded_programs(events)
     programs = list(session.scalars(select(Program)))
     for p in programs:
-        name = p.wellbore.name
-        legs = recorded.get((name, p.revision))
-        label = f"program {name} revision {p.revision}"
-        if legs is None:
-            problems.append(f"{label}: no history event made it")
-            continue
-        now = [(g.run.uid, g.md_from_m, g.md_to_m, [g.tie_md_m, g.tie_inc_deg, g.tie_azi_deg])
-               for g in p.legs]  # fmt: skip
-        then = [(g["run_uid"], g["md_from_m"], g["md_to_m"], g["tie_on"]) for g in legs]
-        if now != then:
-            problems.append(f"{label}: its legs differ from those its history recorded")
+        _program_against(p, recorded, problems)
     for bore in session.scalars(select(Wellbore)):
-        if bore.definitive_revision != definitive.get(bore.name):
-            problems.append(
-                f"wellbore {bore.name}: its definitive revision is {bore.definitive_revision}, "
-                f"its history says {definitive.get(bore.name)}"
-            )
+        _definitive_against(bore, definitive, problems)
     return len(programs)
