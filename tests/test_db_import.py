@@ -90,6 +90,13 @@ def tamper_huge_md(doc):
     return "MD 1e+308 is outside 0 to 20000", "runs/0/stations"
 
 
+def tamper_model_text(doc):
+    r = next(r for r in doc["runs"] if r["status"] == "approved")
+    r["model_text"] = r["model_text"].replace("name:", "name:  ", 1)
+    k = doc["runs"].index(r)
+    return "its model text does not match its model SHA-256", f"runs/{k}/model_text"
+
+
 def tamper_draft_program(doc):
     draft = next(r for r in doc["runs"] if r["status"] == "submitted")
     doc["programs"][0]["legs"][0]["run"] = draft["uid"]
@@ -147,9 +154,9 @@ def tamper_station_not_a_number(doc):
 
 
 TAMPERING = [tamper_self_approval, tamper_station, tamper_swapped_md, tamper_huge_md,
-             tamper_draft_program, tamper_definitive_revision, tamper_foreign_history,
-             tamper_parent_cycle, tamper_supersedes_cycle, tamper_control_name,
-             tamper_long_name, tamper_nul_name, tamper_unknown_version,
+             tamper_model_text, tamper_draft_program, tamper_definitive_revision,
+             tamper_foreign_history, tamper_parent_cycle, tamper_supersedes_cycle,
+             tamper_control_name, tamper_long_name, tamper_nul_name, tamper_unknown_version,
              tamper_station_not_a_number]  # fmt: skip
 
 

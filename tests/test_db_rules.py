@@ -186,6 +186,21 @@ def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
         definitive_of(db, WELL)
 
 
+def test_a_changed_model_text_past_the_triggers_is_detected_and_refused(field):
+    """The covariance is computed from the model text kept with the run: another text
+    under the run's model SHA-256 is another model."""
+    db, owner, one, _ = field
+    if db.dialect == "sqlite":
+        sql(owner, "DROP TRIGGER runs_final_update")
+    else:
+        sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
+    sql(owner, f"UPDATE runs SET model_text = model_text || ' ' WHERE id = {one}")
+    problems = verify(db).problems
+    assert f"run {one} ({WELL}): its model text does not match its model SHA-256" in problems
+    with pytest.raises(DbError, match=f"run {one} fails verification: its model text"):
+        definitive_of(db, WELL)
+
+
 def test_an_approval_written_by_sql_is_detected(field):
     """Four eyes hold (the CHECK passes: decider differs), but no approval was made."""
     db, _, _, two = field

@@ -36,7 +36,7 @@ from .engine import Database, head_revision
 from .errors import DbError
 from .history import ensure_user, event_dict, now_text, printable, record
 from .program import LegSpec, check_program, write_program
-from .runs import insert_stations, station_arrays, station_problem
+from .runs import insert_stations, model_problem, station_arrays, station_problem
 from .schema import Event, Program, Run, Site, Well, Wellbore
 
 FORMAT, VERSION = "boretrace-field", 2
@@ -436,6 +436,9 @@ def _import_runs(
                 f"run {r['uid']}: its stations do not match its stations_sha256 (changed "
                 "after the export)",
             )
+        problem = model_problem(r["model_text"], r["model_sha256"])
+        if problem is not None:
+            raise _fail(source, f"{where}/model_text", f"run {r['uid']}: {problem}")
         if session.scalar(
             select(Run.id).where(
                 (Run.uid == r["uid"]) | (Run.results_digest == r["results_digest"])

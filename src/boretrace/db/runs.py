@@ -76,7 +76,7 @@ def model_text_of(run_json: dict[str, Any], job_dir: Path, source: Path) -> tupl
         candidates.append(Path(name))
     for path in candidates:
         if path.is_file() and sha256_file(path) == sha:
-            return name, sha, path.read_text(encoding="utf-8")
+            return name, sha, exact_text(path)
     raise DbError(
         f"the run's error model {name!r} (SHA-256 {str(sha)[:12]}…) is not found as it was: "
         "the model file changed or moved since the run",
@@ -85,9 +85,30 @@ def model_text_of(run_json: dict[str, Any], job_dir: Path, source: Path) -> tupl
     )
 
 
+def exact_text(path: Path) -> str:
+    """A model file's text as its bytes are (no newline translation): the SHA-256 of the
+    text kept with a run is the file's (:func:`model_problem`)."""
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"the model file is not UTF-8: {exc.reason}", path) from None
+
+
+def model_problem(model_text: str, model_sha256: str) -> str | None:
+    """What is wrong with a run's model text (None: nothing): it must be the text whose
+    SHA-256 the run recorded, or the model its covariance is computed with is not the one
+    the run was approved with."""
+    if hashlib.sha256(model_text.encode("utf-8")).hexdigest() != model_sha256:
+        return "its model text does not match its model SHA-256"
+    return None
+
+
 def load_run_model(run: Run) -> ToolModel:
     """The run's error model, from the text kept with it (parsed once per text: a field's
-    runs share a few models)."""
+    runs share a few models), refused when the text is not the one the run recorded."""
+    problem = model_problem(run.model_text, run.model_sha256)
+    if problem is not None:
+        raise DbError(f"run {run.id} fails verification: {problem}", "--db")
     try:
         return _model_of_text(run.model_text, run.model_name)
     except InputError:  # again, to name the run
@@ -541,7 +562,7 @@ def add_survey_run(
         raise InputError("a survey needs at least two stations", path)
     tool = load_model(model)
     model_path = Path(tool.source)
-    model_text = model_path.read_text(encoding="utf-8")
+    model_text = exact_text(model_path)
     return add_imported_survey(
         db,
         survey,

@@ -22,7 +22,7 @@ from sqlalchemy import select
 from .digests import GENESIS, event_sha256, stations_sha256
 from .engine import Database
 from .history import event_fields
-from .runs import station_arrays, station_problem
+from .runs import model_problem, station_arrays, station_problem
 from .schema import Event, HistoryHead, Program, Run, Wellbore
 
 ADDED = ("add-run", "add-survey")
@@ -66,6 +66,9 @@ def run_problems(session, run: Run) -> list[str]:
     problems = []
     if stations_sha256(md, inc, azi) != run.stations_sha256:
         problems.append(f"{label}: its stations do not match its digest")
+    problem = model_problem(run.model_text, run.model_sha256)
+    if problem is not None:
+        problems.append(f"{label}: {problem}")
     problem = station_problem(md, inc, azi)
     if problem is not None:
         problems.append(f"{label}: {problem}")
