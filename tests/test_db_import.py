@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import json
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 from db_jobs import WELL
@@ -97,6 +98,18 @@ def tamper_model_text(doc):
     return "its model text does not match its model SHA-256", f"runs/{k}/model_text"
 
 
+def tamper_beyond_the_model(doc):
+    """A definitive run's last station at 95° (GYRO-NS holds 0 to 89°), its digest
+    recomputed to match: the covariance would refuse it, so the import does."""
+    from boretrace.db.digests import stations_sha256
+
+    k, r = next((k, _run(doc, p["legs"][0]["run"])) for k, p in enumerate(doc["programs"])
+                if _run(doc, p["legs"][0]["run"])["model_name"] == "GYRO-NS")  # fmt: skip
+    r["stations"][-1][1] = 95.0
+    r["stations_sha256"] = stations_sha256(*np.array(r["stations"]).T)
+    return "inclination 95 deg is outside the 0-89 deg range of model GYRO-NS", f"programs/{k}"
+
+
 def tamper_draft_program(doc):
     draft = next(r for r in doc["runs"] if r["status"] == "submitted")
     doc["programs"][0]["legs"][0]["run"] = draft["uid"]
@@ -154,10 +167,10 @@ def tamper_station_not_a_number(doc):
 
 
 TAMPERING = [tamper_self_approval, tamper_station, tamper_swapped_md, tamper_huge_md,
-             tamper_model_text, tamper_draft_program, tamper_definitive_revision,
-             tamper_foreign_history, tamper_parent_cycle, tamper_supersedes_cycle,
-             tamper_control_name, tamper_long_name, tamper_nul_name, tamper_unknown_version,
-             tamper_station_not_a_number]  # fmt: skip
+             tamper_model_text, tamper_beyond_the_model, tamper_draft_program,
+             tamper_definitive_revision, tamper_foreign_history, tamper_parent_cycle,
+             tamper_supersedes_cycle, tamper_control_name, tamper_long_name, tamper_nul_name,
+             tamper_unknown_version, tamper_station_not_a_number]  # fmt: skip
 
 
 @pytest.mark.parametrize("tamper", TAMPERING, ids=lambda f: f.__name__)

@@ -276,3 +276,72 @@ def test_two_appends_at_once_never_fork_the_chain(app_db):
         t.join(60)
     found = verify(db)
     assert found.events == 20 and found.ok, found.problems
+
+
+@pytest.mark.parametrize("bad", ["swapped MDs", "MD 1e308"])
+def test_the_wells_page_flags_a_bad_wellbore_and_draws_the_others(
+    field, db_jobs, tmp_path, monkeypatch, bad
+):
+    """GT-7's run changed past the triggers, its digest forged to match (two stations'
+    MDs swapped, or a last MD of 1e308); OFF-A's magnetic model left without the site's
+    magnetic field (a plain UPDATE the application role may make). GET /api/wells still
+    answers 200: each named in its notes, OFF-B drawn."""
+    import json
+    import threading
+    import urllib.request
+
+    from sqlalchemy import select
+
+    from boretrace.db.digests import stations_sha256
+    from boretrace.db.runs import Placement, add_survey_run, station_arrays
+    from boretrace.db.schema import Site
+    from boretrace.db.sites import set_site
+    from boretrace.web.server import make_server
+
+    db, owner, one, _ = field
+    with db.transaction() as s:
+        site = s.scalar(select(Site.name))
+    set_site(db, site, "bob", magnetic_dip_deg=70.0, magnetic_declination_deg=2.0,
+             magnetic_total_field_nt=50_000.0)  # fmt: skip
+    for k, (name, model) in enumerate((("OFF-A", "iscwsa-mwd-rev5"), ("OFF-B", "GYRO-NS"))):
+        n = add_survey_run(db, db_jobs.offsets[name], name, None, model, "ann",
+                           Placement(slot=(12.0 * (k + 1), -6.0)))  # fmt: skip
+        workflow.submit(db, str(n), "ann")
+        workflow.approve(db, str(n), "bob")
+        set_program(db, name, [LegSpec(str(n))], "bob")
+    with db.transaction() as s:
+        md, inc, azi = station_arrays(s, one)
+    if bad == "swapped MDs":
+        md[[3, 4]] = md[[4, 3]]
+    else:
+        md[-1] = 1e308
+    if db.dialect == "sqlite":
+        for trigger in ("stations_final_update", "runs_final_update"):
+            sql(owner, f"DROP TRIGGER {trigger}")
+    else:
+        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
+        sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
+    for k in (3, 4, len(md) - 1):
+        sql(owner, f"UPDATE run_stations SET md_m = {float(md[k])!r} WHERE run_id = {one} AND k = {k}")
+    sql(owner, f"UPDATE runs SET stations_sha256 = '{stations_sha256(md, inc, azi)}' "
+               f"WHERE id = {one}")  # fmt: skip
+    sql(db, "UPDATE sites SET magnetic_dip_deg = NULL")
+    monkeypatch.setenv("BORETRACE_USER", "bob")
+    srv = make_server("127.0.0.1", 0, tmp_path / "ui", db=db.url)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    try:
+        with urllib.request.urlopen(srv.url.rstrip("/") + "/api/wells", timeout=60) as r:
+            code, answer = r.status, json.loads(r.read())
+    finally:
+        srv.shutdown()
+        srv.server_close()
+        srv.session.close()
+    assert code == 200
+    notes = answer["notes"]
+    assert any(n.startswith(f"{WELL}: {WELL} fails verification: run {one}") for n in notes), notes
+    assert any(n.startswith("OFF-A: model iscwsa-mwd-rev5 is magnetic") for n in notes), notes
+    (shown,) = answer["sites"]
+    drawn = {
+        t["name"] for t in shown["figures"]["plan"]["data"] if t.get("showlegend") is not False
+    }
+    assert drawn == {"OFF-B"}

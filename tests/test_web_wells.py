@@ -207,7 +207,10 @@ def test_the_submitter_cannot_approve_their_own_run(local: UiServer, field_db) -
     assert c.request("/api/run/submit", {"run": "2"})[0] == 200
     code, d = c.request("/api/run/approve", {"run": "2"})
     assert code == 400
-    assert d["error"] == "run 2 was submitted by cid: the approval must come from someone else"
+    assert d["error"] == (
+        "run 2 was submitted by cid: the approval must come from someone else "
+        "(neither its author nor its submitter)"
+    )
 
 
 def test_clearance_of_a_wellbore_against_the_field(local: UiServer) -> None:
@@ -312,7 +315,7 @@ def test_the_command_line_adds_users(field_db) -> None:
 
     from boretrace.cli import main
 
-    db = ["--db", str(field_db)]
+    db = ["--db", str(field_db), "--user", "cid"]  # the command line acts as a known admin
     run = CliRunner().invoke
     out = run(main, ["db", "user", "add", "dan", "--role", "reviewer", "--password-stdin", *db],
               input="dans-password\n")  # fmt: skip
@@ -326,7 +329,7 @@ def test_the_command_line_adds_users(field_db) -> None:
     prompted = run(main, ["db", "user", "add", "fay", "--role", "surveyor", *db],
                    input="fays-password\nfays-password\n")  # fmt: skip
     assert prompted.exit_code == 0, prompted.output
-    listing = run(main, ["db", "user", "list", *db]).output
+    listing = run(main, ["db", "user", "list", "--db", str(field_db)]).output
     assert "dan" in listing and "reviewer" in listing and "fay" in listing
     assert "no password" in listing  # 'setup', made by the command line's --user
 

@@ -45,11 +45,12 @@ from sqlalchemy import func, select
 from sqlalchemy.orm import Session
 
 from ..earth import Site as EarthSite
+from ..errors import InputError
 from ..trajectory.compute import SURFACE, first_station_offset
 from ..trajectory.interpolate import arcs, at_md
 from ..trajectory.mincurve import minimum_curvature
 from ..trajectory.survey import Survey
-from ..uncertainty.propagate import MagneticField, position_covariance
+from ..uncertainty.propagate import MagneticField, check_survey, position_covariance
 from .engine import Database
 from .errors import DbError
 from .history import ensure_user, now_text, record
@@ -234,6 +235,8 @@ def stitch(
             )
         if k == 0 and parent_def is not None:
             _check_against_parent(s, parent_def, start, label)
+        if not covariance:
+            _check_model(s, leg.run, site, label)
         # a main wellbore's first leg keeps a station at MD 0 (its tie-on); later legs
         # start after their tie-on point
         top = a - MD_TOL_M if (k == 0 and parent_def is None) else a + MD_TOL_M
@@ -286,6 +289,23 @@ def _check_against_parent(s: Survey, parent: Definitive, kickoff: float, label: 
                 f"{s.azi_deg[j]:.2f}° against {pa:.2f}°",
                 "--leg",
             )
+
+
+def _check_model(survey: Survey, run: Run, site: Site, label: str) -> None:
+    """What the covariance would refuse, checked without computing it (an import): a
+    magnetic model's field at the site, the stations within the model's inclination
+    range."""
+    model = load_run_model(run)
+    if model.magnetic and magnetic_of(site) is None:
+        raise DbError(
+            f"{label}: model {model.name} is magnetic and site {site.name} has no magnetic "
+            "field (`boretrace db site --dip … --declination … --total-field …`)",
+            "--leg",
+        )
+    try:
+        check_survey(survey, model)
+    except InputError as exc:
+        raise DbError(f"{label}: {exc.message}", "--leg") from None
 
 
 def _covariance(

@@ -168,8 +168,8 @@ def wells(s: Session, _: dict[str, Any], who: Who | None) -> dict[str, Any]:
                         continue
                     try:
                         t = _trajectory(session, bore, site)
-                    except DbError as exc:
-                        notes.append(f"{bore.name}: {exc.args[0]}")
+                    except InputError as exc:  # fails verify, or its model refuses it
+                        notes.append(f"{bore.name}: {exc.message}")
                         continue
                     p, c = _traces(bore.name, t, 6, None)
                     plan += p
