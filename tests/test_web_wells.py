@@ -470,8 +470,7 @@ def test_the_command_line_adds_users(field_db, monkeypatch) -> None:
 
     from boretrace.cli import main
 
-    monkeypatch.setenv("BORETRACE_USER", "cid")  # an admin of the field (db user add needs one)
-    db = ["--db", str(field_db)]
+    db = ["--db", str(field_db), "--user", "cid"]  # the command line acts as a known admin
     run = CliRunner().invoke
     out = run(main, ["db", "user", "add", "dan", "--role", "reviewer", "--password-stdin", *db],
               input="dans-password\n")  # fmt: skip
@@ -485,7 +484,7 @@ def test_the_command_line_adds_users(field_db, monkeypatch) -> None:
     prompted = run(main, ["db", "user", "add", "fay", "--role", "surveyor", *db],
                    input="fays-password\nfays-password\n")  # fmt: skip
     assert prompted.exit_code == 0, prompted.output
-    listing = run(main, ["db", "user", "list", *db]).output
+    listing = run(main, ["db", "user", "list", "--db", str(field_db)]).output
     assert "dan" in listing and "reviewer" in listing and "fay" in listing
     assert "no password" in listing  # 'setup', made by the command line's --user
 

@@ -26,7 +26,7 @@ from ..db.errors import DbError
 from ..db.offsets import db_clearance
 from ..db.program import definitive, program_of
 from ..db.runs import Placement, add_job_run, find_wellbore
-from ..db.schema import Run, Site, Wellbore
+from ..db.schema import Program, ProgramLeg, Run, Site, Wellbore
 from ..errors import InputError
 from ..plot.figures import ellipse_points, every_nth
 from ..trajectory.compute import SURFACE, first_station_offset
@@ -90,14 +90,32 @@ def _program_view(session, bore: Wellbore) -> dict[str, Any] | None:
     }
 
 
-def _field_trajectory(s: Session, session, bore: Wellbore, site: Site) -> dict[str, Any]:
+def _program_runs(session) -> dict[tuple[int, int], tuple]:
+    """Every program's runs as (id, row version, status), by (wellbore id, revision): one
+    query for the whole field, part of each cached survey's key."""
+    rows = session.execute(
+        select(Program.wellbore_id, Program.revision, Run.id, Run.version_id, Run.status)
+        .join(ProgramLeg, ProgramLeg.program_id == Program.id)
+        .join(Run, Run.id == ProgramLeg.run_id)
+    )
+    out: dict[tuple[int, int], list] = {}
+    for bore_id, revision, run_id, version, status in rows:
+        out.setdefault((bore_id, revision), []).append((run_id, version, status))
+    return {k: tuple(sorted(v)) for k, v in out.items()}
+
+
+def _field_trajectory(
+    s: Session, session, bore: Wellbore, site: Site, runs: dict[tuple[int, int], tuple]
+) -> dict[str, Any]:
     """The definitive survey for the field view: FIELD_POINTS of its stations (TD kept)
     with their ellipses, cached by the wellbore's program revision and the row versions
-    of the wellbore, its well and its site (an edit of any of them, or a new program,
-    recomputes it; an approved run never changes). A thousand of them take a few MB."""
+    of the wellbore, its well, its site and the program's runs (``runs``, of
+    :func:`_program_runs`; an edit of any of them through boretrace, or a new program,
+    recomputes it: ``db verify``'s checks run then). A thousand of them take a few MB."""
     well = bore.well
     key = (s.db_url, bore.id, bore.definitive_revision, bore.version_id, well.id,
-           well.version_id, site.id, site.version_id)  # fmt: skip
+           well.version_id, site.id, site.version_id,
+           runs.get((bore.id, bore.definitive_revision)))  # fmt: skip
 
     def make() -> dict[str, Any]:
         t = _compute_trajectory(session, bore, site)
@@ -230,11 +248,12 @@ def wells(s: Session, query: dict[str, Any], who: Who | None) -> dict[str, Any]:
     wells (``offset``, ``limit``) with their wellbores, runs (with status) and definitive
     programs, and the whole site's plan and 3-D figures: every definitive survey
     (decimated to FIELD_POINTS, merged into one trace beyond MERGED_ABOVE wellbores) with
-    its ellipses, each computed once per program revision (:func:`_trajectory`)."""
+    its ellipses, each computed once per program revision (:func:`_field_trajectory`)."""
     db = s.database()
     offset, limit = _paging(query)
     sites, notes = [], []
     with db.transaction("the wells") as session:
+        runs = _program_runs(session)
         all_sites = list(session.scalars(select(Site).order_by(Site.name)))
         names = [site.name for site in all_sites]
         chosen = query.get("site") if query.get("site") in names else (names or [None])[0]
@@ -254,9 +273,10 @@ def wells(s: Session, query: dict[str, Any], who: Who | None) -> dict[str, Any]:
                     if bore.definitive_revision is None:
                         continue
                     try:
-                        t = _field_trajectory(s, session, bore, site)
-                    except DbError as exc:
-                        notes.append(f"{bore.name}: {exc.args[0]}")
+                        t = _field_trajectory(s, session, bore, site, runs)
+                    except InputError as exc:  # fails verify, or its model refuses it
+                        note = said("wells.note", wellbore=bore.name, message=coded(exc.message))
+                        notes.append(note)
                         continue
                     p, c = _traces(bore.name, t, FIELD_ELLIPSES, None)
                     plan += p
@@ -281,7 +301,8 @@ def wells(s: Session, query: dict[str, Any], who: Who | None) -> dict[str, Any]:
             }
     return {
         "sites": sites,
-        "notes": notes,
+        "notes": [english(n) for n in notes],
+        "notes_said": notes,
         "user": who.view() if who else None,
         "database": _shown(db.url),
     }
@@ -297,15 +318,17 @@ def wellbore(s: Session, query: dict[str, Any], _: Who | None) -> dict[str, Any]
         site = bore.well.site
         t = _compute_trajectory(session, bore, site)
         plan, cube = _traces(bore.name, t, 12, "#1f3b57")
+        runs = _program_runs(session)
         for other in session.scalars(
             select(Wellbore).where(Wellbore.id != bore.id, Wellbore.definitive_revision.isnot(None))
         ):
             if other.well.site_id != site.id:
                 continue
             try:
-                p, c = _traces(other.name, _field_trajectory(s, session, other, site), 0, GRAY)
-            except DbError:
+                field_t = _field_trajectory(s, session, other, site, runs)
+            except InputError:  # fails verify, or its model refuses it: left out here
                 continue
+            p, c = _traces(other.name, field_t, 0, GRAY)
             plan += p
             cube += c
         return {

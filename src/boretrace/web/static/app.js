@@ -918,7 +918,7 @@ function figureIn(el, fig, title) {
 function showWells(d) {
   WELLS = d;
   $("wells-db").textContent = t("wells.database", { db: d.database });
-  $("wells-notes").innerHTML = d.notes.map((n) => `<li>${escapeHtml(n)}</li>`).join("");
+  $("wells-notes").innerHTML = (d.notes_said ?? d.notes).map((n) => `<li>${escapeHtml(tr(n))}</li>`).join("");
   const chosen = $("site-list").value;
   $("site-list").innerHTML = d.sites.map((s) => `<option>${escapeHtml(s.name)}</option>`).join("");
   if (chosen && d.sites.some((s) => s.name === chosen)) $("site-list").value = chosen;
