@@ -1075,9 +1075,10 @@ ALLOWED_LATIN = {
     "demo-job",
     "W1",
     # mathematical symbols: the paper's indices, the latitude, the specific force and the
-    # rate vectors (|f|, |w|), cos
+    # rate vectors (|f|, |w|), a multiple k of sigma, cos
     "i",
     "j",
+    "k",
     "L",
     "f",
     "w",
@@ -1172,7 +1173,8 @@ def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
             expect(page.locator("#verdict")).to_have_class("verdict good")
             words("device, heat plan, save")
             page.click("#arm")
-            expect(page.locator("#status")).to_contain_text("已完成", timeout=120_000)
+            expect(page.locator("#status")).to_contain_text("状态 已完成", timeout=120_000)
+            expect(page.locator("#status")).to_contain_text("测量已结束:请停止测量")
             words("the run")
             page.click("#disarm")
             expect(page.locator("#schedule-message")).to_contain_text("已停止")

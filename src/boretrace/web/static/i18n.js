@@ -433,7 +433,7 @@ const STRINGS = {
     "status.no_faults": "无",
     "status.rejected": "已退回",
     "status.submitted": "已提交",
-    "status.text": "状态 {state};已完成 {taken} 个测点;下次 {next};错过 {missed};损坏记录 {damaged}\n电池 {mv} mV;模块供电 {on} s;能量 {energy} J\n主控板 {board} ℃;钻孔 {hole} ℃\n故障:{faults}",
+    "status.text": "状态 {state};已测 {taken} 个测点;下次 {next};错过 {missed};损坏记录 {damaged}\n电池 {mv} mV;模块供电 {on} s;能量 {energy} J\n主控板 {board} ℃;钻孔 {hole} ℃\n故障:{faults}",
     "tab.calibration": "标定",
     "tab.device": "串口通信与参数设置",
     "tab.job": "作业",
