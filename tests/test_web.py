@@ -910,7 +910,7 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             expect(page.locator("#status")).to_contain_text("Disarm the tool, then download")
             expect(page.locator("#info")).not_to_contain_text("; armed")  # done, not armed
             next_time = page.locator("input[name=first_time]").input_value()
-            assert next_time > time.strftime("%Y-%m-%dT%H:%M", time.gmtime()), next_time
+            assert next_time > api.iso(server.session.pc_now()), next_time  # the demo's clock
             mark("arm and the run (simulated at 1500x)")
             page.screenshot(path=str(SHOTS / "device.png"), full_page=True)
 
