@@ -889,7 +889,8 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             expect(page.locator("#warnings")).to_contain_text("Save first")
             expect(page.locator("#arm")).to_be_disabled()
             expect(page.locator("#plan")).to_contain_text("measurements")
-            page.fill("#heat-limit", "290")  # the demo's flask keeps the module below this
+            # the demo's defaults pass: its tool's rating, the limit its run stays within
+            expect(page.locator("#heat-limit")).to_have_value("125")
             page.click("#heat-check")
             expect(page.locator("#heat-message")).to_contain_text("within the limit")
             expect(page.locator("#heat-plan")).to_contain_text("module: peak")
@@ -947,7 +948,7 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             (field / "WELLS.csv").write_text(
                 "well,survey,north_m,east_m,hole_diameter_m,model,parent,kickoff_md_m\n"
                 "W1,surveys/W1.csv,0,0,0.216,GYRO-NS,,\n"
-                "B,surveys/B.csv,0,40,0.216,GYRO-NS,,\n"
+                "B,surveys/B.csv,0,4,0.216,GYRO-NS,,\n"  # 4 m away: below the stop level
             )
             (field / "B.csv").write_text(
                 "md_m,inc_deg,azi_deg,azi_ref\n0,0,0,true_north\n3000,0,0,true_north\n"
@@ -969,6 +970,10 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             for fig in ("ladder", "cylinder", "spider"):
                 expect(page.locator(f"#fig-{fig} .main-svg").first).to_be_visible()
             expect(page.locator("#fig-ladder")).to_contain_text("SF 1.5")
+            banner = page.locator("#run-sf-banner")  # severity as it is: red, with a banner
+            expect(banner).to_have_class("banner stop")
+            expect(banner).to_contain_text("STOP: separation factor")
+            expect(banner).to_contain_text("against B is below the stop level 1")
             expect(page.locator("#fig-view3d .gl-container").first).to_be_attached()
             flagged = page.locator("#stations td.warn").first
             assert "near_vertical" in (flagged.get_attribute("title") or "")

@@ -514,6 +514,8 @@ def test_the_wells_tab_in_the_browser(team: UiServer) -> None:
             page.fill("#signin-password", PASSWORDS["bob"])
             page.click("#signin")
             expect(page.locator("#who")).to_contain_text("bob (reviewer)")
+            for control in ("#demo-switch", "#scan", "#arm", "#calibrate", "#process"):
+                expect(page.locator(control)).to_be_hidden()  # a reviewer's page has none
             page.click("button[data-page=wells]")
             expect(page.locator("#wells-list")).to_contain_text("OFF-B")
             row = page.locator("#wells-list tr[data-run='2']")

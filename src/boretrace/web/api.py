@@ -30,10 +30,11 @@ from ..job.download import clock_check, download_to_job
 from ..job.folder import CAL_FILE, RECORDS_FILE, copy_in, init_job, read_job, update_job
 from ..job.process import DEPTH_MODES, LEGS, process_job
 from ..job.records import export_records, read_records, record_columns
-from ..planning import borehole_along, check_plan, read_flask, well_profile
+from ..planning import DEFAULT_LIMIT_C, borehole_along, check_plan, read_flask, well_profile
 from ..sim.run import read_run
 from ..sim.well import read_well
 from ..uncertainty.model import builtin_models
+from .demo import LIMIT_C as DEMO_LIMIT_C
 from .forms import config_from_form, number, optional_number, text, upload
 from .paths import confined, safe_name
 from .plots import run_view
@@ -127,7 +128,8 @@ def info(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
 
 
 def defaults(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
-    """The forms' starting values: the demo's schedule, or a short continuous one; the
+    """The forms' starting values: the demo's schedule, or a short continuous one; the heat
+    plan's electronics limit (the demo tool's rating, or the command line's default); the
     processing choices."""
     now = s.pc_now()
     cfg = (
@@ -146,6 +148,7 @@ def defaults(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
         "warmup_s": cfg.warmup_s,
         "averaging_s": cfg.averaging_s,
         "battery_wh": 40.0,
+        "heat_limit_c": DEMO_LIMIT_C if s.demo is not None else DEFAULT_LIMIT_C,
         "pc_time": iso(now),
         "next_first_time": iso(math.ceil((now + 900) / 300) * 300),
         "models": builtin_models(),

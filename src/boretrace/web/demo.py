@@ -22,6 +22,9 @@ from ..sim.module import load_scenario
 
 SEED = 7
 RUN_SPEED = 1500.0  # virtual seconds per real second while the probe is in the hole
+LIMIT_C = 125.0
+"""The virtual tool's electronics rating (a high-temperature gyro's): its run peaks near
+91 degC in its flask, above the command line's default limit of 85 degC, within this."""
 FILES = ("six_position.csv", "rotation.csv", "depth_log.csv")
 """The demo's inputs a user uploads, as they would from the turntable and the winch."""
 

@@ -262,6 +262,9 @@ function cell(v) {
   return x === null ? String(v) : String(Number.isInteger(x) ? x : +x.toPrecision(7));
 }
 
+// A depth as the page shows it: to the centimetre, no float noise (2795.54, not 2795.539999999106).
+const metres = (v) => String(+Number(v).toFixed(2));
+
 function escapeHtml(s) {
   return String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;",
     '"': "&quot;", "'": "&#39;" })[c]);
@@ -515,6 +518,7 @@ async function loadDefaults() {
   for (const k of ["latitude", "longitude", "altitude", "first_time", "interval_s", "count",
     "warmup_s", "averaging_s", "battery_wh"]) f.elements[k].value = d[k];
   f.querySelector(`input[name=mode][value=${d.mode}]`).checked = true;
+  $("heat-limit").value = d.heat_limit_c;
   $("cal-lat").value = d.latitude;
   $("cal-height").value = d.altitude;
   const model = $("model").value;
@@ -942,7 +946,7 @@ function showWells(d) {
     for (const b of well.wellbores) {
       if (b.program) definitive.push(b.name);
       const prog = b.program ? t("wells.program", { rev: b.program.revision,
-        legs: b.program.legs.map((g) => t("wells.leg", { run: g.run, from: g.from_m, to: g.to_m })).join(", ") })
+        legs: b.program.legs.map((g) => t("wells.leg", { run: g.run, from: metres(g.from_m), to: metres(g.to_m) })).join(", ") })
         : t("wells.no_program");
       const parent = b.parent ? " · " + t("wells.sidetrack", { parent: b.parent, kickoff: b.kickoff_m }) : "";
       html += `<tr class="bore"><th colspan="${heads.length}">` +
@@ -1002,7 +1006,7 @@ function drawBore(d) {
   const [n, e, v] = d.sigma_td_nev_m.map((x) => x.toFixed(2));
   $("bore-info").textContent = t("wells.bore_info", { rev: d.program.revision, stations: d.stations,
     td: d.td_m.toFixed(1), n, e, v,
-    legs: d.program.legs.map((g) => t("wells.leg", { run: g.run, from: g.from_m, to: g.to_m }) + ` (${g.model})`).join(", ") });
+    legs: d.program.legs.map((g) => t("wells.leg", { run: g.run, from: metres(g.from_m), to: metres(g.to_m) }) + ` (${g.model})`).join(", ") });
   figureIn("fig-bore-plan", d.figures.plan, t("wells.fig_plan", { name: plotText(d.name) }));
   figureIn("fig-bore-view3d", d.figures.view3d, t("wells.fig_3d", { name: plotText(d.name) }));
 }
