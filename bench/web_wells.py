@@ -11,9 +11,10 @@ this computer (its access token as the browser's cookie). For each size (``--wel
 3. the peer, measured in the same run: the answer as the page built it before, every
    station of every wellbore and every wellbore its own trace, recomputed each time
    (``--no-peer`` skips it); printed as the ratio peer / warm;
-4. with ``--browser`` (Debian's chromium through Playwright): the Wells tab from a click
-   to its table and its field plan drawn (the goal: within 3 s at 300 wells), the page
-   loaded and plotly.js already parsed by an earlier tab.
+4. with ``--browser`` (Debian's chromium through Playwright, zh-CN): the page usable in
+   its language (the goal: within 2 s), and the Wells tab from a click to its table and
+   its field plan drawn (the goal: within 3 s at 300 wells), clicked at once (plotly.js
+   loaded on the way) and once the page has loaded plotly.js in its idle time.
 
 Each answer's size is printed too. Run by hand (a few minutes for 1 000 wells, most of it
 building the field): ``PYTHONPATH=src python bench/web_wells.py --wells 100,300,1000
@@ -93,25 +94,38 @@ def peer(srv: UiServer) -> tuple[float, int]:
         srv.session.trajectories = type(srv.session.trajectories)(4096)
 
 
-def browser_seconds(srv: UiServer) -> float:
-    """A fresh page: from the click on the Wells tab to its table and its field plan drawn
-    (plotly.js loaded and parsed on the way, as a user's first look at the tab)."""
+def browser_seconds(srv: UiServer) -> tuple[float, float, float]:
+    """Three times in seconds, each in a fresh page (Debian's chromium, zh-CN): from the
+    address to the page usable in its language (the tab labels in Chinese); from the
+    Wells tab's click, made at once, to its table and field plan drawn (plotly.js loaded
+    and parsed on the way); the same click once the page has loaded plotly.js in its idle
+    time (a user who looks at the page first)."""
     from playwright.sync_api import sync_playwright
 
+    drawn = (
+        "() => !!document.querySelector('#wells-list tr[data-run]') && "
+        "!!document.querySelector('#fig-field-plan .main-svg .scatterlayer path')"
+    )
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=["--no-sandbox"])
         try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
-            page.goto(srv.open_url)
-            page.wait_for_function("() => document.querySelector('#lang').value !== ''")
-            start = time.perf_counter()
-            page.click("button[data-page=wells]")
-            page.wait_for_function(
-                "() => !!document.querySelector('#wells-list tr[data-run]') && "
-                "!!document.querySelector('#fig-field-plan .main-svg .scatterlayer path')",
-                timeout=600_000,
-            )
-            return time.perf_counter() - start
+            out = []
+            for idle in (False, True):
+                page = browser.new_context(locale="zh-CN").new_page()
+                start = time.perf_counter()
+                page.goto(srv.open_url)
+                page.wait_for_function(
+                    "() => document.querySelector('button[data-page=wells]').textContent === '井'"
+                )
+                usable = time.perf_counter() - start
+                if idle:
+                    page.wait_for_function("() => !!window.Plotly", timeout=600_000)
+                start = time.perf_counter()
+                page.click("button[data-page=wells]")
+                page.wait_for_function(drawn, timeout=600_000)
+                out.append(time.perf_counter() - start)
+                page.context.close()
+            return usable, out[0], out[1]
         finally:
             browser.close()
 
@@ -144,6 +158,12 @@ def main() -> None:
                 thread.join(timeout=10)
                 srv.session.close()
             rows.append((n, built, cold, cold_bytes, warm, warm_bytes, before, tab))
+            shown = (
+                f"; page usable in 简体中文 {tab[0]:.2f} s, Wells tab in chromium {tab[1]:.2f} s "
+                f"at once, {tab[2]:.2f} s with plotly.js loaded"
+                if tab is not None
+                else ""
+            )
             ratio = f"{before[0] / warm:.0f}x" if before[0] else "-"
             print(
                 f"{n:5d} wells x {args.stations} stations (built in {built:.0f} s): "
@@ -151,15 +171,17 @@ def main() -> None:
                 f"warm {warm:.3f} s ({warm_bytes / 1e6:.2f} MB); earlier page "
                 + (f"{before[0]:.2f} s ({before[1] / 1e6:.1f} MB), {ratio} the warm answer"
                    if before[0] else "not measured")
-                + (f"; Wells tab in chromium {tab:.2f} s" if tab is not None else ""),
+                + shown,
                 flush=True,
             )  # fmt: skip
     goal = [r for r in rows if r[0] >= 1000]
     if goal:
         print(f"goal: GET /api/wells under 1 s at 1000 wells: warm {goal[0][4]:.3f} s")
-    shown = [r for r in rows if r[0] == 300 and r[7] is not None]
-    if shown:
-        print(f"goal: the Wells tab within 3 s at 300 wells: {shown[0][7]:.2f} s")
+    tabs = [r for r in rows if r[0] == 300 and r[7] is not None]
+    if tabs:
+        at_once, loaded = tabs[0][7][1], tabs[0][7][2]
+        print(f"goal: the Wells tab within 3 s at 300 wells: {at_once:.2f} s at once, "
+              f"{loaded:.2f} s with plotly.js loaded")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -35,8 +35,9 @@ def number(
 
 
 def optional_number(form: dict[str, Any], key: str, lo: float, hi: float) -> float | None:
-    """A number within ``lo`` … ``hi``, or None where the field is blank."""
-    if str(form.get(key) or "").strip() == "":
+    """A number within ``lo`` … ``hi``, or None where the field is blank (0 is a number)."""
+    value = form.get(key)
+    if value is None or str(value).strip() == "":
         return None
     return number(form, key, lo=lo, hi=hi)
 

@@ -1,7 +1,8 @@
 """The Wells tab (docs/ui.md): the field's wells from the survey database (docs/database.md)
 in plan and 3-D with their error ellipses, each wellbore's runs with their status and its
-definitive program, the approval workflow with the signed-in user, the clearance of a
-wellbore against the field (a task), and adding the open job's run to the database.
+definitive program, the approval workflow with the signed-in user, survey programs made
+and changed (a reviewer's, as ``db program``), the clearance of a wellbore against the
+field (a task), and adding the open job's run to the database.
 
 Handlers take the session, the query or body, and who is signed in (web/auth.py); each
 POST's permission is in :data:`POST`. Everything goes through the ``boretrace db``
@@ -19,21 +20,22 @@ from typing import Any
 
 import numpy as np
 from sqlalchemy import select
+from sqlalchemy.orm import selectinload
 
 from ..clearance.scan import Rule
 from ..db import workflow
 from ..db.errors import DbError
 from ..db.offsets import db_clearance
-from ..db.program import definitive, program_of
+from ..db.program import LegSpec, definitive, program_of, set_program
 from ..db.runs import Placement, add_job_run, find_wellbore
-from ..db.schema import Program, ProgramLeg, Run, Site, Wellbore
+from ..db.schema import Program, ProgramLeg, Run, Site, Well, Wellbore
 from ..errors import InputError
 from ..plot.figures import ellipse_points, every_nth
 from ..trajectory.compute import SURFACE, first_station_offset
 from ..trajectory.interpolate import arcs
 from ..uncertainty.ellipse import horizontal_ellipse
 from .auth import Who
-from .forms import text
+from .forms import optional_number, text
 from .paths import safe_name
 from .plots import _layout, clearance_figures
 from .said import PageError, coded, english, said, told
@@ -42,10 +44,14 @@ from .tasks import Task
 
 CONFIDENCE = 0.95
 GRAY = "rgba(120,120,120,0.7)"
-FIELD_POINTS = 80
-"""Points of each wellbore's path in the field view (its stations decimated, TD kept): the
-figure of a thousand wells stays a few MB; Show draws one wellbore at every station."""
-FIELD_ELLIPSES = 6
+FIELD_POINTS = 60
+"""Points of each wellbore's path in the field view (its stations decimated, TD kept),
+with FIELD_ELLIPSES ellipses of FIELD_RING points, rounded to FIELD_DIGITS decimals of a
+metre: the figure of a thousand wells stays a few MB; Show draws one wellbore at every
+station with its full ellipses."""
+FIELD_ELLIPSES = 3
+FIELD_RING = 25
+FIELD_DIGITS = 1
 MERGED_ABOVE = 30
 """Wellbores beyond which the field view draws all paths as one trace (names on hover)
 and all ellipses as another: plotly draws two traces where it would crawl through a
@@ -75,8 +81,9 @@ def _run_view(r: Run) -> dict[str, Any]:
     }
 
 
-def _program_view(session, bore: Wellbore) -> dict[str, Any] | None:
-    program = program_of(session, bore)
+def _program_view(session, bore: Wellbore, program: Program | None = None) -> dict[str, Any] | None:
+    """The definitive program of ``bore`` (``program``, where the caller loaded it)."""
+    program = program if program is not None else program_of(session, bore)
     if program is None:
         return None
     return {
@@ -104,18 +111,22 @@ def _program_runs(session) -> dict[tuple[int, int], tuple]:
     return {k: tuple(sorted(v)) for k, v in out.items()}
 
 
+def _survey_key(s: Session, bore: Wellbore, runs: dict[tuple[int, int], tuple]) -> tuple:
+    """What a wellbore's definitive survey depends on: its program revision and the row
+    versions of the wellbore, its well, its site and the program's runs (``runs``, of
+    :func:`_program_runs`). An edit of any of them through boretrace, or a new program,
+    gives a new key, and the survey is computed (and ``db verify``'s checks run) again."""
+    well, site = bore.well, bore.well.site
+    return (s.db_url, bore.id, bore.definitive_revision, bore.version_id, well.id,
+            well.version_id, site.id, site.version_id,
+            runs.get((bore.id, bore.definitive_revision)))  # fmt: skip
+
+
 def _field_trajectory(
     s: Session, session, bore: Wellbore, site: Site, runs: dict[tuple[int, int], tuple]
 ) -> dict[str, Any]:
     """The definitive survey for the field view: FIELD_POINTS of its stations (TD kept)
-    with their ellipses, cached by the wellbore's program revision and the row versions
-    of the wellbore, its well, its site and the program's runs (``runs``, of
-    :func:`_program_runs`; an edit of any of them through boretrace, or a new program,
-    recomputes it: ``db verify``'s checks run then). A thousand of them take a few MB."""
-    well = bore.well
-    key = (s.db_url, bore.id, bore.definitive_revision, bore.version_id, well.id,
-           well.version_id, site.id, site.version_id,
-           runs.get((bore.id, bore.definitive_revision)))  # fmt: skip
+    with their ellipses, kept by :func:`_survey_key`. A thousand of them take a few MB."""
 
     def make() -> dict[str, Any]:
         t = _compute_trajectory(session, bore, site)
@@ -125,7 +136,7 @@ def _field_trajectory(
             "sigma_td_m": t["sigma_td_m"],
         }
 
-    return s.trajectories.get_or_make(key, make)
+    return s.trajectories.get_or_make(("survey", *_survey_key(s, bore, runs)), make)
 
 
 def _compute_trajectory(session, bore: Wellbore, site: Site) -> dict[str, Any]:
@@ -147,28 +158,35 @@ def _compute_trajectory(session, bore: Wellbore, site: Site) -> dict[str, Any]:
     }
 
 
-def _traces(name: str, t: dict[str, Any], most: int, colour: str | None) -> tuple[list, list]:
-    """Plan and 3-D traces of one wellbore: its path and ``most`` ellipses."""
+def _traces(
+    name: str, t: dict[str, Any], most: int, colour: str | None, ring: int = 73,
+    digits: int | None = None,
+) -> tuple[list, list]:  # fmt: skip
+    """Plan and 3-D traces of one wellbore: its path and ``most`` ellipses of ``ring``
+    points, coordinates rounded to ``digits`` decimals (None: as computed)."""
+
+    def out(x: Any) -> list:
+        return (np.round(x, digits) if digits is not None else np.asarray(x)).tolist()
+
     line = {"width": 3} | ({"color": colour} if colour else {})
     east, north, up = t["east"], t["north"], -t["tvd"]
-    plan = [{"x": east.tolist(), "y": north.tolist(), "mode": "lines", "name": name,
-             "line": line}]  # fmt: skip
-    cube = [{"type": "scatter3d", "x": east.tolist(), "y": north.tolist(),
-             "z": up.tolist(), "mode": "lines", "name": name, "line": line}]  # fmt: skip
+    plan = [{"x": out(east), "y": out(north), "mode": "lines", "name": name, "line": line}]
+    cube = [{"type": "scatter3d", "x": out(east), "y": out(north), "z": out(up),
+             "mode": "lines", "name": name, "line": line}]  # fmt: skip
     if most:
         e = t["ellipses"]
         for k in every_nth(len(t["md"]), None, most):
             ex, ny = ellipse_points(
                 t["east"][k], t["north"][k], e["semi_major_m"][k], e["semi_minor_m"][k],
-                e["major_azi_deg"][k],
+                e["major_azi_deg"][k], ring,
             )  # fmt: skip
             label = said("legend.bore_ellipse", name=name, confidence=f"{CONFIDENCE:.0%}",
                          md=f"{t['md'][k]:.0f}")  # fmt: skip
             style = {"mode": "lines", "name": english(label), "said": label, "showlegend": False,
                      "line": {"color": GRAY, "width": 1}}  # fmt: skip
-            plan.append({"x": ex.tolist(), "y": ny.tolist(), **style})
-            z = np.full(ex.shape, -t["tvd"][k]).tolist()
-            cube.append({"type": "scatter3d", "x": ex.tolist(), "y": ny.tolist(), "z": z, **style})
+            plan.append({"x": out(ex), "y": out(ny), **style})
+            z = np.full(ex.shape, up[k])
+            cube.append({"type": "scatter3d", "x": out(ex), "y": out(ny), "z": out(z), **style})
     return plan, cube
 
 
@@ -220,14 +238,57 @@ def _figures(plan: list, cube: list, title: str) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def _bore_view(session, bore: Wellbore) -> dict[str, Any]:
+def _site_figures(
+    s: Session, session, site: Site, field_wells: list, runs: dict[tuple[int, int], tuple]
+) -> tuple[dict[str, Any], list]:
+    """The site's plan and 3-D figures (every definitive survey, decimated, merged into
+    one trace beyond MERGED_ABOVE wellbores) and the notes of the wellbores left out
+    (failing verify or refused by their model), made once for the same surveys
+    (:func:`_survey_key` of each) and kept."""
+    bores = [b for w in field_wells for b in w.wellbores if b.definitive_revision is not None]
+    key = ("site", site.id, site.name, MERGED_ABOVE, tuple(_survey_key(s, b, runs) for b in bores))
+
+    def make() -> tuple[dict[str, Any], list]:
+        plan: list = []
+        cube: list = []
+        notes = []
+        for bore in bores:
+            try:
+                t = _field_trajectory(s, session, bore, site, runs)
+            except InputError as exc:  # fails verify, or its model refuses it
+                notes.append(said("wells.note", wellbore=bore.name, message=coded(exc.message)))
+                continue
+            p, c = _traces(bore.name, t, FIELD_ELLIPSES, None, FIELD_RING, FIELD_DIGITS)
+            plan += p
+            cube += c
+        if len(plan) - sum(1 for t in plan if t.get("showlegend") is False) > MERGED_ABOVE:
+            plan, cube = _merged(plan, cube)
+        return (_figures(plan, cube, site.name) if plan else {}), notes
+
+    return s.trajectories.get_or_make(key, make)
+
+
+def _page_programs(session, bores: list[Wellbore]) -> dict[int, Program]:
+    """The definitive programs of ``bores`` with their legs and runs, in three queries."""
+    ids = [b.id for b in bores if b.definitive_revision is not None]
+    rows = session.scalars(
+        select(Program)
+        .where(Program.wellbore_id.in_(ids))
+        .options(selectinload(Program.legs).selectinload(ProgramLeg.run))
+    )
+    revision = {b.id: b.definitive_revision for b in bores}
+    return {p.wellbore_id: p for p in rows if revision.get(p.wellbore_id) == p.revision}
+
+
+def _bore_view(session, bore: Wellbore, programs: dict[int, Program]) -> dict[str, Any]:
+    """A wellbore of the page: its runs and its definitive program (of ``programs``)."""
     return {
         "name": bore.name,
         "parent": bore.parent.name if bore.parent else None,
         "kickoff_m": bore.kickoff_md_m,
         "hole_m": bore.hole_diameter_m,
         "runs": [_run_view(r) for r in bore.runs],
-        "program": _program_view(session, bore),
+        "program": _program_view(session, bore, programs.get(bore.id)),
     }
 
 
@@ -254,7 +315,8 @@ def wells(s: Session, query: dict[str, Any], who: Who | None) -> dict[str, Any]:
     sites, notes = [], []
     with db.transaction("the wells") as session:
         runs = _program_runs(session)
-        all_sites = list(session.scalars(select(Site).order_by(Site.name)))
+        field = selectinload(Site.wells).selectinload(Well.wellbores)
+        all_sites = list(session.scalars(select(Site).order_by(Site.name).options(field)))
         names = [site.name for site in all_sites]
         chosen = query.get("site") if query.get("site") in names else (names or [None])[0]
         for site in all_sites:
@@ -265,39 +327,30 @@ def wells(s: Session, query: dict[str, Any], who: Who | None) -> dict[str, Any]:
             sites.append(out)
             if site.name != chosen:
                 continue
-            plan: list = []
-            cube: list = []
-            field_wells = sorted(site.wells, key=lambda w: w.name)
-            for well in field_wells:
-                for bore in well.wellbores:
-                    if bore.definitive_revision is None:
-                        continue
-                    try:
-                        t = _field_trajectory(s, session, bore, site, runs)
-                    except InputError as exc:  # fails verify, or its model refuses it
-                        note = said("wells.note", wellbore=bore.name, message=coded(exc.message))
-                        notes.append(note)
-                        continue
-                    p, c = _traces(bore.name, t, FIELD_ELLIPSES, None)
-                    plan += p
-                    cube += c
-            bores = sum(1 for t in plan if t.get("showlegend") is not False)
-            if bores > MERGED_ABOVE:
-                plan, cube = _merged(plan, cube)
+            field_wells = list(site.wells)  # by name (the relationship's order)
+            figures, failed = _site_figures(s, session, site, field_wells, runs)
+            notes += failed
             page = field_wells[offset : offset + limit]
+            page_bores = [b for w in page for b in w.wellbores]
+            programs = _page_programs(session, page_bores)
+            session.scalars(  # the page's runs in one query
+                select(Wellbore)
+                .where(Wellbore.id.in_([b.id for b in page_bores]))
+                .options(selectinload(Wellbore.runs))
+            ).all()
             out |= {
                 "wells": [
                     {
                         "name": w.name,
                         "slot": [w.slot_north_m, w.slot_east_m],
-                        "wellbores": [_bore_view(session, b) for b in w.wellbores],
+                        "wellbores": [_bore_view(session, b, programs) for b in w.wellbores],
                     }
                     for w in page
                 ],
                 "total_wells": len(field_wells),
                 "offset": offset,
                 "limit": limit,
-                "figures": _figures(plan, cube, site.name) if plan else {},
+                "figures": figures,
             }
     return {
         "sites": sites,
@@ -376,6 +429,46 @@ def _step(action: str) -> Callable[[Session, dict[str, Any], Who], dict[str, Any
 
     handler.__doc__ = f"{action.capitalize()} a run as the signed-in user (db.workflow)."
     return handler
+
+
+MAX_LEGS = 20
+MAX_MD_M = 20_000.0
+TIE_ON = (("tie_md_m", 0.0, MAX_MD_M), ("tie_inc_deg", 0.0, 180.0), ("tie_azi_deg", 0.0, 360.0))
+
+
+def _leg_spec(leg: Any) -> LegSpec:
+    """One leg of the page's program form: a run, its MD range (blank: db program's
+    defaults) and its tie-on (all three or none)."""
+    if not isinstance(leg, dict):
+        raise PageError("program.legs", field="legs", n=MAX_LEGS)
+    run = _run_ref(leg)
+    lo = optional_number(leg, "from_m", lo=0.0, hi=MAX_MD_M)
+    hi = optional_number(leg, "to_m", lo=0.0, hi=MAX_MD_M)
+    tie = [optional_number(leg, key, lo=a, hi=b) for key, a, b in TIE_ON]
+    if any(x is None for x in tie) and any(x is not None for x in tie):
+        raise PageError("program.tie_on", field="tie_md_m")
+    md, inc, azi = tie
+    return LegSpec(run, lo, hi, None if md is None else (md, inc, azi))
+
+
+def set_survey_program(s: Session, body: dict[str, Any], who: Who) -> dict[str, Any]:
+    """Make a new revision of a wellbore's survey program, its definitive survey, by the
+    rules and the code of ``db program`` (db.program.set_program): ``legs`` in order from
+    the top, each an approved run with its MD range and, optionally, the tie-on sheet's
+    MD, inclination and azimuth to check."""
+    name = text(body, "wellbore")
+    legs = body.get("legs")
+    if not isinstance(legs, list) or not 1 <= len(legs) <= MAX_LEGS:
+        raise PageError("program.legs", field="legs", n=MAX_LEGS)
+    specs = []
+    for k, leg in enumerate(legs, 1):
+        try:
+            specs.append(_leg_spec(leg))
+        except PageError as exc:
+            raise PageError("program.in_leg", field=exc.field, leg=k, message=exc.said) from None
+    revision = set_program(s.database(), name, specs, who.user, _comment(body))
+    done = told("program.set", wellbore=name, revision=revision, n=len(specs))
+    return done | {"revision": revision}
 
 
 def add_run(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
@@ -503,6 +596,7 @@ POST: dict[str, tuple[str | None, PostHandler]] = {
     "/api/run/approve": ("review", _plain(_step("approve"))),
     "/api/run/reject": ("review", _plain(_step("reject"))),
     "/api/db/add-run": ("survey", _plain(add_run)),
+    "/api/db/program": ("review", _plain(set_survey_program)),
     "/api/db/clearance": (None, _plain(clearance)),
     "/api/users/add": ("admin", _plain(add_user)),
 }

@@ -976,6 +976,7 @@ function showWells(d) {
       () => act(b, $("wells-message"), "/api/run/" + action,
         { run: Number(b.dataset.run), comment: $("wells-comment").value }, loadWells)));
   }
+  showProgramForm(site);
   const ref = $("clearance-ref").value;
   $("clearance-ref").innerHTML = definitive.map((n) => `<option>${escapeHtml(n)}</option>`).join("");
   if (definitive.includes(ref)) $("clearance-ref").value = ref;
@@ -988,6 +989,56 @@ function showWells(d) {
     clearPlot("fig-field-view3d");
   }
 }
+
+// ---- survey programs (a reviewer's), made and changed here by db program's rules ----
+
+let PROGRAM_BORES = {};
+const LEG_FIELDS = ["from_m", "to_m", "tie_md_m", "tie_inc_deg", "tie_azi_deg"];
+
+function showProgramForm(site) {
+  PROGRAM_BORES = {};
+  for (const well of site.wells) for (const b of well.wellbores) PROGRAM_BORES[b.name] = b;
+  const chosen = $("prog-bore").value;
+  $("prog-bore").innerHTML = Object.keys(PROGRAM_BORES).map((n) => `<option>${escapeHtml(n)}</option>`).join("");
+  if (chosen in PROGRAM_BORES) $("prog-bore").value = chosen;
+  drawProgramLegs(null);
+}
+
+// The legs as the form holds them, or (null) the wellbore's current program, or one blank leg.
+function drawProgramLegs(legs) {
+  const bore = PROGRAM_BORES[$("prog-bore").value];
+  const runs = bore ? bore.runs.filter((r) => r.status === "approved") : [];
+  const shown = legs ?? (bore && bore.program ? bore.program.legs.map((g) =>
+    ({ run: g.run, from_m: metres(g.from_m), to_m: metres(g.to_m) })) : [{}]);
+  const heads = ["prog.run", ...LEG_FIELDS.map((k) => "field." + k), ""];
+  const row = (leg) => `<tr><td><select data-key="run">${runs.map((r) =>
+    `<option value="${r.id}"${String(leg.run) === String(r.id) ? " selected" : ""}>${escapeHtml(
+      t("prog.run_option", { run: r.id, from: metres(r.md_top_m), to: metres(r.md_bottom_m) }))}</option>`).join("")}</select></td>` +
+    LEG_FIELDS.map((k) => `<td><input data-key="${k}" size="7" maxlength="16" value="${escapeHtml(leg[k] ?? "")}"></td>`).join("") +
+    `<td><button class="prog-remove">${escapeHtml(t("prog.remove"))}</button></td></tr>`;
+  $("prog-legs").innerHTML = "<tr>" + heads.map((h) => `<th>${h ? escapeHtml(t(h)) : ""}</th>`).join("") + "</tr>" +
+    shown.map(row).join("");
+  $("prog-legs").querySelectorAll("button.prog-remove").forEach((b, k) => b.addEventListener("click", () => {
+    const kept = programLegs();
+    kept.splice(k, 1);
+    drawProgramLegs(kept.length ? kept : [{}]);
+  }));
+  const none = bore && !runs.length;
+  $("prog-save").disabled = !bore || none;
+  $("prog-add").disabled = !bore || none;
+  if (none) say($("prog-message"), t("prog.no_runs", { bore: bore.name }));
+}
+
+function programLegs() {
+  return [...$("prog-legs").querySelectorAll("tr")].slice(1).map((tr) =>
+    Object.fromEntries([...tr.querySelectorAll("[data-key]")].map((el) => [el.dataset.key, el.value])));
+}
+
+$("prog-bore").addEventListener("change", () => { unsay($("prog-message")); drawProgramLegs(null); });
+$("prog-add").addEventListener("click", () => drawProgramLegs([...programLegs(), {}]));
+$("prog-save").addEventListener("click", () => act($("prog-save"), $("prog-message"), "/api/db/program",
+  { wellbore: $("prog-bore").value, legs: programLegs(), comment: $("prog-comment").value }, loadWells));
+REDRAW.program = () => { if ($("prog-bore").value) drawProgramLegs(programLegs()); };
 
 let BORE = null;
 let CLEARANCE = null;
@@ -1063,6 +1114,7 @@ $("add-user").addEventListener("click", () => act($("add-user"), $("users-messag
   showWho();
   document.querySelectorAll(".survey-only").forEach((el) => { el.hidden = !MAY.survey; });
   document.querySelectorAll(".admin-only").forEach((el) => { el.hidden = ROLE !== "admin"; });
+  document.querySelectorAll(".review-only").forEach((el) => { el.hidden = !MAY.review; });
   if (SIGNIN) {
     document.querySelector("nav").hidden = true;
     document.querySelector(".demo").hidden = true;
@@ -1081,4 +1133,8 @@ $("add-user").addEventListener("click", () => act($("add-user"), $("users-messag
   if (s.job) await refreshJobs().then(restoreJob);
   updateButtons();
   if (s.link && s.link.status && ["armed", "measuring"].includes(s.link.status.state)) pollStatus();
+  // The page is usable: plotly.js (5 MB) is loaded in the browser's idle time, so the first
+  // plot a user asks for is drawn at once; a plot asked for earlier loads it itself.
+  const idle = window.requestIdleCallback || ((f) => setTimeout(f, 1000));
+  idle(() => plotly().catch(() => {}), { timeout: 5000 });
 })();
