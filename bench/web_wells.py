@@ -82,15 +82,23 @@ def get(srv: UiServer, path: str) -> tuple[float, int]:
     return seconds, len(body)
 
 
+EARLIER = {"FIELD_POINTS": 10**9, "MERGED_ABOVE": 10**9, "FIELD_ELLIPSES": 6,
+           "FIELD_RING": 73, "FIELD_DIGITS": None}  # fmt: skip
+"""The earlier page's field view: every station, one trace per wellbore, six 73-point
+ellipses each, coordinates as computed."""
+
+
 def peer(srv: UiServer) -> tuple[float, int]:
-    """The earlier page's answer: every station, one trace per wellbore, nothing kept."""
-    saved = wells.FIELD_POINTS, wells.MERGED_ABOVE
-    wells.FIELD_POINTS, wells.MERGED_ABOVE = 10**9, 10**9
+    """The earlier page's answer (:data:`EARLIER`), nothing kept."""
+    saved = {name: getattr(wells, name) for name in EARLIER}
+    for name, value in EARLIER.items():
+        setattr(wells, name, value)
     try:
         srv.session.trajectories = type(srv.session.trajectories)(4096)
         return get(srv, "/api/wells")
     finally:
-        wells.FIELD_POINTS, wells.MERGED_ABOVE = saved
+        for name, value in saved.items():
+            setattr(wells, name, value)
         srv.session.trajectories = type(srv.session.trajectories)(4096)
 
 

@@ -1013,10 +1013,9 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
                 page.screenshot(path=str(SHOTS / f"{name}-zh.png"), full_page=True)
             page.select_option("#lang", "en")
 
-            page.set_viewport_size({"width": 390, "height": 844})  # a narrow window
+            too_wide = _fits_a_phone(page)  # the driller's phone, every tab
+            assert too_wide == [], "\n".join(too_wide)
             page.click("button[data-page=device]")
-            wide = page.evaluate("document.scrollingElement.scrollWidth - window.innerWidth")
-            assert wide <= 1, f"the page is {wide} px wider than a narrow window"
             page.screenshot(path=str(SHOTS / "device-narrow.png"), full_page=True)
             assert problems == [], problems
             print("\nstep timings of the demo workflow in the browser:")
@@ -1026,6 +1025,34 @@ def test_whole_workflow_in_the_browser(server: UiServer, monkeypatch) -> None:
             browser.close()
     runs = list((server.session.jobs_dir / "demo-job" / "runs").glob("*/report/index.html"))
     assert len(runs) == 1  # the double click processed once
+
+
+PHONE = {"width": 390, "height": 844}
+"""The driller's phone: 390 CSS px wide."""
+
+
+def _fits_a_phone(page, tabs=("calibration", "job", "device", "read", "usage")) -> list[str]:
+    """The page at PHONE size, tab by tab: what is wider than the screen (the page itself,
+    or a control or text whose right edge is past it; wide tables scroll in their box)."""
+    page.set_viewport_size(PHONE)
+    problems = []
+    for name in tabs:
+        page.click(f"button[data-page={name}]")
+        page.wait_for_timeout(300)  # the figures follow the new width
+        wide = page.evaluate("document.scrollingElement.scrollWidth - window.innerWidth")
+        if wide > 1:
+            problems.append(f"{name}: the page is {wide} px wider than the phone")
+        past = page.evaluate(
+            """() => [...document.querySelectorAll(
+                 '.page.active button, .page.active input, .page.active select, '
+                 + '.page.active label, .page.active p, .page.active h2, header button')]
+               .filter((el) => el.offsetParent !== null && !el.closest('.scroll, .wide'))
+               .filter((el) => el.getBoundingClientRect().right > window.innerWidth + 1)
+               .map((el) => el.id || `${el.tagName.toLowerCase()} "${el.textContent.trim()
+                 .slice(0, 30)}" in #${(el.parentElement.closest('[id]') || {}).id}`)"""
+        )
+        problems += [f"{name}: {what!r} reaches past the screen" for what in past]
+    return problems
 
 
 ALLOWED_LATIN = {
@@ -1205,6 +1232,10 @@ def test_the_demo_job_in_chinese(server: UiServer, monkeypatch) -> None:
             for name in ("calibration", "job", "device", "read", "usage"):
                 page.click(f"button[data-page={name}]")
                 page.screenshot(path=str(SHOTS / f"{name}-zh.png"), full_page=True)
+            too_wide = _fits_a_phone(page)  # the driller's phone, in Chinese
+            assert too_wide == [], "\n".join(too_wide)
+            page.click("button[data-page=job]")
+            page.screenshot(path=str(SHOTS / "job-phone-zh.png"), full_page=True)
             assert problems == [], problems
         finally:
             browser.close()

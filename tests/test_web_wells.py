@@ -17,7 +17,15 @@ from pathlib import Path
 
 import pytest
 from db_jobs import WELL
-from test_web import CHROMIUM, SHOTS, _browser, _watch, serial_ports, simulated_tool
+from test_web import (
+    CHROMIUM,
+    SHOTS,
+    _browser,
+    _fits_a_phone,
+    _watch,
+    serial_ports,
+    simulated_tool,
+)
 
 from boretrace.db import workflow
 from boretrace.db.engine import open_database
@@ -250,6 +258,44 @@ def test_approval_by_another_user_and_refused_for_the_submitter(team: UiServer) 
     assert d["message"] == "run 2 approved by bob"
     code, d = cid.request("/api/run/submit", {"run": 2})
     assert code == 400 and "only a draft or rejected run is submitted" in d["error"]
+
+
+def test_a_reviewer_makes_and_changes_a_program_on_the_page(team: UiServer, field_db) -> None:
+    """POST /api/db/program is db program: a reviewer's new revision becomes the definitive
+    survey, the same checks refuse what the command line refuses, each naming its leg and
+    field; a surveyor may not."""
+    ann, bob = Client(team), Client(team)
+    assert ann.sign_in("ann")[0] == 200 and bob.sign_in("bob")[0] == 200
+    legs = [{"run": "1", "from_m": "", "to_m": ""}]
+    code, d = ann.request("/api/db/program", {"wellbore": WELL, "legs": legs})
+    assert code == 403 and "needs a reviewer or an admin" in d["error"]
+    code, d = bob.request("/api/db/program", {"wellbore": WELL, "legs": [{"run": "2"}]})
+    assert code == 400 and "a program uses approved runs only" in d["error"], d
+    bad = [{"run": "1", "from_m": "x"}]
+    code, d = bob.request("/api/db/program", {"wellbore": WELL, "legs": bad})
+    assert code == 400 and d["error"].startswith("From (m): leg 1: expected a number"), d
+    half = [{"run": "1", "tie_md_m": 0, "tie_inc_deg": ""}]
+    code, d = bob.request("/api/db/program", {"wellbore": WELL, "legs": half})
+    assert code == 400 and "leg 1: a tie-on needs its MD, inclination and azimuth" in d["error"]
+    assert bob.request("/api/db/program", {"wellbore": WELL, "legs": []})[0] == 400
+    tie = [{"run": "1", "from_m": 0, "to_m": "", "tie_md_m": 0, "tie_inc_deg": 0,
+            "tie_azi_deg": 0}]  # fmt: skip
+    code, d = bob.request("/api/db/program", {"wellbore": WELL, "legs": tie, "comment": "re-cut"})
+    assert code == 200, d
+    assert d["message"] == f"{WELL}: program revision 2 is the definitive survey (1 legs)"
+    (site,) = bob.request("/api/wells")[1]["sites"]
+    bores = {b["name"]: b for w in site["wells"] for b in w["wellbores"]}
+    assert bores[WELL]["program"]["revision"] == 2 and bores[WELL]["program"]["by"] == "bob"
+    db = open_database(field_db)  # the command line sees the page's revision
+    try:
+        with db.transaction() as session:
+            from boretrace.db.program import program_of
+            from boretrace.db.runs import find_wellbore
+
+            program = program_of(session, find_wellbore(session, WELL))
+            assert program.revision == 2 and program.comment == "re-cut"
+    finally:
+        db.close()
 
 
 def test_the_submitter_cannot_approve_their_own_run(local: UiServer, field_db) -> None:
@@ -525,6 +571,19 @@ def test_the_wells_tab_in_the_browser(team: UiServer) -> None:
             row.locator("button.approve").click()
             expect(page.locator("#wells-message")).to_have_text("run 2 approved by bob")
             expect(row).to_contain_text("approved")
+            # a new program on the page: the current one is the form's start
+            page.select_option("#prog-bore", WELL)
+            leg = page.locator("#prog-legs select[data-key=run]")
+            expect(leg).to_have_value("1")
+            leg.select_option("2")
+            page.click("#prog-save")  # the old range, past run 2's last station: db program's check
+            expect(page.locator("#prog-message")).to_contain_text("above the leg's end 800 m")
+            page.fill("#prog-legs input[data-key=to_m]", "")  # to run 2's last station
+            page.click("#prog-save")
+            expect(page.locator("#prog-message")).to_have_text(
+                f"{WELL}: program revision 2 is the definitive survey (1 legs)"
+            )
+            expect(page.locator("#wells-list")).to_contain_text("program revision 2 (run 2 ")
             page.click(f"#wells-list button.show-bore[data-bore='{WELL}']")
             expect(page.locator("#bore-title")).to_contain_text(WELL)
             expect(page.locator("#fig-bore-plan .main-svg").first).to_be_visible()
@@ -539,6 +598,10 @@ def test_the_wells_tab_in_the_browser(team: UiServer) -> None:
             expect(page.locator("#bore-info")).to_contain_text("最终测斜")
             expect(page.locator("#fig-db-ladder .gtitle")).to_have_text("分离系数")
             page.screenshot(path=str(SHOTS / "wells-zh.png"), full_page=True)
+            too_wide = _fits_a_phone(page, ("wells",))  # the Wells tab on a phone, in Chinese
+            assert too_wide == [], "\n".join(too_wide)
+            page.screenshot(path=str(SHOTS / "wells-phone-zh.png"), full_page=True)
+            page.set_viewport_size({"width": 1280, "height": 900})
             page.select_option("#lang", "en")
             page.click("#signout")
             expect(page.locator("#signin-card")).to_be_visible()

@@ -329,15 +329,16 @@ async function refreshState() {
   return s;
 }
 
+// A tab shown: its figures take the width they have now (drawn while the tab was hidden,
+// or before the window changed, they keep the old one; a phone turned is one such case).
 function openTab(name) {
   document.querySelectorAll(".tab").forEach((x) => x.classList.toggle("active", x.dataset.page === name));
   document.querySelectorAll(".page").forEach((p) => p.classList.toggle("active", p.id === "page-" + name));
+  if (window.Plotly) $("page-" + name).querySelectorAll(".js-plotly-plot").forEach((el) => window.Plotly.Plots.resize(el));
 }
 
 document.querySelectorAll(".tab").forEach((b) => b.addEventListener("click", () => {
-  document.querySelectorAll(".tab").forEach((x) => x.classList.toggle("active", x === b));
-  document.querySelectorAll(".page").forEach((p) =>
-    p.classList.toggle("active", p.id === "page-" + b.dataset.page));
+  openTab(b.dataset.page);
   if (b.dataset.page === "job") refreshJobs();
   if (b.dataset.page === "wells") loadWells();
   if (b.dataset.page === "users") loadUsers();
@@ -982,8 +983,11 @@ function showWells(d) {
   if (definitive.includes(ref)) $("clearance-ref").value = ref;
   $("clearance-run").disabled = definitive.length < 2;
   if (site.figures.plan) {
-    figureIn("fig-field-plan", site.figures.plan, t("wells.fig_plan", { name: plotText(site.name) }));
-    figureIn("fig-field-view3d", site.figures.view3d, t("wells.fig_3d", { name: plotText(site.name) }));
+    // The plan first, painted before the 3-D view (WebGL, the slower one) is drawn.
+    figureIn("fig-field-plan", site.figures.plan, t("wells.fig_plan", { name: plotText(site.name) }))
+      .then(() => new Promise((painted) => requestAnimationFrame(() => setTimeout(painted, 0))))
+      .then(() => figureIn("fig-field-view3d", site.figures.view3d, t("wells.fig_3d", { name: plotText(site.name) })))
+      .catch((e) => say($("wells-message"), e.message, "error"));
   } else {
     clearPlot("fig-field-plan");
     clearPlot("fig-field-view3d");
