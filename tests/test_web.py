@@ -731,6 +731,15 @@ def test_library_texts_are_recognised_as_codes() -> None:
     assert english(few) == (  # the flags by their names on the page
         "only 1 good station(s) on the in-run, a survey needs two (flags: moving 1, qc warn 2)"
     )
+    for text, code in (  # a library text naming a command: the page names its control
+        ("the job has no depth: add a depth log or a manual table (`boretrace job add-depth`)",
+         "process.no_depth"),
+        ("no download: the file is missing (run `boretrace device download`)",
+         "process.no_download"),
+    ):  # fmt: skip
+        message = coded(text)
+        assert isinstance(message, dict) and message["code"] == code, text
+        assert "boretrace" not in english(message)
 
 
 def test_every_string_of_the_page_is_in_both_languages() -> None:
