@@ -717,6 +717,16 @@ def test_library_texts_are_recognised_as_codes() -> None:
         "the run needs 55.2 Wh, the battery holds 40 Wh",
         "module: peak 90.6 degC at 3.10 h (limit 85 degC), 30.2 degC back at surface",
         "OFF-A: minimum SF 3.210 at reference MD 450.0 m, offset MD 440.0 m, ctc 12.30 m (80 rows)",
+        # the database's refusals on the Wells tab
+        "run 2 was submitted by ann: the approval must come from someone else (neither its "
+        "author nor its submitter)",
+        "run 3 is approved: only a submitted run is rejected",
+        "a rejection says why: fill Comment",
+        "leg 1 (run 2) is submitted: a program uses approved runs only",
+        "leg 1 (run 2): the run's stations end at 700 m, above the leg's end 800 m",
+        "leg 2 (run 4) starts at 900 m but the program reaches only 800 m: a gap of 100 m",
+        "leg 1: the tie-on 0 m, 0°, 0° does not match its parent (the surface at 0 m: "
+        "0.000°, 0.000°)",
     ]
     for text in texts:
         message = coded(text)
