@@ -472,10 +472,13 @@ def test_the_cookie_and_the_csrf_token_belong_to_the_session(team: UiServer) -> 
     assert c.request("/api/wells")[0] == 401
 
 
-def test_the_tool_and_the_job_belong_to_the_user(team, tool, monkeypatch, db_jobs) -> None:
+def test_the_tool_and_the_job_belong_to_the_user(
+    team, tool, monkeypatch, db_jobs, field_db
+) -> None:
     """On a team server ann's requests act on her tab's job, never on the job cid opened;
     the tool is locked to ann who connected it (cid sees who has it and cannot drive,
-    erase or take it) until she disconnects; cid's sign-out frees it again."""
+    erase or take it) until she disconnects; cid's sign-out frees it again, and so does a
+    change of ann's password (her session ends)."""
     serial_ports(monkeypatch, tool.pc)
     ann, cid = Client(team), Client(team)
     assert ann.sign_in("ann")[0] == 200 and cid.sign_in("cid")[0] == 200
@@ -509,6 +512,11 @@ def test_the_tool_and_the_job_belong_to_the_user(team, tool, monkeypatch, db_job
     assert cid.request("/api/signout", {})[0] == 200
     assert team.session.link is None
     assert ann.request("/api/connect", {"port": tool.pc})[0] == 200
+    db = open_database(field_db)
+    add_user(db, "ann", "surveyor", "ann-has-a-new-one", "setup", replace=True)
+    db.close()
+    assert ann.request("/api/state")[0] == 401  # her session ended with the old password
+    assert team.session.link is None  # and her tool is free
 
 
 def test_the_command_line_adds_users(field_db, monkeypatch) -> None:

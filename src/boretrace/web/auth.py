@@ -99,12 +99,15 @@ class Auth:
         clock: Clock = time.monotonic,
         trusted_proxies: frozenset[str] = frozenset(),
         stamp: Callable[[str], str | None] | None = None,
+        revoked: Callable[[str], None] | None = None,
     ) -> None:
         self.team = team
         self.local = local
         self.clock = clock
         self.trusted_proxies = trusted_proxies
         self.stamp = stamp
+        self.revoked = revoked
+        """Told the user whose session ended on a credential change (their tool is freed)."""
         self._lock = threading.Lock()
         self._sessions: dict[str, Who] = {}
         self._failures: dict[tuple[str, str], list[float]] = {}
@@ -139,6 +142,8 @@ class Auth:
                 return None
         if self.stamp is not None and self.stamp(who.user) != who.stamp:
             self.sign_out(sid)  # the password or role changed, or the user was disabled
+            if self.revoked is not None:
+                self.revoked(who.user)
             return None
         with self._lock:
             who.last = now

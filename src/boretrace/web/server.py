@@ -457,7 +457,8 @@ def make_server(
     if team:
         session.auth = Auth(True, clock=clock or time.monotonic,
                             trusted_proxies=frozenset(trusted_proxies),
-                            stamp=session.credential_stamp)  # fmt: skip
+                            stamp=session.credential_stamp,
+                            revoked=session.release)  # fmt: skip
     else:
         session.auth = Auth(False, Who(local_user(), "admin", token=session.token))
     return UiServer(host, port, session)

@@ -294,7 +294,8 @@ class Session:
             self.link = None
 
     def release(self, user: str) -> None:
-        """The user signed out: their link is closed, the tool free for others."""
+        """The user signed out, or their credentials changed: their link is closed, the
+        tool free for others."""
         if self.link is not None and self.link.owner == user:
             self.disconnect()
 
