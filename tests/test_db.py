@@ -102,7 +102,9 @@ def test_a_run_goes_from_draft_to_approved_and_becomes_the_definitive_survey(db,
         run = s.get(Run, n)
         assert run.raw_sha256 == run.manifest["inputs"]["records"]["sha256"]
         assert run.calibration_sha256 == run.manifest["inputs"]["calibration"]["sha256"]
-        assert run.tool_serial == 42 and run.qc["comparison"]["status"] == "pass"
+        # the fixture's 7 in/out pairs are below the rule's 10: kept as the run said
+        assert run.tool_serial == 42 and run.qc["comparison"]["status"] == "too few pairs"
+        assert run.qc["comparison"]["test"]["status"] == "pass"
         assert '"command": "process"' in run.audit_log
 
 
