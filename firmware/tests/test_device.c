@@ -684,8 +684,12 @@ static void power_cut_at_every_write_of_a_session(void **state)
             bt_device_init(&dev, &brd.hal);
             session_script(NULL);
             assert_false(powered());
-            /* what the log had committed when the power died */
+            /* what the log had committed when the power died (a seq used up by an
+             * append the cut made fail is no record) */
             uint32_t pre_epoch = dev.log.epoch, pre_count = dev.log.count;
+            while (pre_count > 0 && dev.log.slot_of[pre_count - 1u] == BT_LOG_NO_SLOT) {
+                pre_count--;
+            }
             board_reboot(&brd, true, BT_RESET_POWER_ON);
             bt_device_init(&dev, &brd.hal);
             assert_true(dev.log_ok);

@@ -529,6 +529,200 @@ static void a_misplaced_copy_is_not_a_record(void **state)
     assert_int_equal(bt_log_read(&log, 5, &r), BT_LOG_RANGE);
 }
 
+/* ---- issue 19: the faults an outside review still lost records to ------------------- */
+
+/* The bytes record make_record(id) has as record `seq` of `epoch`. */
+static void encoded(uint32_t epoch, uint32_t seq, uint32_t id, uint8_t out[BT_RECORD_SIZE])
+{
+    bt_record r = make_record(id);
+    r.epoch = epoch;
+    r.seq = seq;
+    bt_record_encode(&r, out);
+}
+
+/* A cell of `addr` stuck at the opposite of what `want` has in bit 0: a write of `want`
+ * there never verifies. */
+static void stick_against(uint32_t addr, const uint8_t *want)
+{
+    xmem_sim_stick(&sim, addr, 0, (*want & 1u) == 0u);
+}
+
+/* Append make_record(id); on OK remember (seq, id) as acknowledged. */
+typedef struct {
+    uint32_t seq[32], id[32], n;
+} acked;
+
+static bt_log_status append_id(bt_log *log, uint32_t id, acked *ack)
+{
+    bt_record r = make_record(id);
+    bt_log_status st = bt_log_append(log, &r);
+    if (st == BT_LOG_OK) {
+        ack->seq[ack->n] = r.seq;
+        ack->id[ack->n++] = id;
+    }
+    return st;
+}
+
+/* After a remount every acknowledged record reads back at its own seq. */
+static void assert_acked(const acked *ack)
+{
+    bt_log log;
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    for (uint32_t i = 0; i < ack->n; i++) {
+        assert_record(&log, ack->seq[i], ack->id[i]);
+    }
+}
+
+/* Copy A of X lands, then reads fail for a while (or the writes report a failure that
+ * took): X's append may fail, but the next record never gets X's seq (it used to, and
+ * after a remount record 3 was X and the acknowledged Y was gone). */
+static void a_failed_append_never_gives_its_seq_away(void **state)
+{
+    (void)state;
+    for (int scenario = 0; scenario < 4; scenario++) {
+        bt_log log;
+        fill(&log, 3);
+        acked ack = {{0, 1, 2}, {1000, 1001, 1002}, 3};
+        if (scenario == 0) { /* copy A lands, the next 12 reads fail */
+            xmem_sim_fail_reads_after(&sim, 1, 0, sim.size, 12);
+        } else if (scenario == 1) { /* 4 writes report an error, the data took */
+            xmem_sim_fail_writes(&sim, 1, 4, XMEM_TOOK_ALL);
+        } else if (scenario == 2) { /* 4 writes report an error, a part took */
+            xmem_sim_fail_writes(&sim, 1, 4, XMEM_TOOK_PART);
+        } else { /* copy A lands unseen, the other slots tried take nothing */
+            xmem_sim_fail_reads_after(&sim, 1, addr_of(0, 3), BT_RECORD_SIZE, 6);
+            xmem_sim_fail_writes(&sim, 2, 3, XMEM_TOOK_NOTHING);
+        }
+        bt_log_status x = append_id(&log, 2000, &ack);
+        assert_true(x == BT_LOG_OK || x == BT_LOG_EIO);
+        assert_int_equal(append_id(&log, 2001, &ack), BT_LOG_OK);
+        assert_record(&log, ack.seq[ack.n - 1u], 2001); /* READ shows Y ... */
+        assert_acked(&ack);                               /* ... and so does a remount */
+        if (scenario == 3) {
+            assert_int_equal(x, BT_LOG_EIO);
+            assert_int_equal(ack.seq[ack.n - 1u], 4); /* X's seq was used up */
+            bt_log again;
+            assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+            assert_record(&again, 3, 2000); /* copy A was durable: X is committed */
+        }
+    }
+}
+
+/* Copy B of slot 4 fails its read-back and the duplicate went to slot 5, on copy A's
+ * page: a cut during that write took the record's only good copy (80 of 200 runs). */
+static void the_duplicate_goes_to_another_page(void **state)
+{
+    (void)state;
+    for (uint32_t seed = 0; seed < 50; seed++) {
+        bt_log log;
+        fill(&log, 4);
+        uint8_t want[BT_RECORD_SIZE];
+        encoded(log.epoch, 4, 2000, want);
+        stick_against(addr_of(1, 4) + 8u, want + 8);
+        sim.rng = seed;
+        xmem_sim_cut_after(&sim, 3); /* copy A, copy B (fails), then the duplicate */
+        bt_record r = make_record(2000);
+        (void)bt_log_append(&log, &r);
+        assert_true(sim.dead);
+        xmem_sim_power_on(&sim);
+        bt_log again;
+        assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+        assert_int_equal(again.count, 5);
+        assert_int_equal(again.damaged, 0);
+        assert_record(&again, 4, 2000);
+    }
+}
+
+/* A cut during copy A of an even slot garbles its page neighbour; that page used to be
+ * refused in every later epoch, so that after 4 such cuts and an erase the first append
+ * on a healthy memory returned EIO. Bad copies of unused slots are blanked instead. */
+static void cuts_do_not_eat_capacity(void **state)
+{
+    (void)state;
+    xmem_sim_init(&sim, 4096u, 128u, 21u);
+    bt_log log;
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    for (uint32_t round = 0; round < 6; round++) {
+        bt_record r = make_record(round);
+        xmem_sim_cut_after(&sim, 1);
+        (void)bt_log_append(&log, &r);
+        assert_true(sim.dead);
+        xmem_sim_power_on(&sim);
+        assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+        assert_int_equal(log.count, 0);
+    }
+    assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
+    for (uint32_t n = 0; n < log.capacity; n++) {
+        bt_record r = make_record(n);
+        assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    }
+    assert_int_equal(log.retired, 0);
+    assert_true(bt_log_full(&log));
+    bt_log again;
+    assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+    assert_int_equal(again.count, again.capacity);
+    assert_int_equal(again.damaged, 0);
+}
+
+/* One misread at mount (a flipped bit in the erase marker's seq, in both copies) made a
+ * permanent phantom "damaged record 0": a copy failing its CRC is read again first. */
+static void one_misread_is_no_damaged_record(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 3);
+    assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
+    xmem_sim_lie_reads(&sim, addr_of(0, 0) + 4u, 4, 1);
+    xmem_sim_lie_reads(&sim, addr_of(1, 0) + 4u, 4, 1);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 0);
+    assert_int_equal(log.damaged, 0);
+    assert_int_equal(log.repaired, 0);
+    for (uint32_t n = 0; n < 3; n++) {
+        bt_record r = make_record(3000u + n);
+        assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+        assert_int_equal(r.seq, n);
+    }
+    /* a record read wrongly once in both copies: neither damaged nor rewritten */
+    xmem_sim_lie_reads(&sim, addr_of(0, 1) + 30u, 1, 1);
+    xmem_sim_lie_reads(&sim, addr_of(1, 1) + 50u, 1, 1);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 3);
+    assert_int_equal(log.damaged, 0);
+    assert_int_equal(log.repaired, 0);
+    assert_record(&log, 1, 3001);
+}
+
+/* Two half-bad neighbours on one page (slot 4's copy A, slot 5's copy B): repairing one
+ * tears the page that holds the other's only good copy. A cut at any write of that mount
+ * used to leave the other reported damaged (40 of 100). */
+static void repairing_two_half_bad_neighbours_survives_a_cut(void **state)
+{
+    (void)state;
+    for (uint32_t cut = 1; cut <= 8; cut++) {
+        for (uint32_t seed = 0; seed < 10; seed++) {
+            bt_log log;
+            fill(&log, 6);
+            xmem_sim_flip(&sim, addr_of(0, 4) + 20u, 1);
+            xmem_sim_flip(&sim, addr_of(1, 5) + 33u, 6);
+            sim.rng = 97u * cut + seed;
+            xmem_sim_cut_after(&sim, cut);
+            (void)bt_log_mount(&log, &sim.port);
+            xmem_sim_power_on(&sim);
+            bt_log again;
+            assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+            assert_int_equal(again.count, 6);
+            assert_int_equal(again.damaged, 0);
+            for (uint32_t n = 0; n < 6; n++) {
+                assert_record(&again, n, 1000u + n);
+            }
+            bt_log third;
+            assert_int_equal(bt_log_mount(&third, &sim.port), BT_LOG_OK);
+            assert_int_equal(third.repaired, 0);
+        }
+    }
+}
+
 /* ---- the power-cut matrix combined with each fault class ----------------------------- */
 
 typedef enum {
@@ -703,6 +897,11 @@ int main(void)
         cmocka_unit_test(torn_erase_marker_is_no_damaged_record),
         cmocka_unit_test(write_verify_retires_bad_slots),
         cmocka_unit_test(a_misplaced_copy_is_not_a_record),
+        cmocka_unit_test(a_failed_append_never_gives_its_seq_away),
+        cmocka_unit_test(the_duplicate_goes_to_another_page),
+        cmocka_unit_test(cuts_do_not_eat_capacity),
+        cmocka_unit_test(one_misread_is_no_damaged_record),
+        cmocka_unit_test(repairing_two_half_bad_neighbours_survives_a_cut),
         cmocka_unit_test(power_cuts_combined_with_every_fault_class),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,16 +1,18 @@
 /* Append-only, power-loss-safe record log on the external memory.
  *
- * Specification: docs/firmware.md, "The record log". In short: the memory is split into
- * two mirrored halves A and B; page 0 of each holds a header (magic, geometry, epoch,
- * CRC), the rest is an array of 64-byte slots. Records of the current epoch are written
- * to increasing slots, each to A (read back) then to B (read back); record k carries
- * seq k. A record is committed once its A copy is durable. Mount reads every slot:
- * a slot with a valid copy of the epoch holds the record its seq says; seq numbers that
- * no slot holds are damaged records (both copies lost), kept in the index and reported
- * as such; slots that failed write-verify are skipped (the slot table is the bad-slot
- * map). Erase starts a new epoch: an erase marker in slot 0, then both headers. The
- * epoch is recovered from the records when both headers are damaged, and records of an
- * older epoch never come back. Every loop is bounded by the slot count.
+ * The on-disk format and the rules are docs/log-format.md. In short: the memory is split
+ * into two mirrored halves A and B; page 0 of each holds a header (magic, format version,
+ * geometry, epoch, CRC), the rest is an array of 64-byte slots. Records of the current
+ * epoch go to increasing slots, each to A (read back) then to B (read back); record k
+ * carries seq k and sits in a slot at or after k. A record is committed once its A copy
+ * is durable. A seq number is never given to two records: after an append that failed,
+ * the slots tried are read again, and a seq whose copy may be there is used up. Mount
+ * indexes every slot by seq (two blocks with one seq: the same bytes are one record's
+ * two homes, different bytes are decided by their copies, never by the first slot);
+ * seq numbers that no slot holds are damaged records (both copies lost), kept in the
+ * index and reported as such. No page is written while a tear of it could take a
+ * record's only good copy or turn an unused slot into a damaged record. Erase starts a
+ * new epoch. Every loop is bounded by the slot count.
  */
 #ifndef BT_LOG_H
 #define BT_LOG_H
@@ -27,6 +29,9 @@
 #define BT_LOG_SLOT_TRIES 4u  /* slots an append tries (retiring bad ones) before EIO */
 #define BT_LOG_NO_SLOT 0xFFFFu /* slot table entry of a damaged record */
 #define BT_LOG_MARKER_SEQ 0xFFFFFFFFu /* seq of the erase marker */
+/* The on-disk format (header field `version`): docs/log-format.md. A memory whose headers
+ * carry another version is read as one with both headers damaged. */
+#define BT_LOG_FORMAT_VERSION 2u
 
 typedef enum {
     BT_LOG_OK = 0,
@@ -43,7 +48,7 @@ typedef struct {
     uint32_t count;     /* records of this epoch, damaged ones included */
     uint32_t capacity;  /* slots */
     uint32_t next_slot; /* where the next append goes */
-    uint32_t end_slot;  /* one past the last slot in use (records, damaged, duplicates) */
+    uint32_t end_slot;  /* one past the last slot in use (records, damaged, second homes) */
     uint32_t damaged;   /* records reported damaged */
     uint32_t repaired;  /* copies rewritten by the last mount */
     uint32_t unrepaired; /* copies the last mount could not rewrite */
@@ -51,6 +56,7 @@ typedef struct {
     uint32_t single;    /* records appended with only one good copy since mount */
     uint32_t read_errors; /* reads that failed every try, since mount */
     uint16_t slot_of[BT_LOG_MAX_SLOTS]; /* record index -> slot, or BT_LOG_NO_SLOT */
+    uint8_t twin[(BT_LOG_MAX_SLOTS + 7u) / 8u]; /* bit k: record k has a second home */
 } bt_log;
 
 /* Capacity in slots of a memory of `size` bytes with `page_size` pages. */
