@@ -154,6 +154,22 @@ if(BT_TESTS)
         add_test(NAME ${name} COMMAND test_${name})
     endforeach()
 
+    # The log's test runner (cases as data, the power-cut x fault matrix) and its random
+    # explorer; `log_explorer --seconds N` runs it for longer (make firmware-test).
+    # Built from the same sources as bt_core, optimised (still under UBSan), so that the
+    # matrix's tens of thousands of runs take seconds.
+    add_library(bt_log_harness STATIC tests/log_harness.c tests/log_cases.c core/src/log.c
+                core/src/record.c core/src/crc.c port/host/xmem_sim.c)
+    target_include_directories(bt_log_harness PUBLIC core/include port/host)
+    target_compile_options(bt_log_harness PRIVATE -O2)
+    add_executable(test_log_runner tests/test_log_runner.c)
+    target_include_directories(test_log_runner PRIVATE ${CMOCKA_INCLUDE})
+    target_link_libraries(test_log_runner PRIVATE bt_log_harness ${CMOCKA_LIBRARY})
+    add_test(NAME log_runner COMMAND test_log_runner)
+    add_executable(log_explorer tests/log_explorer.c)
+    target_link_libraries(log_explorer PRIVATE bt_log_harness)
+    add_test(NAME log_explorer COMMAND log_explorer --seed 1 --trials 2000)
+
     # The STM32L0 port's logic against simulated peripheral registers.
     add_executable(test_stm32l0_board port/stm32l0/tests/test_board.c)
     target_include_directories(test_stm32l0_board PRIVATE core/include port/stm32l0)

@@ -522,6 +522,9 @@ static void a_misplaced_copy_is_not_a_record(void **state)
     late.seq = 20; /* claims slot 20 while sitting in slot 7 */
     bt_record_encode(&late, sim.data + addr_of(0, 7));
     bt_record_encode(&late, sim.data + addr_of(1, 7));
+    /* one slot too early is misplaced too: seq 8 in slot 7's copy would be a record */
+    late.seq = 8;
+    bt_record_encode(&late, sim.data + addr_of(0, 7));
     assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
     assert_int_equal(log.count, 5);
     assert_int_equal(log.damaged, 0);
@@ -723,163 +726,96 @@ static void repairing_two_half_bad_neighbours_survives_a_cut(void **state)
     }
 }
 
-/* ---- the power-cut matrix combined with each fault class ----------------------------- */
-
-typedef enum {
-    F_NONE,
-    F_READ_TRANSIENT, /* every copy of one record fails its next two reads */
-    F_READ_ONE_COPY,  /* one copy of one record unreadable for good */
-    F_READ_BOTH,      /* both copies unreadable for good: damaged */
-    F_FLIP_ONE,       /* a bit flipped in one copy: repaired */
-    F_FLIP_BOTH,      /* a bit flipped in both copies: damaged */
-    F_HEADERS,        /* both headers damaged */
-    F_STUCK,          /* a stuck-at bit where appends will go (both halves) */
-    F_DROP,           /* one write silently does not take */
-    F_WEAR,           /* pages wear out after a few writes */
-    F_CLASSES
-} fault_class;
-
-static const char *const fault_names[F_CLASSES] = {
-    "none", "transient read", "read one copy", "read both copies", "flip one copy",
-    "flip both copies", "both headers", "stuck bit", "dropped write", "wear limit"};
-
-/* Faults present while the session runs (the part's own defects). */
-static void arm_write_faults(fault_class f, uint32_t cut)
-{
-    if (f == F_STUCK) {
-        xmem_sim_stick(&sim, addr_of(0, 2 + cut % 4u) + cut % 60u, (uint8_t)(cut % 8u), true);
-        xmem_sim_stick(&sim, addr_of(1, 5 + cut % 3u) + 7u, (uint8_t)(cut % 5u), false);
-    } else if (f == F_DROP) {
-        xmem_sim_drop_after(&sim, 1u + cut % 9u);
-    } else if (f == F_WEAR) {
-        xmem_sim_wear_limit(&sim, 3u);
-    }
-}
-
-/* Faults that strike after the cut, on what was committed; returns the record index they
- * destroy (both copies), or -1. */
-static int strike(fault_class f, const bt_log *log, uint32_t cut)
-{
-    if (log->count == 0 || f == F_NONE || f >= F_STUCK) {
-        return -1;
-    }
-    uint32_t k = cut % log->count;
-    uint16_t s = log->slot_of[k];
-    if (s == BT_LOG_NO_SLOT) {
-        return -1;
-    }
-    int copy = (int)(cut % 2u);
-    switch (f) {
-    case F_READ_TRANSIENT:
-        xmem_sim_fail_reads(&sim, addr_of(0, s), BT_RECORD_SIZE, 2);
-        xmem_sim_fail_reads(&sim, addr_of(1, s), BT_RECORD_SIZE, 2);
-        return -1;
-    case F_READ_ONE_COPY:
-        xmem_sim_fail_reads(&sim, addr_of(copy, s), BT_RECORD_SIZE, XMEM_FOREVER);
-        return -1;
-    case F_READ_BOTH:
-        xmem_sim_fail_reads(&sim, addr_of(0, s), BT_RECORD_SIZE, XMEM_FOREVER);
-        xmem_sim_fail_reads(&sim, addr_of(1, s), BT_RECORD_SIZE, XMEM_FOREVER);
-        return (int)k;
-    case F_FLIP_ONE:
-        xmem_sim_flip(&sim, addr_of(copy, s) + cut % 64u, (uint8_t)(cut % 8u));
-        return -1;
-    case F_FLIP_BOTH: /* not both epoch fields: then the last record reads as garbage */
-        xmem_sim_flip(&sim, addr_of(0, s) + cut % 64u, (uint8_t)(cut % 8u));
-        xmem_sim_flip(&sim, addr_of(1, s) + 4u + (cut * 7u) % 60u, (uint8_t)(cut % 3u));
-        return (int)k;
-    case F_HEADERS:
-        xmem_sim_flip(&sim, 12u + cut % 8u, 1);
-        xmem_sim_flip(&sim, sim.size / 2u + cut % 16u, 5);
-        return -1;
-    default:
-        return -1;
-    }
-}
-
-/* Exactly the committed records (plus at most the one in flight), each intact, except the
- * one the fault destroyed, which is reported damaged; nothing of an older epoch. */
-static int exactly(const bt_log *log, const bt_record *recs, uint32_t count, int damaged)
-{
-    if (log->count != count) {
-        return 0;
-    }
-    for (uint32_t k = 0; k < count; k++) {
-        bt_record r;
-        bt_log_status st = bt_log_read(log, k, &r);
-        if ((int)k == damaged) {
-            if (st != BT_LOG_DAMAGED && st != BT_LOG_EIO) {
-                return 0;
-            }
-            continue;
-        }
-        bt_record want = recs[k];
-        want.epoch = log->epoch;
-        uint8_t x[BT_RECORD_SIZE], y[BT_RECORD_SIZE];
-        bt_record_encode(&r, x);
-        bt_record_encode(&want, y);
-        if (st != BT_LOG_OK || recs[k].epoch != log->epoch || memcmp(x, y, sizeof x) != 0) {
-            return 0;
-        }
-    }
-    return 1;
-}
-
-static void power_cuts_combined_with_every_fault_class(void **state)
+/* A page that holds a copy nobody can read (of an unused slot) is not written: a tear of
+ * it could make that slot read as a damaged record. The append skips exactly the rest of
+ * that page and goes on at the next page's first slot. */
+static void an_unsafe_page_is_skipped_exactly(void **state)
 {
     (void)state;
-    const int ops[] = {0, 1, 2, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11};
-    const size_t n_ops = sizeof ops / sizeof ops[0];
-    uint32_t cases = 0;
-    for (int f = 0; f < F_CLASSES; f++) {
-        xmem_sim_init(&sim, 4096u, 128u, 5u);
-        arm_write_faults((fault_class)f, 0);
-        model mo;
-        run_ops(ops, n_ops, &mo);
-        uint32_t total = sim.writes;
-        for (uint32_t cut = 1; cut <= total + 1u; cut++) {
-            for (uint32_t seed = 0; seed < 3; seed++) {
-                xmem_sim_init(&sim, 4096u, 128u, 7919u * cut + seed);
-                arm_write_faults((fault_class)f, cut);
-                xmem_sim_cut_after(&sim, cut);
-                run_ops(ops, n_ops, &mo);
-                xmem_sim_power_on(&sim);
-                /* the mount after the cut sees the committed state; the fault strikes it */
-                bt_log log;
-                assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
-                int damaged = mo.inflight_kind == 2 ? -1 : strike((fault_class)f, &log, cut);
-                assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
-                int ok = exactly(&log, mo.committed, mo.count, damaged);
-                if (!ok && mo.inflight_kind == 1) {
-                    bt_record with[65];
-                    memcpy(with, mo.committed, sizeof(bt_record) * mo.count);
-                    with[mo.count] = mo.inflight;
-                    ok = exactly(&log, with, mo.count + 1u, damaged);
-                }
-                if (!ok && mo.inflight_kind == 2) {
-                    ok = log.count == 0 ||
-                         exactly(&log, mo.before_erase, mo.before_count, damaged);
-                }
-                if (!ok) {
-                    print_error("fault '%s', cut at write %u, seed %u: %u records (%u damaged), "
-                                "model %u (in flight: %d)\n",
-                                fault_names[f], cut, seed, log.count, log.damaged, mo.count,
-                                mo.inflight_kind);
-                }
-                assert_true(ok);
-                /* and the log keeps working: an append, then a mount that agrees */
-                uint32_t before = log.count;
-                bt_record r = make_record(5000);
-                bt_log_status st = bt_log_append(&log, &r);
-                assert_true(st == BT_LOG_OK || f == F_WEAR || f == F_STUCK);
-                bt_log again;
-                assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
-                assert_int_equal(again.count, before + (st == BT_LOG_OK ? 1u : 0u));
-                cases++;
-            }
-        }
+    bt_log log;
+    fill(&log, 4);
+    xmem_sim_fail_reads(&sim, addr_of(1, 5), BT_RECORD_SIZE, XMEM_FOREVER);
+    uint32_t page_a = addr_of(0, 4) / sim.page_size, page_b = addr_of(1, 4) / sim.page_size;
+    uint32_t before_a = sim.page_writes[page_a], before_b = sim.page_writes[page_b];
+    bt_record r = make_record(2000);
+    assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
+    assert_int_equal(log.slot_of[4], 6);
+    assert_int_equal(log.retired, 2);
+    assert_int_equal(sim.page_writes[page_a], before_a);
+    assert_int_equal(sim.page_writes[page_b], before_b);
+    bt_log again;
+    assert_int_equal(bt_log_mount(&again, &sim.port), BT_LOG_OK);
+    assert_int_equal(again.count, 5);
+    assert_int_equal(again.damaged, 0);
+    assert_record(&again, 4, 2000);
+}
+
+/* Both headers damaged and slot 0 too (record 0 destroyed in both copies): only the
+ * records in later slots tell the epoch, and the scan must follow them (else the erased
+ * records of epoch 1 came back). */
+static void the_epoch_follows_the_newest_block(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 4);
+    assert_int_equal(bt_log_erase(&log), BT_LOG_OK);
+    uint32_t epoch = log.epoch;
+    for (uint32_t n = 0; n < 3; n++) {
+        bt_record r = make_record(3000u + n);
+        assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK);
     }
-    print_message("power-cut x fault matrix: %u cases, %d fault classes\n", cases, F_CLASSES);
+    for (int copy = 0; copy < 2; copy++) {
+        xmem_sim_flip(&sim, (uint32_t)copy * (sim.size / 2u) + 13u, 2);
+        xmem_sim_fail_reads(&sim, addr_of(copy, 0), BT_RECORD_SIZE, XMEM_FOREVER);
+    }
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.epoch, epoch);
+    assert_int_equal(log.count, 3);
+    assert_damaged(&log, 0);
+    assert_record(&log, 1, 3001);
+    assert_record(&log, 2, 3002);
+}
+
+/* An erase cut after its marker, before its headers: slot 0 tells the new epoch, so the
+ * mount reads the memory in one pass (a second full scan would double the boot time the
+ * watchdog allows), and nothing of the old epoch comes back. */
+static void a_cut_erase_mounts_in_one_pass(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 20);
+    xmem_sim_cut_after(&sim, 2); /* the marker's copy A is durable, header A is torn */
+    (void)bt_log_erase(&log);
+    xmem_sim_power_on(&sim);
+    uint32_t reads = sim.reads;
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 0);
+    /* headers, slot 0, one scan (2 copies a slot, a bad copy read 3 times), repairs */
+    assert_true(sim.reads - reads < 2u * log.capacity + 40u);
+}
+
+/* An image the firmware before this format's rules could leave: X's copy A in slot 3 (its
+ * append failed, the read-back could not tell), and Y, acknowledged with the same seq, in
+ * both copies of slot 5. The copies decide, not the first slot: record 3 is Y. */
+static void two_blocks_of_one_seq_are_decided_by_their_copies(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 3);
+    uint8_t x[BT_RECORD_SIZE], y[BT_RECORD_SIZE];
+    encoded(log.epoch, 3, 2000, x);
+    encoded(log.epoch, 3, 2001, y);
+    memcpy(sim.data + addr_of(0, 3), x, BT_RECORD_SIZE);
+    memcpy(sim.data + addr_of(0, 5), y, BT_RECORD_SIZE);
+    memcpy(sim.data + addr_of(1, 5), y, BT_RECORD_SIZE);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 4);
+    assert_record(&log, 3, 2001);
+    /* the same bytes twice are one record with a second home */
+    memcpy(sim.data + addr_of(0, 7), y, BT_RECORD_SIZE);
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 4);
+    assert_record(&log, 3, 2001);
 }
 
 int main(void)
@@ -902,7 +838,10 @@ int main(void)
         cmocka_unit_test(cuts_do_not_eat_capacity),
         cmocka_unit_test(one_misread_is_no_damaged_record),
         cmocka_unit_test(repairing_two_half_bad_neighbours_survives_a_cut),
-        cmocka_unit_test(power_cuts_combined_with_every_fault_class),
+        cmocka_unit_test(an_unsafe_page_is_skipped_exactly),
+        cmocka_unit_test(the_epoch_follows_the_newest_block),
+        cmocka_unit_test(a_cut_erase_mounts_in_one_pass),
+        cmocka_unit_test(two_blocks_of_one_seq_are_decided_by_their_copies),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

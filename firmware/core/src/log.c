@@ -513,6 +513,9 @@ static write_result find_landed(const bt_log *log, const uint32_t *tried, uint32
 
 bt_log_status bt_log_append(bt_log *log, bt_record *rec)
 {
+    if (log->remount && bt_log_mount(log, log->mem) != BT_LOG_OK) {
+        return BT_LOG_EIO; /* whether the last erase happened is unknown yet */
+    }
     uint8_t raw[BT_RECORD_SIZE];
     rec->epoch = log->epoch;
     rec->seq = log->count;
@@ -532,13 +535,18 @@ bt_log_status bt_log_append(bt_log *log, bt_record *rec)
             continue; /* a neighbour got a second home there: s is in use now */
         }
         log->next_slot = s + 1u;
-        if (durable_write(log->mem, slot_addr(log->mem, 0, s), raw, BT_RECORD_SIZE) ==
-            WRITE_DURABLE) {
+        write_result a = durable_write(log->mem, slot_addr(log->mem, 0, s), raw, BT_RECORD_SIZE);
+        if (a == WRITE_DURABLE) {
             home = s;
             committed = true;
         } else {
             log->retired++;
             tried[n_tried++] = s;
+            if (a == WRITE_UNKNOWN && s + 1u < log->capacity && page_of(log, s + 1u) == page_of(log, s)) {
+                /* the copy may be there, the record's only one: no tear of its page */
+                log->retired += per_page(log) - (s + 1u) % per_page(log);
+                log->next_slot = s + 1u + per_page(log) - (s + 1u) % per_page(log);
+            }
         }
     }
     if (!committed) {
@@ -624,8 +632,26 @@ bt_log_status bt_log_read(const bt_log *log, uint32_t index, bt_record *rec)
     return st;
 }
 
+/* The writes of an erase: the marker to both copies of slot 0, the two headers. */
+enum { ERASE_MARKER_A, ERASE_HEADER_A, ERASE_HEADER_B, ERASE_MARKER_B, ERASE_WRITES };
+
+/* Whether erase write t would go over a block that tells the current epoch. */
+static bool tells_epoch(const bt_log *log, int t)
+{
+    bool unread;
+    if (t == ERASE_HEADER_A || t == ERASE_HEADER_B) {
+        return header_read(log->mem, t == ERASE_HEADER_B, &unread) == log->epoch;
+    }
+    slot_copy c;
+    read_copy(log->mem, log->epoch, t == ERASE_MARKER_B, 0, &c, NULL);
+    return (c.kind == COPY_LIVE || c.kind == COPY_OTHER) && c.epoch == log->epoch;
+}
+
 bt_log_status bt_log_erase(bt_log *log)
 {
+    if (log->remount && bt_log_mount(log, log->mem) != BT_LOG_OK) {
+        return BT_LOG_EIO; /* whether the last erase happened is unknown yet */
+    }
     if (log->epoch == UINT32_MAX) {
         return BT_LOG_FULL; /* four billion erases: the epochs are used up */
     }
@@ -635,16 +661,67 @@ bt_log_status bt_log_erase(bt_log *log)
     marker.status = 0;
     uint8_t raw[BT_RECORD_SIZE];
     bt_record_encode(&marker, raw);
-    /* the first of these writes that is durable commits the erase; mount repairs the rest.
-     * Copy B of slot 0 gets the marker only over a durable copy A: a failed write leaves
-     * garbage, and two garbled copies would read as a damaged record. */
-    bool done = durable_write(log->mem, slot_addr(log->mem, 0, 0), raw, BT_RECORD_SIZE) ==
-                WRITE_DURABLE;
-    if (done) {
-        (void)durable_write(log->mem, slot_addr(log->mem, 1, 0), raw, BT_RECORD_SIZE);
+    /* until the erase commits the old log must survive a cut: the marker goes over copy A
+     * of slot 0, so a record 0 whose only good copy that is gets a second home first, and
+     * the page's neighbour is guarded as for any write (both at best effort: the erase is
+     * never refused for them) */
+    slot_copy a, b;
+    const slot_copy *rec0 = read_slot(log, 0, &a, &b, NULL);
+    if (rec0 == &a && !complete(&a, &b) && !twin_known(log, a.seq) &&
+        place_twin(log, a.raw, 0)) {
+        twin_set(log, a.seq);
     }
-    for (int copy = 0; copy < 2; copy++) {
-        done |= header_write(log->mem, copy, next);
+    (void)page_guard(log, 0, 0);
+    /* The first of the four writes that is durable commits the erase; mount repairs the
+     * rest. Until then no write goes over the last block that tells the current epoch (a
+     * failing write there, on a worn page, brought erased records back), and copy B of
+     * slot 0 gets the marker only over a durable copy A (or one left as it was): two
+     * garbled copies would read as a damaged record. */
+    bool tells[ERASE_WRITES];
+    uint32_t n_tells = 0;
+    for (int t = 0; t < ERASE_WRITES; t++) {
+        tells[t] = tells_epoch(log, t);
+        n_tells += tells[t];
+    }
+    for (uint32_t k = 1; k < log->count; k++) {
+        if (log->slot_of[k] != BT_LOG_NO_SLOT) {
+            n_tells++; /* a record beyond slot 0 tells it too, and no erase write takes it */
+            break;
+        }
+    }
+    uint8_t h[HEADER_SIZE];
+    header_encode(log->mem, next, h);
+    write_result res[ERASE_WRITES];
+    bool written[ERASE_WRITES] = {false, false, false, false};
+    bool done = false, unknown = false;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int t = 0; t < ERASE_WRITES; t++) {
+            if (written[t] || (!done && tells[t] && n_tells == 1) ||
+                (t == ERASE_MARKER_B && written[ERASE_MARKER_A] &&
+                 res[ERASE_MARKER_A] != WRITE_DURABLE)) {
+                continue;
+            }
+            bool header = t == ERASE_HEADER_A || t == ERASE_HEADER_B;
+            int copy = t == ERASE_HEADER_B || t == ERASE_MARKER_B;
+            res[t] = header ? durable_write(log->mem, (uint32_t)copy * half(log->mem), h, sizeof h)
+                            : durable_write(log->mem, slot_addr(log->mem, copy, 0), raw,
+                                            BT_RECORD_SIZE);
+            written[t] = true;
+            n_tells -= tells[t];
+            done |= res[t] == WRITE_DURABLE;
+            unknown |= res[t] == WRITE_UNKNOWN;
+        }
+    }
+    bool unread;
+    if (!done && unknown) {
+        /* a write nobody could read back may have taken, and then the erase happened:
+         * look again; if the memory still does not tell, the next append mounts first */
+        slot_copy m;
+        read_copy(log->mem, next, 0, 0, &m, NULL);
+        done = (m.kind == COPY_OTHER && m.epoch == next && m.seq == BT_LOG_MARKER_SEQ) ||
+               header_read(log->mem, 0, &unread) == next ||
+               header_read(log->mem, 1, &unread) == next;
+        log->remount = !done;
     }
     if (!done) {
         return BT_LOG_EIO;

@@ -207,8 +207,15 @@ void xmem_sim_fail_writes(xmem_sim *m, uint32_t n, uint32_t count, xmem_took too
 
 void xmem_sim_lie_reads(xmem_sim *m, uint32_t addr, uint32_t len, uint32_t count)
 {
+    xmem_sim_lie_reads_after(m, 0, addr, len, count);
+}
+
+void xmem_sim_lie_reads_after(xmem_sim *m, uint32_t n, uint32_t addr, uint32_t len,
+                              uint32_t count)
+{
     if (m->n_lies < XMEM_SIM_MAX_FAULTS) {
-        m->lies[m->n_lies++] = (xmem_read_fault){addr, len, count, 0};
+        uint32_t from = n == 0 ? 0 : m->writes + n;
+        m->lies[m->n_lies++] = (xmem_read_fault){addr, len, count, from};
     }
 }
 

@@ -98,6 +98,10 @@ void xmem_sim_fail_writes(xmem_sim *m, uint32_t n, uint32_t count, xmem_took too
  * cell read. */
 void xmem_sim_lie_reads(xmem_sim *m, uint32_t addr, uint32_t len, uint32_t count);
 
+/* The same, but only from the n-th page write from now on. */
+void xmem_sim_lie_reads_after(xmem_sim *m, uint32_t n, uint32_t addr, uint32_t len,
+                              uint32_t count);
+
 /* Call `fn(ctx, addr, len)` after every write that reached the cells (NULL: none). */
 void xmem_sim_observe(xmem_sim *m, xmem_observer fn, void *ctx);
 

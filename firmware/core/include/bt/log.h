@@ -55,6 +55,7 @@ typedef struct {
     uint32_t retired;   /* slots skipped by appends since mount (failed write-verify) */
     uint32_t single;    /* records appended with only one good copy since mount */
     uint32_t read_errors; /* reads that failed every try, since mount */
+    bool remount;       /* an erase ended unknown: the next append mounts again first */
     uint16_t slot_of[BT_LOG_MAX_SLOTS]; /* record index -> slot, or BT_LOG_NO_SLOT */
     uint8_t twin[(BT_LOG_MAX_SLOTS + 7u) / 8u]; /* bit k: record k has a second home */
 } bt_log;
