@@ -134,6 +134,12 @@ def exchanges() -> list[dict]:
     )
     step("DISARM when not armed", 0x07, b"", 6, b"\x05")
     step("ERASE with the token", 0x0B, struct.pack("<I", 1 ^ ERASE_KEY), 0, struct.pack("<I", 2))
+    # a surface check must end before the u32 clock does; the clock stays while measuring
+    step("SET_TIME 20 s before the clock's end", 0x03, struct.pack("<I", 2**32 - 21), 0)
+    step("MEASURE_NOW at the clock's end", 0x09, b"", 6, b"\x07")
+    step("SET_TIME back", 0x03, struct.pack("<I", T0), 0)
+    step("MEASURE_NOW", 0x09, b"", 0)
+    step("SET_TIME while measuring", 0x03, struct.pack("<I", T0 + 55), 10)
     step("ARM", 0x06, b"", 0, struct.pack("<I", T0 + 600))
     step("SET_CONFIG while armed", 0x05, cont, 6, b"\x04")
     good = frame(bytes([1, 99, 0x01]))

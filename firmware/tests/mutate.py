@@ -31,9 +31,12 @@ MUTATIONS: dict[str, tuple[str, str]] = {
         "uint32_t skip = per_page(log) - s % per_page(log) + 1u;",
     ),
     "marker copy B over a failed copy A": (
-        "(t == ERASE_MARKER_B && written[ERASE_MARKER_A] &&\n"
-        "                 res[ERASE_MARKER_A] != WRITE_DURABLE)",
-        "false",
+        "(in_slot0 && !other_copy_sound(log, t == ERASE_MARKER_A ? 1 : 0))",
+        "(in_slot0 && t == ERASE_MARKER_A && !other_copy_sound(log, 1))",
+    ),
+    "marker over either copy of slot 0, whatever the other holds": (
+        "(in_slot0 && !other_copy_sound(log, t == ERASE_MARKER_A ? 1 : 0))",
+        "(in_slot0 && false && !other_copy_sound(log, 0))",
     ),
     "no rescan for a newer epoch": (
         "if (info.max_epoch > log->epoch) {",
@@ -82,7 +85,7 @@ MUTATIONS: dict[str, tuple[str, str]] = {
     ),
     "two blocks of one seq decided by the first slot": (
         "} else if (h == NULL || wins_conflict(log, log->slot_of[k], &a, &b)) {",
-        "} else if (h == NULL) {",
+        "} else if (h == NULL || (false && wins_conflict(log, log->slot_of[k], &a, &b))) {",
     ),
 }
 

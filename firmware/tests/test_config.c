@@ -229,6 +229,23 @@ static void settings_survive_a_cut_during_every_save(void **state)
     }
 }
 
+/* Issue 19: timed stations repeat daily until disarmed; near the end of the u32 clock
+ * (2106) they stop where a station's averaging and retries (4 h) no longer fit, instead of
+ * measuring into a clock that wraps to 1970. */
+static void timed_stations_end_with_the_clock(void **state)
+{
+    (void)state;
+    const uint16_t times[] = {0u, 300u}; /* 00:00 and 05:00 UTC */
+    bt_config c = timed(2, times);
+    const uint32_t last_day = 4294944000u; /* 00:00 of the u32 clock's last day */
+    uint32_t due = 0;
+    assert_int_equal(bt_schedule_next(&c, last_day - 1u, &due), 0);
+    assert_int_equal(due, last_day); /* + 4 h fits */
+    assert_true((uint64_t)due + BT_STATION_SLACK_S <= BT_CLOCK_MAX_S);
+    /* 05:00 of that day + 4 h is past 06:28:15, the clock's end: no station */
+    assert_int_equal(bt_schedule_next(&c, last_day, &due), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -239,6 +256,7 @@ int main(void)
         cmocka_unit_test(rtd_offset_is_validated),
         cmocka_unit_test(config_bytes_round_trip),
         cmocka_unit_test(settings_survive_a_cut_during_every_save),
+        cmocka_unit_test(timed_stations_end_with_the_clock),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

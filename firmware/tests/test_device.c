@@ -726,6 +726,62 @@ static void power_cut_at_every_write_of_a_session(void **state)
     }
 }
 
+/* Issue 19: SET_TIME forwards during a station's warm-up used to send the request after
+ * 5 s of a 60 s warm-up (the warm-up ran on the clock). SET_TIME is refused while
+ * measuring, and the warm-up runs on the monotonic tick, so that not even a clock that
+ * jumps by itself (a port's RTC resynchronised) shortens it. */
+static void the_warm_up_is_timed_on_the_tick(void **state)
+{
+    (void)state;
+    armed_continuous(T0 + 600u, 600u, 2u);
+    brd.jump_when_idle = false;
+    for (int i = 0; i < 2000 && !brd.module_powered; i++) {
+        board_advance(&brd, 1000u);
+        bt_device_step(&dev);
+    }
+    assert_true(brd.module_powered);
+    uint64_t on_at = brd.mono_ms;
+    uint8_t arg[4];
+    bt_put_u32(arg, (uint32_t)(brd.now_ms / 1000u) + 55u);
+    assert_int_equal(call(BT_CMD_SET_TIME, arg, 4), BT_E_BUSY);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), BT_E_BUSY);
+    brd.now_ms += 55000u; /* the clock jumps by itself */
+    for (int i = 0; i < 200 && dev.phase == BT_PHASE_WARMUP; i++) {
+        board_advance(&brd, 1000u);
+        bt_device_step(&dev);
+    }
+    assert_int_equal(dev.phase, BT_PHASE_WAIT_REPLY);
+    assert_true(brd.mono_ms - on_at >= 60000u);
+    assert_true(brd.mono_ms - on_at <= 62000u);
+    brd.jump_when_idle = true;
+    run_until_records(1);
+    /* and once the measurement is over the clock can be set again */
+    assert_int_equal(call(BT_CMD_SET_TIME, arg, 4), BT_ST_OK);
+}
+
+/* Issue 19: MEASURE NOW at 4294967275 s used to get 0 s of warm-up (now + warm-up wrapped)
+ * and a record dated 1970. A surface check must end before the u32 clock does. */
+static void a_surface_check_near_the_clock_end_is_refused(void **state)
+{
+    (void)state;
+    set_time(4294967275u);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), BT_E_STATE);
+    assert_int_equal(resp[4], BT_WHY_CLOCK_END);
+    assert_false(brd.module_powered);
+    uint32_t last = BT_CLOCK_MAX_S - 60u - BT_STATION_SLACK_S; /* default warm-up 60 s */
+    set_time(last + 1u);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), BT_E_STATE);
+    set_time(last);
+    uint64_t on_at = brd.mono_ms;
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), BT_ST_OK);
+    run_until_records(1);
+    bt_record r;
+    assert_int_equal(bt_log_read(&dev.log, 0, &r), BT_LOG_OK);
+    assert_true(r.status & BT_REC_SURFACE);
+    assert_true(r.time >= last + 60u + r.duration_s);
+    assert_true(brd.mono_ms - on_at >= 60000u + 1000u * r.duration_s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -742,6 +798,8 @@ int main(void)
         cmocka_unit_test_setup(an_outage_gives_missed_stations_not_a_burst, setup),
         cmocka_unit_test_setup(a_failing_log_backs_off, setup),
         cmocka_unit_test_setup(a_surface_check_is_not_a_station, setup),
+        cmocka_unit_test_setup(the_warm_up_is_timed_on_the_tick, setup),
+        cmocka_unit_test_setup(a_surface_check_near_the_clock_end_is_refused, setup),
         cmocka_unit_test_setup(the_energy_account_is_monotonic_and_survives_resets, setup),
         cmocka_unit_test_setup(a_borehole_beyond_the_record_range_is_flagged, setup),
         cmocka_unit_test_setup(a_download_names_the_damaged_record, setup),

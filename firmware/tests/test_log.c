@@ -582,7 +582,7 @@ static void assert_acked(const acked *ack)
 static void a_failed_append_never_gives_its_seq_away(void **state)
 {
     (void)state;
-    for (int scenario = 0; scenario < 4; scenario++) {
+    for (int scenario = 0; scenario < 5; scenario++) {
         bt_log log;
         fill(&log, 3);
         acked ack = {{0, 1, 2}, {1000, 1001, 1002}, 3};
@@ -592,15 +592,26 @@ static void a_failed_append_never_gives_its_seq_away(void **state)
             xmem_sim_fail_writes(&sim, 1, 4, XMEM_TOOK_ALL);
         } else if (scenario == 2) { /* 4 writes report an error, a part took */
             xmem_sim_fail_writes(&sim, 1, 4, XMEM_TOOK_PART);
-        } else { /* copy A lands unseen, the other slots tried take nothing */
+        } else if (scenario == 3) { /* copy A lands unseen, the other slots take nothing */
             xmem_sim_fail_reads_after(&sim, 1, addr_of(0, 3), BT_RECORD_SIZE, 6);
             xmem_sim_fail_writes(&sim, 2, 3, XMEM_TOOK_NOTHING);
+        } else { /* 4 writes fail and take nothing */
+            xmem_sim_fail_writes(&sim, 1, 4, XMEM_TOOK_NOTHING);
         }
         bt_log_status x = append_id(&log, 2000, &ack);
         assert_true(x == BT_LOG_OK || x == BT_LOG_EIO);
         assert_int_equal(append_id(&log, 2001, &ack), BT_LOG_OK);
         assert_record(&log, ack.seq[ack.n - 1u], 2001); /* READ shows Y ... */
         assert_acked(&ack);                               /* ... and so does a remount */
+        if (scenario == 0) {
+            assert_int_equal(x, BT_LOG_OK); /* read again after the tries: it was there */
+            assert_int_equal(ack.seq[3], 3);
+        }
+        if (scenario == 4) { /* nothing of X anywhere: its seq goes to Y, nothing damaged */
+            assert_int_equal(x, BT_LOG_EIO);
+            assert_int_equal(ack.seq[ack.n - 1u], 3);
+            assert_int_equal(log.damaged, 0);
+        }
         if (scenario == 3) {
             assert_int_equal(x, BT_LOG_EIO);
             assert_int_equal(ack.seq[ack.n - 1u], 4); /* X's seq was used up */

@@ -175,7 +175,9 @@ int bt_schedule_next(const bt_config *cfg, uint32_t after, uint32_t *due)
                 }
             }
         }
-        if (best <= BT_CLOCK_MAX_S) {
+        /* the daily times end where a station's averaging and retries would no longer
+         * fit the u32 clock (continuous schedules are refused at configuration) */
+        if (best + BT_STATION_SLACK_S <= BT_CLOCK_MAX_S) {
             *due = (uint32_t)best;
             return 0;
         }

@@ -26,10 +26,33 @@ static void note_fault(bt_device *dev, uint32_t code, uint16_t detail)
     dev->fault_count++;
 }
 
+/* The monotonic tick in 64-bit milliseconds: setting the clock never moves it, and it
+ * never wraps (millis() does, after 49 days; the u32 difference survives one wrap, and
+ * every loop pass folds it in). */
+static uint64_t tick_now(const bt_device *dev)
+{
+    return dev->tick_ms + (uint32_t)(dev->hal->millis(dev->hal->ctx) - dev->tick_last);
+}
+
+static void tick_update(bt_device *dev)
+{
+    uint32_t ms = dev->hal->millis(dev->hal->ctx);
+    dev->tick_ms += (uint32_t)(ms - dev->tick_last);
+    dev->tick_last = ms;
+}
+
+/* Whether a measurement started now would end before the u32 clock does (2106): a
+ * warm-up, then the averaging and retries of a station (BT_STATION_SLACK_S). */
+static bool fits_the_clock(const bt_device *dev, uint32_t now)
+{
+    return (uint64_t)now + dev->settings.cfg.warmup_s + BT_STATION_SLACK_S <= BT_CLOCK_MAX_S;
+}
+
 /* ---- energy account ---- */
 
 static void account_time(bt_device *dev)
 {
+    tick_update(dev);
     uint32_t ms = dev->hal->millis(dev->hal->ctx);
     dev->awake_ms += (uint32_t)(ms - dev->last_ms); /* u32 differences survive a tick wrap */
     dev->last_ms = ms;
@@ -122,7 +145,7 @@ void bt_device_init(bt_device *dev, const bt_hal *hal)
     memset(dev, 0, sizeof *dev);
     dev->hal = hal;
     hal->watchdog_kick(hal->ctx); /* the mount reads the whole memory */
-    dev->last_ms = hal->millis(hal->ctx);
+    dev->last_ms = dev->tick_last = hal->millis(hal->ctx);
     bt_proto_init(&dev->pc, hal);
     bt_frame_rx_init(&dev->module_rx);
     hal->module_power(hal->ctx, false);
@@ -194,8 +217,18 @@ uint8_t bt_device_state(const bt_device *dev)
 
 uint32_t bt_device_next_wake(const bt_device *dev)
 {
+    if (dev->phase == BT_PHASE_WARMUP) {
+        /* the rest of the warm-up, on the tick, and never before the station's time */
+        uint64_t tick = tick_now(dev);
+        uint64_t left_ms = dev->warm_until_ms > tick ? dev->warm_until_ms - tick : 0u;
+        uint64_t wake = (uint64_t)now_s(dev) + (left_ms + 999u) / 1000u;
+        if (!dev->surface && wake < dev->station) {
+            wake = dev->station;
+        }
+        return wake > BT_CLOCK_MAX_S ? BT_CLOCK_MAX_S : (uint32_t)wake;
+    }
     if (dev->phase != BT_PHASE_IDLE) {
-        return dev->phase == BT_PHASE_WARMUP ? dev->due : 0; /* waiting on the module */
+        return 0; /* waiting on the module */
     }
     uint32_t due = next_station(dev);
     if (due == 0) {
@@ -265,13 +298,13 @@ static void send_module_request(bt_device *dev)
     dev->phase = BT_PHASE_WAIT_REPLY;
 }
 
-/* Module on now; the request goes out after a full warm-up, never before `station`. */
+/* Module on now; the request goes out after a full warm-up, timed on the monotonic tick
+ * (a clock set forwards cannot shorten it), and for a station never before its time. */
 static void start_measurement(bt_device *dev, uint32_t station, bool surface)
 {
-    uint32_t ready = now_s(dev) + dev->settings.cfg.warmup_s;
     dev->phase = BT_PHASE_WARMUP;
     dev->station = station;
-    dev->due = ready > station ? ready : station;
+    dev->warm_until_ms = tick_now(dev) + (uint64_t)dev->settings.cfg.warmup_s * 1000u;
     dev->surface = surface;
     dev->attempts = 0;
     dev->meas_faults = 0;
@@ -409,7 +442,8 @@ static void schedule_idle(bt_device *dev, uint32_t now)
     }
     if ((uint64_t)now + warm > (uint64_t)due + BT_WAKE_GRACE_S) {
         uint32_t last = due;
-        uint32_t until = now + warm - BT_WAKE_GRACE_S - 1u; /* >= due: no underflow */
+        uint64_t end = (uint64_t)now + warm - BT_WAKE_GRACE_S - 1u; /* >= due */
+        uint32_t until = end > BT_CLOCK_MAX_S ? BT_CLOCK_MAX_S : (uint32_t)end;
         uint16_t n = bt_schedule_count(&dev->settings.cfg, dev->sched_after, until, &last);
         record_missed(dev, n > 0 ? n : 1u, n > 0 ? last : due);
         return;
@@ -431,7 +465,8 @@ static void run_schedule(bt_device *dev)
     if (dev->phase == BT_PHASE_IDLE) {
         schedule_idle(dev, now);
     }
-    if (dev->phase == BT_PHASE_WARMUP && now >= dev->due) {
+    if (dev->phase == BT_PHASE_WARMUP && tick_now(dev) >= dev->warm_until_ms &&
+        (dev->surface || now >= dev->station)) {
         send_module_request(dev);
     } else if (dev->phase == BT_PHASE_WAIT_REPLY &&
                (int32_t)(dev->hal->millis(dev->hal->ctx) - dev->deadline_ms) >= 0) {
@@ -500,6 +535,9 @@ uint32_t bt_device_time(const bt_device *dev, bool *set)
 
 bt_result bt_device_set_time(bt_device *dev, uint32_t t)
 {
+    if (dev->phase != BT_PHASE_IDLE) {
+        return refuse(BT_E_BUSY, 0); /* a measurement's time and station stay as planned */
+    }
     account_time(dev); /* the monotonic tick does not jump with the clock */
     dev->hal->rtc_set(dev->hal->ctx, t);
     bool valid = false;
@@ -619,6 +657,9 @@ bt_result bt_device_measure_now(bt_device *dev)
     }
     if (bt_log_full(&dev->log)) {
         return refuse(BT_E_STATE, BT_WHY_FULL);
+    }
+    if (dev->clock_set && !fits_the_clock(dev, now_s(dev))) {
+        return refuse(BT_E_STATE, BT_WHY_CLOCK_END); /* its record would be dated 1970 */
     }
     start_measurement(dev, now_s(dev), true);
     return ok();

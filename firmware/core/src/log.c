@@ -635,6 +635,19 @@ bt_log_status bt_log_read(const bt_log *log, uint32_t index, bt_record *rec)
 /* The writes of an erase: the marker to both copies of slot 0, the two headers. */
 enum { ERASE_MARKER_A, ERASE_HEADER_A, ERASE_HEADER_B, ERASE_MARKER_B, ERASE_WRITES };
 
+/* Whether copy `copy` of slot 0 holds a valid block, or neither copy does (then a write
+ * of the other copy cannot make slot 0 any worse). */
+static bool other_copy_sound(const bt_log *log, int copy)
+{
+    slot_copy c, d;
+    read_copy(log->mem, log->epoch, copy, 0, &c, NULL);
+    if (c.kind == COPY_LIVE || c.kind == COPY_OTHER) {
+        return true;
+    }
+    read_copy(log->mem, log->epoch, 1 - copy, 0, &d, NULL);
+    return d.kind != COPY_LIVE && d.kind != COPY_OTHER;
+}
+
 /* Whether erase write t would go over a block that tells the current epoch. */
 static bool tells_epoch(const bt_log *log, int t)
 {
@@ -674,9 +687,9 @@ bt_log_status bt_log_erase(bt_log *log)
     (void)page_guard(log, 0, 0);
     /* The first of the four writes that is durable commits the erase; mount repairs the
      * rest. Until then no write goes over the last block that tells the current epoch (a
-     * failing write there, on a worn page, brought erased records back), and copy B of
-     * slot 0 gets the marker only over a durable copy A (or one left as it was): two
-     * garbled copies would read as a damaged record. */
+     * failing write there, on a worn page, brought erased records back), and a copy of
+     * slot 0 gets the marker only while the other copy is sound (so a bad copy B is
+     * written first): two garbled copies would read as a damaged record. */
     bool tells[ERASE_WRITES];
     uint32_t n_tells = 0;
     for (int t = 0; t < ERASE_WRITES; t++) {
@@ -696,9 +709,9 @@ bt_log_status bt_log_erase(bt_log *log)
     bool done = false, unknown = false;
     for (int pass = 0; pass < 2; pass++) {
         for (int t = 0; t < ERASE_WRITES; t++) {
+            bool in_slot0 = t == ERASE_MARKER_A || t == ERASE_MARKER_B;
             if (written[t] || (!done && tells[t] && n_tells == 1) ||
-                (t == ERASE_MARKER_B && written[ERASE_MARKER_A] &&
-                 res[ERASE_MARKER_A] != WRITE_DURABLE)) {
+                (in_slot0 && !other_copy_sound(log, t == ERASE_MARKER_A ? 1 : 0))) {
                 continue;
             }
             bool header = t == ERASE_HEADER_A || t == ERASE_HEADER_B;

@@ -101,7 +101,8 @@ static int sim_write(void *ctx, uint32_t addr, const uint8_t *buf, size_t len)
                  m->writes - m->fail_from < m->fail_count;
     if (fails && m->fail_took != XMEM_TOOK_ALL) {
         if (m->fail_took == XMEM_TOOK_PART) {
-            memcpy(m->data + addr, buf, 1u + next_random(m) % len); /* a first part took */
+            size_t part = len > 1u ? 1u + next_random(m) % (len - 1u) : 0u;
+            memcpy(m->data + addr, buf, part); /* a first part took, never all of it */
             apply_stuck(m);
             notify(m, addr, len);
         }

@@ -31,7 +31,7 @@ typedef struct {
 typedef enum {
     XMEM_TOOK_NOTHING = 0, /* the write failed and changed nothing */
     XMEM_TOOK_ALL = 1,     /* the write reports failure, but every byte took */
-    XMEM_TOOK_PART = 2,    /* the write reports failure, and a first part of it took */
+    XMEM_TOOK_PART = 2,    /* the write reports failure, and a first part (not all) took */
 } xmem_took;
 
 /* Called after every page write that reached the cells (torn ones included). */

@@ -55,6 +55,7 @@ STATE_REASON = {
     4: "the tool is armed: disarm it first",
     5: "the tool is not armed",
     6: "the tool's record memory does not answer",
+    7: "the tool's clock is too near its end (2106) for a measurement: set the right time",
 }
 
 CONFIG_REASON = {

@@ -111,11 +111,14 @@ typedef struct bt_device {
     bt_phase phase;
     bool surface;       /* a MEASURE NOW check, outside the schedule */
     uint32_t station;   /* the station's due time (scheduled measurements) */
-    uint32_t due;       /* RTC time the module request goes out: after a full warm-up */
+    uint64_t warm_until_ms; /* monotonic tick at which the warm-up is complete */
     uint32_t deadline_ms;
     uint8_t attempts;
     uint8_t module_seq;
     uint16_t meas_faults;
+    /* the monotonic tick in 64 bits (HAL millis() wraps after 49 days) */
+    uint64_t tick_ms;
+    uint32_t tick_last;
     /* energy account, from the monotonic tick; persisted with the settings */
     uint64_t module_on_ms, awake_ms;
     uint32_t last_ms, module_since_ms, saved_ms;

@@ -51,6 +51,7 @@ enum {
     BT_WHY_ARMED = 4,
     BT_WHY_NOT_ARMED = 5,
     BT_WHY_LOG_IO = 6, /* the record memory does not answer */
+    BT_WHY_CLOCK_END = 7, /* the clock is too near its end (2106) for a measurement */
 };
 
 #define BT_ERASE_KEY 0x45524153u /* "ERAS": the token is epoch XOR this */
