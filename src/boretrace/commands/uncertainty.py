@@ -14,38 +14,13 @@ from .common import (
     check_planned,
     confidence_option,
     fail_cleanly,
+    magnetic_field,
     magnetic_options,
     make_site,
     model_option,
     out_file_option,
     site_options,
 )
-
-
-def _magnetic(model, dip: float | None, declination: float | None, total_field: float | None):
-    """The magnetic reference from the options, checked; None for a non-magnetic model."""
-    from ..uncertainty.propagate import MagneticField
-
-    if not model.magnetic:
-        return None
-    given = {"--dip": dip, "--declination": declination, "--total-field": total_field}
-    for option, value in given.items():
-        if value is None:
-            raise InputError(
-                f"model {model.name} is magnetic: it needs --dip, --declination and --total-field",
-                option,
-            )
-        if not math.isfinite(value):
-            raise InputError(f"not a finite number: {value!r}", option)
-    if not -90.0 < dip < 90.0:
-        raise InputError(f"dip {dip:g} deg must lie in (-90, 90)", "--dip")
-    if not -180.0 <= declination <= 180.0:
-        raise InputError(
-            f"declination {declination:g} deg must lie in [-180, 180]", "--declination"
-        )
-    if not 0.0 < total_field < 1e6:
-        raise InputError(f"total field {total_field:g} nT must lie in (0, 1e6)", "--total-field")
-    return MagneticField(dip, declination, total_field)
 
 
 @click.command("uncertainty")
@@ -71,7 +46,25 @@ def _magnetic(model, dip: float | None, declination: float | None, total_field: 
     help="Output lengths: m, ft (international foot) or usft (US survey foot); the column "
     "names say which (md_ft, nn_ft2, ...). Feet in the survey file are read as stated.",
 )
-@out_file_option("Output covariance CSV (one row per station, m² or --units squared).")
+@click.option(
+    "--tie-on",
+    default=None,
+    help="Where the survey starts: 'surface' (the default: vertical at MD 0, the course "
+    "down to the first station propagated like any other), a tie-on station "
+    "MD,INC,AZI,TVD,NORTH,EAST of the survey this one continues (m, deg, the survey's "
+    "north) or a known point MD,TVD,NORTH,EAST. The meta file says which.",
+)
+@click.option(
+    "--tie-on-cov",
+    default=None,
+    help="Covariance of the tie-on's position NN,EE,VV,NE,NV,EV (m², true-north axes), "
+    "e.g. from the covariance file of the survey this one continues; added to every "
+    "station. Default: an error-free tie-on.",
+)
+@out_file_option(
+    "Output covariance CSV (one row per station, m² or --units squared) and its "
+    "OUT.meta.json (model, tie-on, units, confidence)."
+)
 @click.option(
     "--terms-out",
     type=OutputFile(),
@@ -92,6 +85,8 @@ def uncertainty(
     survey_north: str | None,
     convergence: float | None,
     units: str,
+    tie_on: str | None,
+    tie_on_cov: str | None,
     out_file: Path,
     terms_out: Path | None,
 ) -> None:
@@ -100,11 +95,13 @@ def uncertainty(
     horizontal error ellipse at --confidence. The models need true north: a grid-north
     survey is converted with --convergence."""
     from ..importing import read_any_survey
+    from ..trajectory.listing import meta_path
     from ..trajectory.survey import stated_north, to_true_north
     from ..uncertainty.model import load_model
     from ..uncertainty.propagate import position_covariance
-    from ..uncertainty.table import write_covariance, write_terms
+    from ..uncertainty.table import covariance_file_meta, write_covariance, write_terms
     from ..units import LENGTH_M
+    from .tie_on import parse_tie_on, parse_tie_on_cov
 
     if units not in LENGTH_M:
         raise InputError(f"unknown value {units!r}; choose one of {', '.join(LENGTH_M)}", "--units")
@@ -112,17 +109,25 @@ def uncertainty(
         raise InputError(
             f"confidence must lie strictly between 0 and 1, got {confidence:g}", "--confidence"
         )
-    if Path(model_name).is_file():
-        check_planned([out_file, *([terms_out] if terms_out else [])],
-                      inputs=[(Path(model_name), "--model")])  # fmt: skip
+    outputs = [out_file, meta_path(out_file), *([terms_out] if terms_out else [])]
+    model_file = [(Path(model_name), "--model")] if Path(model_name).is_file() else []
+    check_planned(outputs, inputs=model_file)
+    tie_c6 = parse_tie_on_cov(tie_on_cov)
     site = make_site(latitude, height, gravity)
     model = load_model(model_name)
-    magnetic = _magnetic(model, dip, declination, total_field)
+    magnetic = magnetic_field(model, dip, declination, total_field)
     if convergence is not None and not math.isfinite(convergence):
         raise InputError(f"expected a finite number, got {convergence!r}", "--convergence")
-    survey = to_true_north(stated_north(read_any_survey(survey_file), survey_north), convergence)
-    cov = position_covariance(survey, model, site, magnetic, per_term=terms_out is not None)
-    write_covariance(out_file, cov, confidence, units)
+    stated = stated_north(read_any_survey(survey_file), survey_north)
+    survey = to_true_north(stated, convergence)
+    rotation = -convergence if stated.north_reference == "grid" and convergence else 0.0
+    tie, rule = parse_tie_on(tie_on, survey, rotation)
+    cov = position_covariance(
+        survey, model, site, magnetic, per_term=terms_out is not None, tie_on=tie,
+        tie_on_cov=tie_c6,
+    )  # fmt: skip
+    meta = covariance_file_meta(model, site, tie, rule, cov, confidence, units)
+    write_covariance(out_file, cov, confidence, units, meta)
     if terms_out is not None:
         write_terms(terms_out, cov, units)
     click.echo(
@@ -131,4 +136,58 @@ def uncertainty(
     )
 
 
-COMMANDS = [uncertainty]
+@click.group("error-model")
+def error_model() -> None:
+    """Tool error models in other software's formats: export a built-in model or a
+    model file as ISCWSA error-model JSON, import an ISCWSA JSON model as a boretrace
+    model file (docs/uncertainty.md). An ISCWSA JSON file is also accepted directly
+    wherever --model takes a file."""
+
+
+@error_model.command("export")
+@click.argument("model_name", metavar="NAME|FILE")
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["iscwsa-json"]),
+    default="iscwsa-json",
+    show_default=True,
+    help="Output format: the ISCWSA error-model JSON schema (welleng reads it).",
+)
+@out_file_option("The exported model file.")
+@fail_cleanly
+def export_model(model_name: str, fmt: str, out_file: Path) -> None:
+    """Write the error model NAME (built-in) or FILE in --format; a term the format
+    cannot hold is refused by name, and nothing is written."""
+    from ..uncertainty.iscwsa_json import export_document, write_document
+    from ..uncertainty.model import load_model
+
+    if Path(model_name).is_file():
+        check_planned([out_file], inputs=[(Path(model_name), "NAME|FILE")])
+    model = load_model(model_name)
+    document = export_document(model)
+    write_document(out_file, document)
+    click.echo(
+        f"model {model.name}: {len(model)} terms, framework "
+        f"{document['metadata']['framework']}; wrote {out_file} ({fmt}, schema-valid)"
+    )
+
+
+@error_model.command("import")
+@click.argument("model_file", metavar="FILE.json", type=click.Path(dir_okay=False, path_type=Path))
+@out_file_option("The boretrace tool-model file (YAML) to write.")
+@fail_cleanly
+def import_model(model_file: Path, out_file: Path) -> None:
+    """Read an ISCWSA error-model JSON file and write it as a boretrace tool-model file
+    (YAML, docs/uncertainty.md), checked as every model file is."""
+    from ..uncertainty.iscwsa_json import read_iscwsa_file, write_model_yaml
+    from ..uncertainty.model import model_from_dict
+
+    check_planned([out_file], inputs=[(model_file, "FILE.json")])
+    data = read_iscwsa_file(model_file)
+    model = model_from_dict(data, str(model_file))
+    write_model_yaml(out_file, data)
+    click.echo(f"model {model.name}: {len(model)} terms, tie_on {model.tie_on}; wrote {out_file}")
+
+
+COMMANDS = [uncertainty, error_model]
