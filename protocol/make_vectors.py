@@ -64,7 +64,7 @@ def exchanges() -> list[dict]:
     """Requests and the replies a fresh controller must give, in this order.
 
     Device state at the start: blank memories (64 KiB records, capacity 510, epoch 1),
-    serial 0, clock at 1800000000 s but not set, firmware 1.1.0, protocol 1.
+    serial 0, clock at 1800000000 s but not set, firmware 1.2.0, protocol 1.
     """
     seq = 0
     out = []
@@ -79,7 +79,7 @@ def exchanges() -> list[dict]:
         reply = bytes([1, seq, cmd | 0x80, status]) + data
         out.append({"name": name, "request": frame(request).hex(), "reply": frame(reply).hex()})
 
-    info = struct.pack("<BBBBIIIIBBHH", 1, 1, 0, 1, 0, 510, 0, 1, 0, 0, 64, MAX_PAYLOAD)
+    info = struct.pack("<BBBBIIIIBBHH", 1, 2, 0, 1, 0, 510, 0, 1, 0, 0, 64, MAX_PAYLOAD)
     cont = config_bytes(1, 3, T0 + 600, 600)
     step("INFO on a fresh tool", 0x01, b"", 0, info)
     step("SET_TIME", 0x03, struct.pack("<I", T0), 0)
@@ -137,6 +137,8 @@ def exchanges() -> list[dict]:
     # a surface check must end before the u32 clock does; the clock stays while measuring
     step("SET_TIME 20 s before the clock's end", 0x03, struct.pack("<I", 2**32 - 21), 0)
     step("MEASURE_NOW at the clock's end", 0x09, b"", 6, b"\x07")
+    # a time the tool's calendar cannot hold (before 2000) is refused, never clamped
+    step("SET_TIME before 2000", 0x03, struct.pack("<I", 946_684_799), 6, b"\x08")
     step("SET_TIME back", 0x03, struct.pack("<I", T0), 0)
     step("MEASURE_NOW", 0x09, b"", 0)
     step("SET_TIME while measuring", 0x03, struct.pack("<I", T0 + 55), 10)

@@ -267,8 +267,12 @@ def test_after_an_outage_no_burst_and_every_measurement_warmed_up(tool):
     measured = [r for r in records if r.has_angles]
     missed = [r for r in records if r.missed]
     assert missed and sum(r.missed for r in missed) + len(measured) == cfg.count
-    times = [r.time for r in measured]
-    assert all(b - a >= cfg.interval_s for a, b in itertools.pairwise(times))
-    stations = {cfg.first_time + k * cfg.interval_s for k in range(cfg.count)}
-    assert all(r.time - cfg.averaging_s in stations for r in measured)
+    # a record's time is the second its reply came: its averaging began on its station's
+    # time or, the simulator running in real time, within the firmware's 2 s wake grace
+    began = [r.time - cfg.averaging_s for r in measured]
+    stations = [
+        cfg.first_time + (t - cfg.first_time) // cfg.interval_s * cfg.interval_s for t in began
+    ]
+    assert all(0 <= t - s <= 2 for t, s in zip(began, stations, strict=True))
+    assert all(b - a >= cfg.interval_s for a, b in itertools.pairwise(stations))
     assert sum(r.missed for r in missed) >= 3600 // cfg.interval_s  # the hour's stations

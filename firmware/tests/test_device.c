@@ -782,6 +782,91 @@ static void a_surface_check_near_the_clock_end_is_refused(void **state)
     assert_true(brd.mono_ms - on_at >= 60000u + 1000u * r.duration_s);
 }
 
+/* Issue 19: the STM32's rtc_set clamped a time outside its calendar (2000-2099) and
+ * SET_TIME answered OK. A time the clock cannot hold is refused with a reason, and the
+ * clock keeps its time (and its not-set state). */
+static void a_time_the_clock_cannot_hold_is_refused(void **state)
+{
+    (void)state;
+    brd.rtc_first = 946684800u; /* the STM32 calendar: 2000-01-01 .. 2099-12-31 */
+    brd.rtc_last = 4102444799u;
+    uint8_t arg[4];
+    const uint32_t outside[] = {0u, 946684799u, 4102444800u, BT_CLOCK_MAX_S};
+    for (size_t k = 0; k < sizeof outside / sizeof outside[0]; k++) {
+        bt_put_u32(arg, outside[k]);
+        assert_int_equal(call(BT_CMD_SET_TIME, arg, 4), BT_E_STATE);
+        assert_int_equal(resp[4], BT_WHY_TIME_RANGE);
+        assert_false(dev.clock_set);
+        assert_int_equal(brd.now_ms / 1000u, T0);
+    }
+    set_time(4102444799u);
+    assert_true(dev.clock_set);
+    bt_put_u32(arg, 4102444800u);
+    assert_int_equal(call(BT_CMD_SET_TIME, arg, 4), BT_E_STATE);
+    assert_int_equal(call(BT_CMD_GET_TIME, NULL, 0), BT_ST_OK);
+    assert_int_equal(bt_get_u32(resp + 4), 4102444799u); /* kept, not clamped */
+    assert_int_equal(resp[8], 1);
+}
+
+/* Issue 19: the BOR level was only reported, so the MCU could write the record memory
+ * below its minimum supply. A port that reports its supply supervision too low gets a
+ * read-only log: the records download, nothing is written (no arming, no surface check,
+ * no erase, no station records), and the fault says why. */
+static void a_supply_too_low_for_the_record_memory_writes_nothing(void **state)
+{
+    (void)state;
+    (void)armed_continuous(T0 + 600u, 300u, 10u);
+    run_until_records(2);
+    board_reboot(&brd, true, BT_RESET_POWER_ON); /* still armed */
+    brd.records.data[BT_RECORD_MEMORY_BYTES / 2u + BT_RECORD_PAGE_BYTES + 9u] ^= 0x10u;
+    brd.supply_fault = 0x0C08u;
+    uint32_t writes = brd.records.writes;
+    boot();
+    assert_int_equal(brd.records.writes, writes); /* not even the bad copy B is repaired */
+    assert_int_equal(call(BT_CMD_STATUS, NULL, 0), BT_ST_OK);
+    assert_true(bt_get_u32(resp + 19) & BT_FAULT_SUPPLY);
+    assert_int_equal(call(BT_CMD_FAULTS, NULL, 0), BT_ST_OK);
+    bool found = false;
+    for (size_t at = 4; at + 8 <= resp_len; at += 8) {
+        found = found || (bt_get_u16(resp + at + 4) == BT_FAULT_SUPPLY &&
+                          bt_get_u16(resp + at + 6) == 0x0C08u);
+    }
+    assert_true(found);
+    /* the records still download */
+    uint8_t rd[5] = {0};
+    rd[4] = 2;
+    assert_int_equal(call(BT_CMD_READ, rd, 5), BT_ST_OK);
+    assert_int_equal(resp[8], 2);
+    /* stations pass without the module and without records */
+    uint32_t missed = dev.missed;
+    for (int i = 0; i < 3000 && dev.missed < missed + 2u; i++) {
+        bt_device_step(&dev);
+        assert_false(brd.module_powered);
+    }
+    assert_true(dev.missed >= missed + 2u);
+    assert_int_equal(dev.log.count, 2);
+    assert_int_equal(call(BT_CMD_DISARM, NULL, 0), BT_ST_OK);
+    assert_int_equal(call(BT_CMD_ARM, NULL, 0), BT_E_STATE);
+    assert_int_equal(resp[4], BT_WHY_SUPPLY);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), BT_E_STATE);
+    assert_int_equal(resp[4], BT_WHY_SUPPLY);
+    uint8_t token[4];
+    bt_put_u32(token, dev.log.epoch ^ BT_ERASE_KEY);
+    assert_int_equal(call(BT_CMD_ERASE, token, 4), BT_E_STATE);
+    assert_int_equal(resp[4], BT_WHY_SUPPLY);
+    assert_int_equal(brd.records.writes, writes);
+    assert_int_equal(dev.log.count, 2);
+    /* with the supply supervision set right, the same tool repairs and measures again */
+    board_reboot(&brd, true, BT_RESET_POWER_ON);
+    brd.supply_fault = 0;
+    boot();
+    assert_int_equal(dev.log.count, 2);
+    assert_int_equal(dev.log.repaired, 1u);
+    assert_int_equal(brd.records.writes, writes + 1u);
+    assert_int_equal(call(BT_CMD_MEASURE_NOW, NULL, 0), BT_ST_OK);
+    run_until_records(3);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -800,6 +885,8 @@ int main(void)
         cmocka_unit_test_setup(a_surface_check_is_not_a_station, setup),
         cmocka_unit_test_setup(the_warm_up_is_timed_on_the_tick, setup),
         cmocka_unit_test_setup(a_surface_check_near_the_clock_end_is_refused, setup),
+        cmocka_unit_test_setup(a_time_the_clock_cannot_hold_is_refused, setup),
+        cmocka_unit_test_setup(a_supply_too_low_for_the_record_memory_writes_nothing, setup),
         cmocka_unit_test_setup(the_energy_account_is_monotonic_and_survives_resets, setup),
         cmocka_unit_test_setup(a_borehole_beyond_the_record_range_is_flagged, setup),
         cmocka_unit_test_setup(a_download_names_the_damaged_record, setup),

@@ -125,9 +125,35 @@ static uint32_t find_sched_after(const bt_device *dev)
     return after;
 }
 
+/* The record memory seen read-only (ctx: the port's bt_xmem): a supply too low for it
+ * must not write it, not even the mount's repairs; they wait for a sound supply. */
+static int ro_read(void *ctx, uint32_t addr, uint8_t *buf, size_t len)
+{
+    const bt_xmem *mem = ctx;
+    return mem->read(mem->ctx, addr, buf, len);
+}
+
+static int ro_write(void *ctx, uint32_t addr, const uint8_t *buf, size_t len)
+{
+    (void)ctx;
+    (void)addr;
+    (void)buf;
+    (void)len;
+    return -1;
+}
+
+static void ro_keepalive(void *ctx)
+{
+    const bt_xmem *mem = ctx;
+    if (mem->keepalive != NULL) {
+        mem->keepalive(mem->ctx);
+    }
+}
+
 static void mount_log(bt_device *dev)
 {
-    dev->log_ok = bt_log_mount(&dev->log, dev->hal->records) == BT_LOG_OK;
+    const bt_xmem *mem = dev->supply_low ? &dev->records_ro : dev->hal->records;
+    dev->log_ok = bt_log_mount(&dev->log, mem) == BT_LOG_OK;
     if (!dev->log_ok) {
         note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_MOUNT);
         return;
@@ -158,6 +184,14 @@ void bt_device_init(bt_device *dev, const bt_hal *hal)
     }
     if (dev->reset_cause & BT_RESET_CRASH) {
         note_fault(dev, BT_FAULT_CRASH, hal->reset_detail ? hal->reset_detail(hal->ctx) : 0u);
+    }
+    uint16_t supply = hal->supply_fault != NULL ? hal->supply_fault(hal->ctx) : 0u;
+    if (supply != 0) {
+        dev->supply_low = true; /* the records stay readable; nothing is written */
+        const bt_xmem *mem = hal->records;
+        dev->records_ro = (bt_xmem){(void *)mem, ro_read, ro_write, mem->size, mem->page_size,
+                                    ro_keepalive};
+        note_fault(dev, BT_FAULT_SUPPLY, supply);
     }
     mount_log(dev);
     (void)bt_settings_load(&dev->store, hal->settings, &dev->settings);
@@ -194,7 +228,7 @@ static uint32_t next_station(const bt_device *dev)
 /* Power the module for a station only while the log takes records. */
 static bool log_healthy(const bt_device *dev)
 {
-    return dev->log_ok && dev->log_failures < BT_LOG_BACKOFF;
+    return dev->log_ok && !dev->supply_low && dev->log_failures < BT_LOG_BACKOFF;
 }
 
 uint8_t bt_device_state(const bt_device *dev)
@@ -243,8 +277,8 @@ uint32_t bt_device_next_wake(const bt_device *dev)
 
 static void append_record(bt_device *dev, bt_record *rec)
 {
-    if (!dev->log_ok) {
-        return;
+    if (!dev->log_ok || dev->supply_low) {
+        return; /* a station passed at a supply too low to write is only counted */
     }
     bt_log_status st = bt_log_append(&dev->log, rec);
     uint32_t retired = dev->log.retired, single = dev->log.single;
@@ -539,7 +573,9 @@ bt_result bt_device_set_time(bt_device *dev, uint32_t t)
         return refuse(BT_E_BUSY, 0); /* a measurement's time and station stay as planned */
     }
     account_time(dev); /* the monotonic tick does not jump with the clock */
-    dev->hal->rtc_set(dev->hal->ctx, t);
+    if (dev->hal->rtc_set(dev->hal->ctx, t) != 0) {
+        return refuse(BT_E_STATE, BT_WHY_TIME_RANGE); /* never a silently clamped time */
+    }
     bool valid = false;
     (void)dev->hal->rtc_get(dev->hal->ctx, &valid);
     dev->clock_set = valid; /* a clock without its crystal does not take the time */
@@ -583,6 +619,9 @@ bt_result bt_device_arm(bt_device *dev, uint32_t *first_due)
     }
     if (!dev->log_ok) {
         return refuse(BT_E_STATE, BT_WHY_LOG_IO);
+    }
+    if (dev->supply_low) {
+        return refuse(BT_E_STATE, BT_WHY_SUPPLY);
     }
     if (bt_log_full(&dev->log)) {
         return refuse(BT_E_STATE, BT_WHY_FULL);
@@ -655,6 +694,9 @@ bt_result bt_device_measure_now(bt_device *dev)
     if (!dev->log_ok) {
         return refuse(BT_E_STATE, BT_WHY_LOG_IO);
     }
+    if (dev->supply_low) {
+        return refuse(BT_E_STATE, BT_WHY_SUPPLY);
+    }
     if (bt_log_full(&dev->log)) {
         return refuse(BT_E_STATE, BT_WHY_FULL);
     }
@@ -688,6 +730,9 @@ bt_result bt_device_erase(bt_device *dev, uint32_t token, uint32_t *epoch)
     }
     if (dev->phase != BT_PHASE_IDLE) {
         return refuse(BT_E_BUSY, 0);
+    }
+    if (dev->supply_low) {
+        return refuse(BT_E_STATE, BT_WHY_SUPPLY); /* the records stay as they are */
     }
     if (!dev->log_ok || bt_log_erase(&dev->log) != BT_LOG_OK) {
         note_fault(dev, BT_FAULT_LOG_IO, BT_LOGIO_ERASE);

@@ -246,7 +246,7 @@ static bool complete(const slot_copy *a, const slot_copy *b)
 }
 
 /* Two different blocks carry one seq of this epoch (a number used again after an append
- * whose copy was there after all, as firmware before format 3 did): the one with two
+ * whose copy was there after all, as firmware 1.1 and older did): the one with two
  * matching copies was acknowledged, a lone copy A was an append that failed; with both
  * alike, the later one, written after the earlier was found missing. Whether the new
  * slot s replaces the home indexed so far. */

@@ -38,12 +38,16 @@ static uint32_t rtc_get(void *ctx, bool *valid)
     return (uint32_t)(B(ctx)->now_ms / 1000u);
 }
 
-static void rtc_set(void *ctx, uint32_t t)
+static int rtc_set(void *ctx, uint32_t t)
 {
     board *b = B(ctx);
+    if (t < b->rtc_first || t > b->rtc_last) {
+        return -1; /* a calendar that cannot hold it (the STM32's holds 2000-2099) */
+    }
     uint64_t into_second = b->now_ms % 1000u;
     b->now_ms = (uint64_t)t * 1000u + into_second;
     b->rtc_valid = true;
+    return 0;
 }
 
 /* from the board's own monotonic time: setting the RTC does not move it */
@@ -184,6 +188,11 @@ static uint8_t reset_cause(void *ctx)
     return B(ctx)->reset_cause;
 }
 
+static uint16_t supply_fault(void *ctx)
+{
+    return B(ctx)->supply_fault;
+}
+
 void board_init(board *b, uint64_t now_ms, uint32_t seed)
 {
     memset(b, 0, sizeof *b);
@@ -193,6 +202,10 @@ void board_init(board *b, uint64_t now_ms, uint32_t seed)
     b->reset_cause = BT_RESET_POWER_ON;
     b->jump_when_idle = true;
     b->stub_module = true;
+    /* a calendar from 2000, as the STM32's, but to the u32 clock's end (2106), so that
+     * the checks against that end can be run */
+    b->rtc_first = 946684800u;
+    b->rtc_last = UINT32_MAX;
     xmem_sim_init(&b->records, BT_RECORD_MEMORY_BYTES, BT_RECORD_PAGE_BYTES, seed);
     xmem_sim_init(&b->settings, 1024u, 128u, seed + 1u);
     max31865_sim_init(&b->rtd, 430.0);
@@ -201,7 +214,8 @@ void board_init(board *b, uint64_t now_ms, uint32_t seed)
                       .uart_write = uart_write, .spi_transfer = spi_transfer,
                       .module_power = module_power, .battery_mv = battery_mv,
                       .board_temp_c100 = board_temp, .watchdog_kick = watchdog_kick,
-                      .reset_cause = reset_cause, .records = &b->records.port,
+                      .reset_cause = reset_cause, .supply_fault = supply_fault,
+                      .records = &b->records.port,
                       .settings = &b->settings.port};
 }
 

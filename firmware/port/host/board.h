@@ -27,6 +27,7 @@ typedef struct {
     uint64_t mono_ms;       /* time elapsed since board_init, ms (nothing moves it back) */
     uint64_t boot_mono_ms;  /* mono_ms at the last boot: millis() counts from here */
     bool rtc_valid;
+    uint32_t rtc_first, rtc_last; /* the times the RTC can hold (SET_TIME refuses others) */
     bool jump_when_idle;    /* sleep_until jumps the clock instead of waiting */
     uint32_t sleep_calls;
     /* links: *_in = towards the controller, *_out = from it */
@@ -39,6 +40,7 @@ typedef struct {
     bool module_powered;
     uint64_t module_on_since_ms;
     uint8_t reset_cause;
+    uint16_t supply_fault;  /* what supply_fault() reports (0: the supply is fine) */
     uint32_t watchdog_kicks;
     /* stub module: answers MEASURE after the averaging time while powered */
     bool stub_module;

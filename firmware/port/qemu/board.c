@@ -104,12 +104,13 @@ static uint32_t rtc_get(void *ctx, bool *valid)
     return rtc_base_s + (uint32_t)((now_us() - rtc_base_us) / 1000000u);
 }
 
-static void rtc_set(void *ctx, uint32_t t)
+static int rtc_set(void *ctx, uint32_t t)
 {
     (void)ctx;
     rtc_base_us = now_us();
     rtc_base_s = t;
     rtc_valid = true;
+    return 0;
 }
 
 static void delay_ms(void *ctx, uint32_t ms)

@@ -96,6 +96,7 @@ static volatile uint32_t last_link_ms; /* last PC link traffic, for the awake wi
 static ring rx_pc, rx_module;
 static bool module_on, xcvr_on, stop_ok, booted;
 static bool rtc_on_lsi;
+static bool supply_low; /* BOR level below BT_BOR_LEV_REQUIRED: the record EEPROM is not written */
 static uint32_t rtc_prediv_s = 1023u; /* RTC_SSR counts down from this each second */
 static uint32_t wut_hz = 2048u;       /* wake-up timer clock, RTCCLK / 16 */
 static uint8_t reset_flags;
@@ -264,13 +265,16 @@ static uint32_t rtc_get(void *ctx, bool *valid)
     return rtc_now(&sub);
 }
 
-static void rtc_set(void *ctx, uint32_t t)
+#define RTC_FIRST_S 946684800u  /* 2000-01-01 00:00:00: the calendar's first second */
+#define RTC_LAST_S 4102444799u  /* 2099-12-31 23:59:59: its last */
+
+/* -1 for a time the calendar cannot hold (the core then answers SET_TIME with an error
+ * instead of a silently different time); the clock is left as it was */
+static int rtc_set(void *ctx, uint32_t t)
 {
     (void)ctx;
-    if (t < 946684800u) { /* the calendar holds 2000-01-01 ... 2099-12-31 */
-        t = 946684800u;
-    } else if (t > 4102444799u) {
-        t = 4102444799u;
+    if (t < RTC_FIRST_S || t > RTC_LAST_S) {
+        return -1;
     }
     uint32_t days = t / 86400u, y, mo, d;
     civil_from_days(days, &y, &mo, &d);
@@ -278,13 +282,15 @@ static void rtc_set(void *ctx, uint32_t t)
     uint32_t wdu = (days + 3u) % 7u + 1u; /* 1970-01-01 was a Thursday; Monday = 1 */
     rtc_unlock();
     RTC_ISR |= RTC_ISR_INIT;
-    if (wait_set(&RTC_ISR, RTC_ISR_INITF)) {
+    bool ready = wait_set(&RTC_ISR, RTC_ISR_INITF);
+    if (ready) {
         RTC_TR = to_bcd(sod / 3600u) << 16 | to_bcd(sod / 60u % 60u) << 8 | to_bcd(sod % 60u);
         RTC_DR = to_bcd(y - 2000u) << 16 | wdu << 13 | to_bcd(mo) << 8 | to_bcd(d);
     }
     RTC_ISR &= ~RTC_ISR_INIT;
     rtc_lock();
     rtc_resync();
+    return ready ? 0 : -1;
 }
 
 /* Start the LSE (bounded, kicking the watchdog) or fall back to the LSI, and set the RTC
@@ -576,8 +582,12 @@ static void uart_init(uint32_t base, bool wake_from_stop)
 {
     USART_CR1(base) = 0;
     USART_BRR(base) = (16000000u + 57600u) / 115200u; /* 139: +0.08 % */
-    /* WUS may only be written with UE = 0; WUF then comes on every start bit */
-    USART_CR3(base) = wake_from_stop ? USART_CR3_WUS_START | USART_CR3_WUFIE : 0u;
+    /* WUS may only be written with UE = 0 (all of CR3 is, here); WUF then comes on every
+     * start bit.
+     * UESM lets the start bit wake the MCU; UCESM keeps the USART's kernel clock (HSI16)
+     * enabled in Stop, so that the waking byte itself is received (RM0367, USART_CR3). */
+    USART_CR3(base) = wake_from_stop ? USART_CR3_WUS_START | USART_CR3_WUFIE | USART_CR3_UCESM
+                                     : 0u;
     USART_CR1(base) = USART_CR1_RXNEIE | USART_CR1_TE | USART_CR1_RE |
                       (wake_from_stop ? USART_CR1_UESM : 0u) | USART_CR1_UE;
 }
@@ -618,9 +628,28 @@ static void i2c_enable(void)
     I2C_CR1 = I2C_CR1_PE;
 }
 
-/* A power cut or reset in the middle of a read can leave the EEPROM driving SDA low,
- * waiting for clocks. Clock SCL by hand until it lets go (at most 9 clocks: the rest of a
- * byte and its acknowledge), then send a STOP, and give the pins back to I2C1. */
+static void scl(bool high)
+{
+    pin_set(GPIOB_BASE, PIN_SCL, high);
+    if (high) {
+        (void)wait_set(&GPIO_IDR(GPIOB_BASE), BIT(PIN_SCL)); /* clock stretching, bounded */
+    }
+    spin_us(5);
+}
+
+static void sda(bool high)
+{
+    pin_set(GPIOB_BASE, PIN_SDA, high);
+    spin_us(5);
+}
+
+/* Bring the bus back to idle by GPIO, and I2C1 back on it. A power cut or reset in the
+ * middle of a read can leave the EEPROM driving SDA low, waiting for clocks: clock SCL
+ * until it lets go (at most 9 clocks: the rest of a byte and its acknowledge). A fault in
+ * the middle of a page write leaves the EEPROM holding the bytes it acknowledged: a STOP
+ * now would start a write cycle on that partial page, so the sequence ends the transfer
+ * with a START first (a page write is only written on a STOP), then a dummy byte of ones
+ * (no device's address), a START and the STOP (Microchip's software reset sequence). */
 static bool i2c_recover(void)
 {
     I2C_CR1 = 0;
@@ -629,20 +658,19 @@ static bool i2c_recover(void)
     pin_mode(GPIOB_BASE, PIN_SDA, GPIO_MODE_OUTPUT, 0);
     spin_us(10);
     for (uint32_t k = 0; k < 9u && (GPIO_IDR(GPIOB_BASE) & BIT(PIN_SDA)) == 0; k++) {
-        pin_set(GPIOB_BASE, PIN_SCL, false);
-        spin_us(5);
-        pin_set(GPIOB_BASE, PIN_SCL, true);
-        (void)wait_set(&GPIO_IDR(GPIOB_BASE), BIT(PIN_SCL)); /* clock stretching, bounded */
-        spin_us(5);
+        scl(false);
+        scl(true);
     }
-    pin_set(GPIOB_BASE, PIN_SCL, false); /* STOP: SDA rises while SCL is high */
-    spin_us(5);
-    pin_set(GPIOB_BASE, PIN_SDA, false);
-    spin_us(5);
-    pin_set(GPIOB_BASE, PIN_SCL, true);
-    spin_us(5);
-    pin_set(GPIOB_BASE, PIN_SDA, true);
-    spin_us(5);
+    sda(false); /* START (SCL high): whatever the EEPROM held of a page write is dropped */
+    scl(false);
+    sda(true);
+    for (uint32_t k = 0; k < 9u; k++) { /* 0xFF and a clock for its (absent) acknowledge */
+        scl(true);
+        scl(false);
+    }
+    scl(true);
+    sda(false); /* START */
+    sda(true);  /* STOP: nothing is pending, so no write cycle starts */
     uint32_t both = BIT(PIN_SCL) | BIT(PIN_SDA);
     bool ok = (GPIO_IDR(GPIOB_BASE) & both) == both;
     pin_mode(GPIOB_BASE, PIN_SCL, GPIO_MODE_AF, 4u);
@@ -765,22 +793,28 @@ static int eeprom_wait_ready(void)
     return -1;
 }
 
-/* one transfer, retried once: after a NACKed address once the device is ready, after a
- * bus fault once the bus is recovered */
+/* One transfer, sent again until it goes through: after a NACKed address (the device busy
+ * in a write cycle) once the device is ready; after a fault past the address (a NACKed
+ * data byte, a bus error, a timeout) once the bus is recovered and any write cycle the
+ * fault may have started is over, the whole transfer again (at most once: a second fault
+ * is -1). A write that returns -1 may have partly taken; the log reads every write back. */
 static int eeprom_transfer(const uint8_t *out, size_t n_out, uint8_t *in, size_t n_in)
 {
-    for (int attempt = 0; attempt < 2; attempt++) {
+    uint32_t faults = 0;
+    for (uint32_t attempt = 0; attempt < 4u; attempt++) {
         int rc = i2c_transfer(out, n_out, in, n_in);
         if (rc == I2C_OK) {
             return 0;
         }
-        if (rc == I2C_NACK) {
-            if (eeprom_wait_ready() < 0) {
-                return -1;
-            }
-        } else {
+        if (rc == I2C_FAIL) {
             bt_diag.i2c_errors++;
             (void)i2c_recover();
+            if (++faults > 1u) {
+                return -1;
+            }
+        }
+        if (eeprom_wait_ready() < 0) {
+            return -1;
         }
     }
     return -1;
@@ -812,6 +846,9 @@ static int xmem_write(void *ctx, uint32_t addr, const uint8_t *buf, size_t len)
     if (len == 0 || len > EEPROM_PAGE || addr > EEPROM_SIZE - len ||
         addr / EEPROM_PAGE != (addr + len - 1u) / EEPROM_PAGE) {
         return -1;
+    }
+    if (supply_low) {
+        return -1; /* refused: nothing is sent (supply_fault reports why) */
     }
     frame[0] = (uint8_t)(addr >> 8);
     frame[1] = (uint8_t)addr;
@@ -1118,6 +1155,7 @@ static void check_option_bytes(void)
     bt_diag.bor_level = bor;
     if (bor < BT_BOR_LEV_REQUIRED) {
         bt_diag.flags |= BT_DIAG_BOR_LOW;
+        supply_low = true; /* the MCU would run, and write, below the 24LC512's 2.5 V */
     }
     if ((optr & FLASH_OPTR_IWDG_SW) == 0) {
         bt_diag.flags |= BT_DIAG_IWDG_HW;
@@ -1125,6 +1163,13 @@ static void check_option_bytes(void)
     if ((optr & FLASH_OPTR_nRST_STOP) == 0) {
         bt_diag.flags |= BT_DIAG_NRST_STOP; /* Stop would reset the part: use Sleep only */
     }
+}
+
+/* BT_BOR_LEV_REQUIRED << 8 | the option bytes' BOR_LEV, while that level is too low */
+static uint16_t supply_fault(void *ctx)
+{
+    (void)ctx;
+    return supply_low ? (uint16_t)(BT_BOR_LEV_REQUIRED << 8 | bt_diag.bor_level) : 0u;
 }
 
 static const bt_xmem records = {.read = xmem_read, .write = xmem_write, .size = EEPROM_SIZE,
@@ -1138,7 +1183,8 @@ static const bt_hal hal = {.rtc_get = rtc_get, .rtc_set = rtc_set, .millis = mil
                            .spi_transfer = spi_transfer, .module_power = module_power,
                            .battery_mv = battery_mv, .board_temp_c100 = board_temp_c100,
                            .watchdog_kick = watchdog_kick, .reset_cause = reset_cause,
-                           .reset_detail = reset_detail, .records = &records,
+                           .reset_detail = reset_detail, .supply_fault = supply_fault,
+                           .records = &records,
                            .settings = &settings};
 
 const bt_hal *board_init(void)

@@ -166,6 +166,7 @@
 #define USART_CR1_RXNEIE BIT(5)
 #define USART_CR3_WUS_START (2u << 20) /* wake-up on start-bit detection */
 #define USART_CR3_WUFIE BIT(22)
+#define USART_CR3_UCESM BIT(23) /* kernel clock kept in Stop: needed to receive the waking byte */
 #define USART_ISR_PE BIT(0)
 #define USART_ISR_FE BIT(1)
 #define USART_ISR_NF BIT(2)

@@ -56,6 +56,9 @@ STATE_REASON = {
     5: "the tool is not armed",
     6: "the tool's record memory does not answer",
     7: "the tool's clock is too near its end (2106) for a measurement: set the right time",
+    8: "the tool's clock cannot hold that time (its calendar runs 2000-2099)",
+    9: "the tool's supply supervision (BOR level) is below the record memory's minimum:"
+    " set its option bytes (docs/bringup.md)",
 }
 
 CONFIG_REASON = {
@@ -91,6 +94,7 @@ FAULTS = {
     0x0800: "bad memory slot skipped",
     0x1000: "stations missed",
     0x2000: "crash reset",
+    0x4000: "supply supervision too low: record memory read-only",
 }
 
 MIN_GAP_MARGIN_S = 5

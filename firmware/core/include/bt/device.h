@@ -17,7 +17,7 @@
 #include "bt/settings.h"
 
 #define BT_FW_MAJOR 1
-#define BT_FW_MINOR 1
+#define BT_FW_MINOR 2
 #define BT_FW_PATCH 0
 
 #define BT_MODULE_ATTEMPTS 3
@@ -55,6 +55,8 @@ enum { BT_STATE_IDLE = 0, BT_STATE_ARMED = 1, BT_STATE_MEASURING = 2, BT_STATE_D
 #define BT_FAULT_LOG_RETIRED 0x0800u  /* a slot failed write-verify and was skipped */
 #define BT_FAULT_MISSED 0x1000u       /* stations passed unmeasured (detail: how many) */
 #define BT_FAULT_CRASH 0x2000u        /* the last run ended in a crash (detail: the port's) */
+#define BT_FAULT_SUPPLY 0x4000u       /* supply supervision below the record memory's
+                                         minimum: no writes (detail: the port's) */
 
 /* LOG_IO fault details */
 enum { BT_LOGIO_MOUNT = 1, BT_LOGIO_APPEND = 2, BT_LOGIO_READ = 3, BT_LOGIO_REPAIR = 4,
@@ -96,6 +98,8 @@ typedef struct bt_device {
     const bt_hal *hal;
     bt_log log;
     bool log_ok;
+    bool supply_low; /* the port's supply supervision is too low: the log is read-only */
+    bt_xmem records_ro; /* the record memory with every write refused, for that case */
     bt_settings_store store;
     bt_settings settings;
     bool clock_set;

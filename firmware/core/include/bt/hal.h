@@ -23,7 +23,8 @@ typedef struct bt_hal {
     void *ctx;
     /* real-time clock, s since 1970 UTC; *valid is false after a power loss */
     uint32_t (*rtc_get)(void *ctx, bool *valid);
-    void (*rtc_set)(void *ctx, uint32_t t);
+    /* 0, or -1 for a time this clock cannot hold (the clock is then left as it was) */
+    int (*rtc_set)(void *ctx, uint32_t t);
     /* monotonic milliseconds since boot, for timeouts and the energy account: never
      * moved by rtc_set, and counting the time spent in sleep_until (a port whose tick
      * stops in a deep-sleep mode adds the slept time from its RTC on wake-up) */
@@ -46,6 +47,10 @@ typedef struct bt_hal {
     /* what the port kept of a crash (BT_RESET_CRASH), e.g. the low 16 bits of the faulting
      * PC; NULL when the port keeps nothing */
     uint16_t (*reset_detail)(void *ctx);
+    /* nonzero (a port's detail) when the board's supply supervision is set too low for its
+     * memories, which then refuse every write (the STM32L0's BOR option level under the
+     * 24LC512's 2.5 V); NULL when the port cannot tell */
+    uint16_t (*supply_fault)(void *ctx);
     const bt_xmem *records;            /* external EEPROM / flash */
     const bt_xmem *settings;           /* on-chip EEPROM */
 } bt_hal;

@@ -52,6 +52,8 @@ enum {
     BT_WHY_NOT_ARMED = 5,
     BT_WHY_LOG_IO = 6, /* the record memory does not answer */
     BT_WHY_CLOCK_END = 7, /* the clock is too near its end (2106) for a measurement */
+    BT_WHY_TIME_RANGE = 8, /* SET_TIME: a time the tool's clock cannot hold */
+    BT_WHY_SUPPLY = 9, /* the supply supervision is below the record memory's minimum */
 };
 
 #define BT_ERASE_KEY 0x45524153u /* "ERAS": the token is epoch XOR this */

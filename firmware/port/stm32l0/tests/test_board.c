@@ -1,12 +1,14 @@
 /* Host test of the STM32L0 port's logic: board.c compiled for the PC with every register
  * access redirected to simulated peripherals (an I2C bus with a 24LC512 that ignores its
- * address during the write cycle, the RTC calendar and wake-up timer, the ADC, the RCC
- * ready flags). It checks what can be checked without the chip: acknowledge polling,
- * retries and bus recovery, the calendar, Stop-mode time accounting, the reset-cause
+ * address during the write cycle, writes a page on a STOP and drops it on a START, the
+ * RTC calendar and wake-up timer, the ADC, the RCC ready flags, the option bytes). It
+ * checks what can be checked without the chip: acknowledge polling, retries that resend,
+ * bus recovery that never writes a partial page, the calendar and its range, Stop-mode
+ * time accounting, the USART wake-up bits, the BOR level enforced, the reset-cause
  * decoding, the crash record, the ADC arithmetic, and that board_init finishes with the
  * LSE missing. It proves nothing about the silicon: docs/bringup.md does that.
  *
- *   firmware/port/stm32l0/tests/run.sh      (cc, no dependencies) */
+ *   ctest --test-dir build/firmware -R stm32l0_board   (make firmware) */
 #include <assert.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -66,6 +68,8 @@ static struct {
     int busy_after_write;
     bool absent;
     int nack_data_at;   /* NACK this data byte of a write (-1: never) */
+    int berr_at;        /* a bus error at this data byte of a write (-1: never) */
+    int berr_times;     /* ... on this many writes in a row */
     int stuck_clocks;   /* SDA held low until this many SCL clocks (recovery) */
     bool stuck_busy;    /* I2C BUSY held (SDA low) */
     /* transfer */
@@ -77,6 +81,7 @@ static struct {
     uint32_t isr; /* shadow of I2C_ISR */
     /* statistics */
     int page_writes, nacks, starts;
+    int gpio_starts, gpio_stops; /* START/STOP conditions made by GPIO (bus recovery) */
 } ee;
 
 static void ee_stop(void)
@@ -89,6 +94,7 @@ static void ee_stop(void)
         ee.page_writes++;
         ee.busy = ee.busy_after_write;
     }
+    ee.wlen = 0;
     ee.active = false;
     ee.isr = (ee.isr & ~(I2C_ISR_TXIS | I2C_ISR_TC | I2C_ISR_BUSY)) | I2C_ISR_STOPF;
 }
@@ -168,10 +174,17 @@ static void i2c_sim(uint32_t addr)
         *txdr = TXDR_EMPTY;
         ee.isr &= ~I2C_ISR_TXIS;
         if (ee.nack_data_at >= 0 && (int)ee.count == ee.nack_data_at) {
+            /* the byte is not taken; the automatic STOP after the NACK writes the bytes
+             * the device acknowledged before it: a partial page */
             ee.nack_data_at = -1;
             ee.isr |= I2C_ISR_NACKF;
-            ee.wlen = 0;
             ee_stop();
+        } else if (ee.berr_at >= 0 && (int)ee.count == ee.berr_at && ee.berr_times > 0) {
+            /* a misplaced START/STOP seen on the bus: the master stops driving it; the
+             * device keeps the bytes it acknowledged, waiting for a STOP to write them */
+            ee.berr_times--;
+            ee.isr |= I2C_ISR_BERR;
+            ee.active = false;
         } else {
             if (ee.wlen < sizeof ee.wbuf) {
                 ee.wbuf[ee.wlen++] = (uint8_t)byte;
@@ -204,6 +217,7 @@ static void i2c_sim(uint32_t addr)
 
 static uint32_t gpiob_odr = 0xFFFFu;
 static int scl_rises;
+static bool line_scl = true, line_sda = true; /* the bus lines as the GPIO model last saw them */
 
 static void gpiob_sim(void)
 {
@@ -219,14 +233,28 @@ static void gpiob_sim(void)
             }
         }
     }
-    bool sda_low = ee.stuck_clocks > 0 || !(gpiob_odr & BIT(PIN_SDA));
     uint32_t moder = *slot(GPIOB_BASE);
     bool gpio_mode = ((moder >> (2u * PIN_SCL)) & 3u) == GPIO_MODE_OUTPUT;
+    bool sda_gpio = ((moder >> (2u * PIN_SDA)) & 3u) == GPIO_MODE_OUTPUT;
+    bool scl_high = !gpio_mode || (gpiob_odr & BIT(PIN_SCL));
+    bool sda_high = ee.stuck_clocks == 0 && (!sda_gpio || (gpiob_odr & BIT(PIN_SDA)));
+    if (line_scl && scl_high && line_sda != sda_high) {
+        if (!sda_high) { /* START: a page write not yet ended by a STOP is dropped */
+            ee.gpio_starts++;
+            ee.wlen = 0;
+            ee.active = false;
+        } else { /* STOP: the bytes of a pending page write are written */
+            ee.gpio_stops++;
+            ee_stop();
+        }
+    }
+    line_scl = scl_high;
+    line_sda = sda_high;
     uint32_t idr = 0xFFFFu & ~(BIT(PIN_SCL) | BIT(PIN_SDA));
-    if (!gpio_mode || (gpiob_odr & BIT(PIN_SCL))) {
+    if (scl_high) {
         idr |= BIT(PIN_SCL);
     }
-    if (!sda_low) {
+    if (sda_high) {
         idr |= BIT(PIN_SDA);
     }
     *slot(GPIOB_BASE + 0x10u) = idr;
@@ -435,7 +463,10 @@ static void reset_sim(void)
     memset(slot_used, 0, sizeof slot_used);
     memset(&ee, 0, sizeof ee);
     ee.nack_data_at = -1;
+    ee.berr_at = -1;
     ee.busy_after_write = 37;
+    line_scl = line_sda = true;
+    supply_low = false;
     ee.isr = I2C_ISR_TXE;
     gpiob_odr = 0xFFFFu;
     *slot(I2C1_BASE + 0x28u) = TXDR_EMPTY;
@@ -459,17 +490,23 @@ static void test_calendar(void)
     const uint32_t times[] = {946684800u, 1709209496u /* 2024-02-29 12:24:56 */, 1735689599u,
                               4102444799u, 1234567890u};
     for (size_t k = 0; k < sizeof times / sizeof times[0]; k++) {
-        rtc_set(NULL, times[k]);
+        assert(rtc_set(NULL, times[k]) == 0);
         bool valid;
         uint32_t back = rtc_get(NULL, &valid);
         assert(back == times[k]);
         assert(valid == (times[k] >= 978307200u)); /* INITS: year != 2000 */
     }
-    rtc_set(NULL, 1709209496u); /* a Thursday: WDU = 4 */
+    assert(rtc_set(NULL, 1709209496u) == 0); /* a Thursday: WDU = 4 */
     assert(((*slot(RTC_BASE + 4u) >> 13) & 7u) == 4u);
-    rtc_set(NULL, 100u); /* before 2000: clamped, never a forbidden date */
-    bool valid;
-    assert(rtc_get(NULL, &valid) == 946684800u && !valid);
+    /* outside 2000-2099: refused, and the clock keeps its time (never a clamped date) */
+    const uint32_t outside[] = {100u, 946684799u, 4102444800u, 0xFFFFFFFFu};
+    for (size_t k = 0; k < sizeof outside / sizeof outside[0]; k++) {
+        uint32_t tr = *slot(RTC_BASE + 0u), dr = *slot(RTC_BASE + 4u);
+        assert(rtc_set(NULL, outside[k]) == -1);
+        assert(*slot(RTC_BASE + 0u) == tr && *slot(RTC_BASE + 4u) == dr);
+        bool valid;
+        assert(rtc_get(NULL, &valid) == 1709209496u && valid);
+    }
     puts("calendar: ok");
 }
 
@@ -502,12 +539,65 @@ static void test_eeprom(void)
     assert(xmem_write(NULL, 0x2000, page, 64) == -1);
     ee.busy = 0;
     ee.busy_after_write = 37;
-    /* a NACK on a data byte is an error: retried once after a bus recovery */
+    /* a NACK on a data byte: the automatic STOP writes the bytes before it (a partial
+     * page); after a bus recovery and the write cycle, the whole page is sent again */
     ee.nack_data_at = 10;
     uint32_t rec = bt_diag.i2c_recoveries;
+    int writes = ee.page_writes;
     assert(xmem_write(NULL, 0x3000, page, 64) == 0);
     assert(bt_diag.i2c_recoveries == rec + 1u);
+    assert(ee.page_writes == writes + 2); /* the partial page, then the whole one */
     assert(xmem_read(NULL, 0x3000, back, 64) == 0 && memcmp(page, back, 64) == 0);
+    puts("eeprom: ok");
+}
+
+/* A bus error in the middle of a page write: the recovery must not end it with a STOP
+ * (that would write the bytes the EEPROM acknowledged, a partial page), and the retry
+ * must send the whole page again. */
+static void test_write_bus_error(void)
+{
+    reset_sim();
+    i2c_enable();
+    uint8_t page[64], old[64], back[64];
+    for (int i = 0; i < 64; i++) {
+        page[i] = (uint8_t)(0x5A ^ i);
+        old[i] = (uint8_t)(0xC3 + i);
+    }
+    assert(xmem_write(NULL, 0x0400, old, 64) == 0);
+    for (int at = 2; at < 66; at += 7) { /* bytes 0-1 are the address */
+        assert(xmem_write(NULL, 0x0400, old, 64) == 0);
+        int writes = ee.page_writes, starts = ee.starts;
+        uint32_t rec = bt_diag.i2c_recoveries;
+        ee.berr_at = at;
+        ee.berr_times = 1;
+        assert(xmem_write(NULL, 0x0400, page, 64) == 0);
+        assert(bt_diag.i2c_recoveries == rec + 1u);
+        assert(ee.page_writes == writes + 1); /* only the whole page was written */
+        assert(ee.starts - starts >= 2);     /* the page went out twice */
+        assert(xmem_read(NULL, 0x0400, back, 64) == 0 && memcmp(page, back, 64) == 0);
+    }
+    /* the sequence the recovery put on the bus: START before any STOP */
+    assert(ee.gpio_starts >= 2 && ee.gpio_stops >= 1);
+    /* a bus error on the retry too: -1, bounded, and still no partial page written */
+    assert(xmem_write(NULL, 0x0400, old, 64) == 0);
+    int writes = ee.page_writes;
+    ee.berr_at = 20;
+    ee.berr_times = 2;
+    assert(xmem_write(NULL, 0x0400, page, 64) == -1);
+    assert(ee.page_writes == writes);
+    assert(xmem_read(NULL, 0x0400, back, 64) == 0 && memcmp(old, back, 64) == 0);
+    puts("write bus error: ok");
+}
+
+static void test_eeprom_bounds(void)
+{
+    reset_sim();
+    i2c_enable();
+    uint8_t page[64], back[64];
+    for (int i = 0; i < 64; i++) {
+        page[i] = (uint8_t)(i * 7 + 3);
+    }
+    assert(xmem_write(NULL, 0x1240, page, 64) == 0);
     /* page geometry and bounds */
     assert(xmem_write(NULL, 0x3070, page, 64) == -1); /* crosses a page */
     assert(xmem_read(NULL, 0xFFF0, back, 32) == -1);  /* past the end */
@@ -515,7 +605,7 @@ static void test_eeprom(void)
     static uint8_t big[700];
     assert(xmem_read(NULL, 0x1000, big, sizeof big) == 0);
     assert(memcmp(big + 0x240, page, 64) == 0);
-    puts("eeprom: ok");
+    puts("eeprom bounds: ok");
 }
 
 static void test_bus_recovery(void)
@@ -694,10 +784,63 @@ static void test_board_init(bool lse)
     puts(lse ? "board_init (LSE): ok" : "board_init (no LSE): ok");
 }
 
+/* The BOR option level is enforced at start: below BT_BOR_LEV_REQUIRED the record EEPROM
+ * is never written (nothing goes on the bus) and supply_fault reports both levels; the
+ * records stay readable. At the required level everything is written. */
+static void test_bor_level(void)
+{
+    const uint32_t levels[] = {0x0u, 0x8u, 0xBu, 0xCu, 0xDu};
+    for (size_t k = 0; k < sizeof levels / sizeof levels[0]; k++) {
+        reset_sim();
+        *slot(FLASH_R_BASE + 0x1Cu) = 0x80700000u | (levels[k] << 16);
+        *slot(RCC_BASE + 0x50u) = RCC_CSR_PORRSTF | RCC_CSR_PINRSTF;
+        bt_diag.flags = 0;
+        const bt_hal *h = board_init();
+        bool low = levels[k] < BT_BOR_LEV_REQUIRED;
+        uint8_t page[32], back[32];
+        memset(page, 0xA5, sizeof page);
+        ee.mem[0x0200] = 0x11;
+        int starts = ee.starts, writes = ee.page_writes;
+        assert(h->supply_fault != NULL);
+        if (low) {
+            assert(h->supply_fault(h->ctx) == (BT_BOR_LEV_REQUIRED << 8 | levels[k]));
+            assert((bt_diag.flags & BT_DIAG_BOR_LOW) != 0);
+            assert(h->records->write(h->ctx, 0x0200, page, sizeof page) == -1);
+            assert(ee.starts == starts && ee.page_writes == writes); /* not even addressed */
+            assert(h->records->read(h->ctx, 0x0200, back, 1) == 0 && back[0] == 0x11);
+        } else {
+            assert(h->supply_fault(h->ctx) == 0 && (bt_diag.flags & BT_DIAG_BOR_LOW) == 0);
+            assert(h->records->write(h->ctx, 0x0200, page, sizeof page) == 0);
+            assert(ee.page_writes == writes + 1);
+            assert(h->records->read(h->ctx, 0x0200, back, sizeof back) == 0);
+            assert(memcmp(page, back, sizeof back) == 0);
+        }
+    }
+    puts("BOR level: ok");
+}
+
+/* The PC link may wake the MCU from Stop: UESM, wake-up on the start bit, and UCESM (the
+ * kernel clock kept in Stop to receive that byte); the module link wakes nothing. */
+static void test_usart_wake(void)
+{
+    reset_sim();
+    *slot(RCC_BASE + 0x50u) = RCC_CSR_PORRSTF | RCC_CSR_PINRSTF;
+    (void)board_init();
+    uint32_t cr1 = *slot(USART1_BASE), cr3 = *slot(USART1_BASE + 0x08u);
+    assert((cr1 & USART_CR1_UESM) != 0 && (cr1 & USART_CR1_UE) != 0);
+    assert((cr3 & USART_CR3_UCESM) != 0 && (cr3 & USART_CR3_WUFIE) != 0);
+    assert((cr3 & (3u << 20)) == USART_CR3_WUS_START);
+    assert((*slot(USART2_BASE) & USART_CR1_UESM) == 0 && *slot(USART2_BASE + 0x08u) == 0);
+    assert((*slot(RCC_BASE + 0x4Cu) & RCC_CCIPR_USART1SEL_MASK) == RCC_CCIPR_USART1SEL_HSI16);
+    puts("USART wake from Stop: ok");
+}
+
 int main(void)
 {
     test_calendar();
     test_eeprom();
+    test_write_bus_error();
+    test_eeprom_bounds();
     test_bus_recovery();
     test_reset_cause();
     test_sleep();
@@ -705,6 +848,8 @@ int main(void)
     test_nvm();
     test_board_init(true);
     test_board_init(false);
+    test_bor_level();
+    test_usart_wake();
     puts("all port logic tests passed");
     return 0;
 }
