@@ -56,8 +56,13 @@ install-check: setup
 wheel: setup
 	$(BIN)/python -m pip wheel --no-deps -w dist .
 
+# The record log's random explorer runs this long under ctest (seeded: a failure names
+# the trial to replay with `log_explorer --seed S --trial K`).
+EXPLORER_SECONDS ?= 30
+EXPLORER_SEED ?= 1
 firmware: system-deps
-	cmake -S firmware -B $(FW_BUILD) -DCMAKE_BUILD_TYPE=Debug -DPython3_EXECUTABLE=$$(command -v $(PYTHON))
+	cmake -S firmware -B $(FW_BUILD) -DCMAKE_BUILD_TYPE=Debug -DPython3_EXECUTABLE=$$(command -v $(PYTHON)) \
+	  -DBT_EXPLORER_SECONDS=$(EXPLORER_SECONDS) -DBT_EXPLORER_SEED=$(EXPLORER_SEED)
 	cmake --build $(FW_BUILD) -j2
 
 firmware-test: firmware firmware-arm firmware-qemu firmware-fuzz

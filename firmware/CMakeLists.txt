@@ -155,7 +155,8 @@ if(BT_TESTS)
     endforeach()
 
     # The log's test runner (cases as data, the power-cut x fault matrix) and its random
-    # explorer; `log_explorer --seconds N` runs it for longer (make firmware-test).
+    # explorer, run by ctest for BT_EXPLORER_SECONDS from seed BT_EXPLORER_SEED (make
+    # firmware-test: EXPLORER_SECONDS, EXPLORER_SEED); a failure prints the trial to replay.
     # Built from the same sources as bt_core, optimised (still under UBSan), so that the
     # matrix's tens of thousands of runs take seconds.
     add_library(bt_log_harness STATIC tests/log_harness.c tests/log_cases.c core/src/log.c
@@ -168,7 +169,12 @@ if(BT_TESTS)
     add_test(NAME log_runner COMMAND test_log_runner)
     add_executable(log_explorer tests/log_explorer.c)
     target_link_libraries(log_explorer PRIVATE bt_log_harness)
-    add_test(NAME log_explorer COMMAND log_explorer --seed 1 --trials 2000)
+    set(BT_EXPLORER_SECONDS 30 CACHE STRING "Seconds the log explorer runs under ctest")
+    set(BT_EXPLORER_SEED 1 CACHE STRING "Seed of the log explorer under ctest")
+    add_test(NAME log_explorer COMMAND log_explorer --seed ${BT_EXPLORER_SEED}
+             --seconds ${BT_EXPLORER_SECONDS} --trials 10000000)
+    math(EXPR explorer_timeout "${BT_EXPLORER_SECONDS} + 120")
+    set_tests_properties(log_explorer PROPERTIES TIMEOUT ${explorer_timeout})
 
     # The STM32L0 port's logic against simulated peripheral registers.
     add_executable(test_stm32l0_board port/stm32l0/tests/test_board.c)

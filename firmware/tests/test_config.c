@@ -246,6 +246,22 @@ static void timed_stations_end_with_the_clock(void **state)
     assert_int_equal(bt_schedule_next(&c, last_day, &due), -1);
 }
 
+/* Found by fuzz_decoders: a timed schedule whose times are all at or after 24:00 (a
+ * configuration the validation refuses, but the schedule is asked anyway) has no station;
+ * the end-of-clock check wrapped "none" (UINT64_MAX + 4 h) into a station at 2106. */
+static void timed_without_a_valid_time_has_no_station(void **state)
+{
+    (void)state;
+    const uint16_t times[] = {1440u, 0xFFFFu};
+    bt_config c = timed(2, times);
+    uint32_t due = 12345u;
+    const uint32_t afters[] = {0u, 1800000000u, 4294944000u, BT_CLOCK_MAX_S};
+    for (size_t k = 0; k < sizeof afters / sizeof afters[0]; k++) {
+        assert_int_equal(bt_schedule_next(&c, afters[k], &due), -1);
+        assert_int_equal(due, 12345u);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -257,6 +273,7 @@ int main(void)
         cmocka_unit_test(config_bytes_round_trip),
         cmocka_unit_test(settings_survive_a_cut_during_every_save),
         cmocka_unit_test(timed_stations_end_with_the_clock),
+        cmocka_unit_test(timed_without_a_valid_time_has_no_station),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

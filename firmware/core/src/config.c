@@ -176,8 +176,9 @@ int bt_schedule_next(const bt_config *cfg, uint32_t after, uint32_t *due)
             }
         }
         /* the daily times end where a station's averaging and retries would no longer
-         * fit the u32 clock (continuous schedules are refused at configuration) */
-        if (best + BT_STATION_SLACK_S <= BT_CLOCK_MAX_S) {
+         * fit the u32 clock (continuous schedules are refused at configuration); no
+         * valid time of day leaves best at UINT64_MAX, which must not wrap to a station */
+        if (best <= (uint64_t)BT_CLOCK_MAX_S - BT_STATION_SLACK_S) {
             *due = (uint32_t)best;
             return 0;
         }
