@@ -134,8 +134,15 @@ def main(argv: list[str]) -> int:
         shutil.copytree(REPO / part, work / part)
     build = work / "build"
     subprocess.run(
-        ["cmake", "-S", str(work / "firmware"), "-B", str(build), "-DCMAKE_BUILD_TYPE=Debug",
-         f"-DPython3_EXECUTABLE={sys.executable}"],
+        [
+            "cmake",
+            "-S",
+            str(work / "firmware"),
+            "-B",
+            str(build),
+            "-DCMAKE_BUILD_TYPE=Debug",
+            f"-DPython3_EXECUTABLE={sys.executable}",
+        ],
         check=True,
         capture_output=True,
     )
