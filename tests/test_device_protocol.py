@@ -1,6 +1,7 @@
 """The Python side of the wire protocol against the shared byte-exact vectors."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -15,6 +16,7 @@ from boretrace.device.framing import (
     decode_frame,
     encode_frame,
 )
+from boretrace.device.messages import FAULTS, STATE_REASON, Reply
 
 VECTORS = json.loads(
     (Path(__file__).resolve().parents[1] / "protocol" / "vectors.json").read_text()
@@ -66,3 +68,27 @@ def test_reader_splits_resynchronises_and_bounds():
     reader = FrameReader(limit=50)
     assert reader.feed(b"\x00" + wire[:3]) == []
     assert reader.feed(wire[3:] + b"\x55" * 80 + b"\x00" + wire) == [wire[:-1], None, wire[:-1]]
+
+
+FIRMWARE = Path(__file__).resolve().parents[1] / "firmware" / "core" / "include" / "bt"
+
+
+def test_every_firmware_reason_and_fault_has_words_on_the_pc():
+    """The PC explains each E_STATE reason and fault flag the firmware's headers define."""
+    reasons = re.findall(r"BT_WHY_\w+ = (\d+)", (FIRMWARE / "protocol.h").read_text())
+    faults = re.findall(
+        r"#define BT_FAULT_\w+ (0x[0-9A-Fa-f]+)u", (FIRMWARE / "device.h").read_text()
+    )
+    assert len(reasons) >= 9 and len(faults) >= 15
+    assert sorted(int(r) for r in reasons) == sorted(STATE_REASON)
+    assert sorted(int(f, 16) for f in faults) == sorted(FAULTS)
+
+
+def test_a_time_the_clock_cannot_hold_is_explained():
+    """SET_TIME refused with E_STATE 8 reads as the calendar's range, not a generic error."""
+    case = next(c for c in VECTORS["exchanges"] if c["name"] == "SET_TIME before 2000")
+    reply = Reply.parse(decode_frame(bytes.fromhex(case["reply"])[:-1]))
+    assert (reply.status, reply.data) == (6, b"\x08")
+    assert reply.explain() == (
+        "not possible now: the tool's clock cannot hold that time (its calendar runs 2000-2099)"
+    )
