@@ -1,4 +1,4 @@
-"""The probe's ellipse against Monte Carlo: a small version of bench/ellipse_coverage.py.
+"""The probe's ellipse against Monte Carlo: a small version of bench/coverage.py.
 
 Complete virtual survey runs of one well (sensor errors through the survey solver,
 the other terms by their definitions) must land inside the predicted 95 % ellipsoid
@@ -19,7 +19,7 @@ import pytest
 from boretrace.earth import Site
 from boretrace.sim.well import Profile, make_well
 
-BENCH = Path(__file__).resolve().parents[1] / "bench" / "ellipse_coverage.py"
+BENCH = Path(__file__).resolve().parents[1] / "bench" / "coverage.py"
 
 
 @pytest.fixture(scope="module")

@@ -21,12 +21,17 @@ runs whose TD lies inside the predicted 95 % ellipsoid (goal 95 ± 2 %), the mea
 Mahalanobis distance (goal 3 ± 0.15), and the 95 % horizontal semi-major axis at TD next
 to GYRO-NS's for the same survey, with the station-spacing (XCL) terms' share.
 
-    python bench/ellipse_coverage.py [--runs 500] [--spacing 30,100] [--seed 1]
+    python bench/coverage.py [--runs 500] [--spacing 30,100] [--seed 1]
 
 ``tests/test_coverage.py`` runs a small version.
 """
 
 from __future__ import annotations
+
+if __name__ == "coverage":
+    # a bench script's folder comes first on its import path, so numba's probe for the
+    # coverage package finds this file: answer as an absent package, not as this script
+    raise ImportError("bench/coverage.py is a benchmark script, not the coverage package")
 
 import argparse
 import sys
