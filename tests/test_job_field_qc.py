@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import yaml
 
 from boretrace.errors import InputError
 from boretrace.job.field_qc import (
@@ -15,6 +16,7 @@ from boretrace.job.field_qc import (
     azimuth_warning,
     flask_warning,
     inout_test,
+    model_bias_priors,
     rate_warning,
     read_qc,
     spacing_warning,
@@ -22,6 +24,7 @@ from boretrace.job.field_qc import (
 )
 from boretrace.sim.changes import ProbeChanges
 from boretrace.sim.inout_trial import grade, simulate
+from boretrace.uncertainty.model import MODELS_DIR, model_from_document
 
 SEEDS = range(8)
 MATCHED = QcSettings(
@@ -109,3 +112,28 @@ def test_qc_block_is_checked():
         with pytest.raises(InputError) as err:
             read_qc(block, "job.json")
         assert err.value.field == field
+
+
+def test_the_bias_priors_come_from_the_error_model_unless_the_job_sets_them():
+    doc = yaml.safe_load((MODELS_DIR / "boretrace-fog.yaml").read_text())
+    measured = {"GBXY-TI1": 0.005, "GBXY-TI2": 0.005, "GBZ": 0.007, "ABXY-TI1": 0.7,
+                "ABXY-TI2": 0.7, "ABZ": 0.6}  # fmt: skip
+    for term in doc["terms"]:
+        term["magnitude"] = measured.get(term["name"], term["magnitude"])
+    doc["name"] = "boretrace-fog-7-test"
+    model = model_from_document(doc, "test")
+    settings, sources = model_bias_priors(QcSettings(), model, None)
+    assert settings.gyro_bias_deg_h == pytest.approx(0.007)
+    assert settings.accel_bias_ug == pytest.approx(0.7)
+    assert settings.gyro_random_deg_h == QcSettings().gyro_random_deg_h  # not the model's
+    assert (
+        sources["gyro_bias_deg_h"] == "error model boretrace-fog-7-test (GBXY-TI1, GBXY-TI2, GBZ)"
+    )
+    block = {"accel_bias_ug": 3.0}
+    settings, sources = model_bias_priors(read_qc(block, "job.json"), model, block)
+    assert settings.accel_bias_ug == 3.0 and sources["accel_bias_ug"] == "job.json qc"
+    assert settings.gyro_bias_deg_h == pytest.approx(0.007)
+    # a model without sensor bias terms leaves the defaults
+    bare = dict(doc, terms=[t for t in doc["terms"] if not t["name"].startswith(("GB", "AB"))])
+    settings, sources = model_bias_priors(QcSettings(), model_from_document(bare, "t"), None)
+    assert settings == QcSettings() and set(sources.values()) == {"default"}

@@ -14,14 +14,16 @@ per-station output variance and Σb the systematic bias variance (both diagonal)
 
 Σ d²/var(d) over the inclination and compared azimuth differences is referred to χ² with
 as many degrees of freedom; the test fails below ``significance``. Defaults of the
-priors are the boretrace-fog error model's magnitudes (GBXY/GBZ 0.02 deg/h systematic,
-GR 0.04 deg/h random; ABXY/ABZ 50 µg, AR 10 µg) and 0.02° of misalignment; job.json's
-``qc`` block replaces them.
+priors are the generic boretrace-fog magnitudes (GBXY/GBZ 0.02 deg/h systematic, 0.04
+deg/h random per power-up; ABXY/ABZ 50 µg, 10 µg) and 0.02° of misalignment. The
+systematic bias priors come from the error model in use where it has the terms
+(:func:`model_bias_priors`: the tool's own model gives what its calibration measured);
+job.json's ``qc`` block replaces any of them.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +37,7 @@ from ..inputs import json_number
 from ..sensors import SensorModel
 from ..survey import NEAR_VERTICAL_DEG
 from ..survey.solve import NoiseDensity, angle_jacobian
+from ..uncertainty.model import UNITS, ToolModel
 
 P95 = 1.959963984540054
 """Two-sided 95 % of a normal angle error."""
@@ -101,6 +104,36 @@ def read_qc(block: Any, source: str | Path) -> QcSettings:
     if settings.temp_rate_min_c_min >= settings.temp_rate_max_c_min:
         raise InputError("the rate range is empty", source, field="qc.temp_rate_min_c_min")
     return settings
+
+
+_MODEL_BIAS_TERMS = {
+    "gyro_bias_deg_h": (("GBXY-TI1", "GBXY-TI2", "GBZ"), "deg/h"),
+    "accel_bias_ug": (("ABXY-TI1", "ABXY-TI2", "ABZ"), "ug"),
+}
+
+
+def model_bias_priors(
+    settings: QcSettings, model: ToolModel, block: Any
+) -> tuple[QcSettings, dict[str, str]]:
+    """The systematic bias priors job.json's ``qc`` block leaves unset, from the error
+    model's sensor bias terms: the largest magnitude of each kind (one σ serves every axis
+    here, so the largest is the cautious one). Also returns where each bias prior came from.
+
+    The model's random terms are not taken: they are the white noise over the dwell that
+    the test already counts from each record's own duration."""
+    given = set(block) if isinstance(block, dict) else set()
+    values: dict[str, float] = {}
+    sources: dict[str, str] = {}
+    for key, (names, unit) in _MODEL_BIAS_TERMS.items():
+        terms = [t for t in model.terms if t.name in names]
+        if key in given:
+            sources[key] = "job.json qc"
+        elif terms:
+            values[key] = max(t.magnitude for t in terms) / UNITS[unit]
+            sources[key] = f"error model {model.name} ({', '.join(t.name for t in terms)})"
+        else:
+            sources[key] = "default"
+    return replace(settings, **values), sources
 
 
 @dataclass(frozen=True)

@@ -59,6 +59,7 @@ from .field_qc import (
     azimuth_warning,
     flask_warning,
     inout_test,
+    model_bias_priors,
     pair_sigma,
     rate_warning,
     read_qc,
@@ -400,13 +401,17 @@ def qc_step(m: MergeStep, solved: dict[str, NDArray], opts: ProcessOptions) -> Q
             source,
         )
     survey = _survey(stations, used, source, m.notes)
-    settings = read_qc(m.job.blocks.get("qc"), m.job.file(JOB_FILE))
+    block = m.job.blocks.get("qc")
+    settings, prior_sources = model_bias_priors(
+        read_qc(block, m.job.file(JOB_FILE)), m.model, block
+    )
     tolerances = replace(opts.tolerances, min_pairs=settings.min_pairs)
     comparison = compare_legs(
         stations["seq"], merged.md_m, stations["inc_deg"], stations["azi_deg"], legs, good,
         tolerances,
     )  # fmt: skip
     comparison, field_checks = _field_qc(m, stations, comparison, settings)
+    field_checks["prior_sources"] = prior_sources
     cov = position_covariance(survey, m.model, m.job.site, per_term=False)
     clearance = None
     if opts.offsets is not None:
