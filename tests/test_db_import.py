@@ -146,6 +146,11 @@ def tamper_control_name(doc):
     return "does not match", "wells/0/name"
 
 
+def tamper_bidi_name(doc):
+    doc["wellbores"][0]["name"] = "GT\u202e7"  # a right-to-left override
+    return "is not a 'boretrace-name'", "wellbores/0/name"
+
+
 def tamper_long_name(doc):
     doc["site"]["name"] = "x" * 5000
     return "is too long", "site/name"
@@ -169,8 +174,9 @@ def tamper_station_not_a_number(doc):
 TAMPERING = [tamper_self_approval, tamper_station, tamper_swapped_md, tamper_huge_md,
              tamper_model_text, tamper_beyond_the_model, tamper_draft_program,
              tamper_definitive_revision, tamper_foreign_history, tamper_parent_cycle,
-             tamper_supersedes_cycle, tamper_control_name, tamper_long_name, tamper_nul_name,
-             tamper_unknown_version, tamper_station_not_a_number]  # fmt: skip
+             tamper_supersedes_cycle, tamper_control_name, tamper_bidi_name,
+             tamper_long_name, tamper_nul_name, tamper_unknown_version,
+             tamper_station_not_a_number]  # fmt: skip
 
 
 @pytest.mark.parametrize("tamper", TAMPERING, ids=lambda f: f.__name__)

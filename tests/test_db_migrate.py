@@ -145,11 +145,27 @@ def test_names_are_the_same_on_both_backends(app_db, db_jobs):
     db, _ = app_db
     for site, message in (("x" * 201, "201 characters, at most 200"),
                           ("bad\x00name", "control character U+0000"),
-                          ("bad\x1b[2Jname", "control character U+001B")):  # fmt: skip
+                          ("bad\x1b[2Jname", "control character U+001B"),
+                          ("bad\u202ename", "control character U+202E")):  # fmt: skip
         with pytest.raises(DbError, match=re.escape(message)):
             add_job_run(db, db_jobs.job, db_jobs.run_in, "ann", Placement(site=site))
     with pytest.raises(DbError, match=re.escape("control character U+0007")):
         add_job_run(db, db_jobs.job, db_jobs.run_in, "ann\x07")
+
+
+def test_a_name_written_by_sql_is_printed_escaped(app_db, db_jobs):
+    """A wellbore renamed by plain SQL (the application may update wellbores) to hold a
+    terminal escape and a right-to-left override: the commands print them as escapes."""
+    db, _ = app_db
+    n = add_job_run(db, db_jobs.job, db_jobs.run_in, "ann")
+    with db.transaction() as s:
+        s.execute(text("UPDATE wellbores SET name = :name"), {"name": "GT\x1b[2J\u202e7"})
+    for args in (["list"], ["show", str(n)], ["history"]):
+        out = CliRunner().invoke(main, ["db", *args, "--db", db.url])
+        assert out.exit_code == 0, out.output
+        assert "\x1b" not in out.output and "\u202e" not in out.output, args
+        if args != ["history"]:  # the history keeps the name the events were written with
+            assert "GT\\x1b[2J\\u202e7" in out.output, out.output
 
 
 def test_like_wildcards_in_a_run_reference_match_nothing(app_db, db_jobs):

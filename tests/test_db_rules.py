@@ -322,7 +322,8 @@ def test_the_wells_page_flags_a_bad_wellbore_and_draws_the_others(
         sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
         sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
     for k in (3, 4, len(md) - 1):
-        sql(owner, f"UPDATE run_stations SET md_m = {float(md[k])!r} WHERE run_id = {one} AND k = {k}")
+        where = f"run_id = {one} AND k = {k}"
+        sql(owner, f"UPDATE run_stations SET md_m = {float(md[k])!r} WHERE {where}")
     sql(owner, f"UPDATE runs SET stations_sha256 = '{stations_sha256(md, inc, azi)}' "
                f"WHERE id = {one}")  # fmt: skip
     sql(db, "UPDATE sites SET magnetic_dip_deg = NULL")

@@ -80,6 +80,22 @@ def parse_numbers(text: str) -> list[float]:
     return [parse_number(item) for item in text.split(",")]
 
 
+def is_control(ch: str) -> bool:
+    """Whether ``ch`` is a control, format (bidirectional overrides, zero-width) or line
+    or paragraph separator character: never in a name, never sent raw to a terminal."""
+    return unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp")
+
+
+def printable(text: object) -> str:
+    """``text`` with control characters (but newlines) shown as escapes, never sent raw to
+    a terminal (names written before they were refused, messages quoting bad input)."""
+    return "".join(_escaped(c) if is_control(c) and c != "\n" else c for c in str(text))
+
+
+def _escaped(c: str) -> str:
+    return f"\\x{ord(c):02x}" if ord(c) < 0x100 else f"\\u{ord(c):04x}"
+
+
 def name_problem(text: str) -> str | None:
     """Why ``text`` cannot be a name (well, wellbore, tool, calibration), or None."""
     if not text.strip():
@@ -87,7 +103,7 @@ def name_problem(text: str) -> str | None:
     if len(text) > MAX_NAME_LENGTH:
         return f"is {len(text)} characters long; at most {MAX_NAME_LENGTH}"
     for ch in text:
-        if unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp"):
+        if is_control(ch):
             return f"contains the control character {ch!r}"
     return None
 

@@ -27,7 +27,7 @@ import click
 from ..earth import Site
 from ..errors import InputError
 from ..fileio import check_outputs, output_problem
-from ..inputs import check_name, name_problem, parse_integer, parse_number
+from ..inputs import check_name, name_problem, parse_integer, parse_number, printable
 
 
 def _bounds_text(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
@@ -271,7 +271,7 @@ def fail_cleanly(func: Callable[..., Any]) -> Callable[..., Any]:
                 check_outputs(*command_paths(ctx))
             return func(*args, **kwargs)
         except InputError as exc:
-            click.echo(f"error: {exc}", err=True)
+            click.echo(f"error: {printable(exc)}", err=True)
             sys.exit(2)
 
     return wrapper

@@ -22,7 +22,7 @@ from typing import Any
 import click
 
 from ..errors import InputError
-from ..inputs import parse_number
+from ..inputs import parse_number, printable
 from .common import (
     NAME,
     Integer,
@@ -81,8 +81,6 @@ def _acting(db_url: str | None, user: str | None, permission: str):
 
 def echo(text: object) -> None:
     """Print ``text`` with its control characters shown as escapes."""
-    from ..db.history import printable
-
     click.echo(printable(text))
 
 
@@ -677,7 +675,7 @@ def definitive_cmd(
         f"{s.md_m[0]:g} to {s.md_m[-1]:g} m"
     )
     for k, leg in enumerate(d.legs):
-        click.echo(
+        echo(
             f"  leg {k + 1}: run {leg.run.id} {leg.md_from_m:g}-{leg.md_to_m:g} m "
             f"({leg.run.model_name}), tie-on {leg.tie[0]:g} m {leg.tie[1]:.3f}° "
             f"{leg.tie[2]:.3f}°"
@@ -849,7 +847,7 @@ def _export_witsml(database, witsml_dir: Path, site: str | None) -> None:
 
     written, left_out = export_witsml(database, witsml_dir, site)
     for name in left_out:
-        click.echo(f"warning: {name}: no definitive survey, no WITSML file", err=True)
+        click.echo(printable(f"warning: {name}: no definitive survey, no WITSML file"), err=True)
     click.echo(f"wrote {len(written)} WITSML 1.4.1.1 trajectories in {witsml_dir}")
 
 

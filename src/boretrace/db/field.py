@@ -31,10 +31,11 @@ import numpy as np
 from sqlalchemy import or_, select
 
 from .. import __version__
+from ..inputs import name_problem, printable
 from .digests import stations_sha256
 from .engine import Database, head_revision
 from .errors import DbError
-from .history import ensure_user, event_dict, now_text, printable, record
+from .history import ensure_user, event_dict, now_text, record
 from .program import LegSpec, check_program, write_program
 from .runs import insert_stations, model_problem, station_arrays, station_problem
 from .schema import Event, Program, Run, Site, Well, Wellbore
@@ -217,7 +218,11 @@ def _validator():
     fast = copy.deepcopy(schema)
     stations = fast["properties"]["runs"]["items"]["properties"]["stations"]
     stations.pop("items", None)
-    return jsonschema.Draft202012Validator(fast)
+    names = jsonschema.FormatChecker(())
+    # "boretrace-name": a name as everywhere else (no control, format or separator
+    # characters, inputs.name_problem), beyond what the schema's pattern can say
+    names.checks("boretrace-name")(lambda v: not isinstance(v, str) or name_problem(v) is None)
+    return jsonschema.Draft202012Validator(fast, format_checker=names)
 
 
 def _check_stations_of(rows: list, source: str, where: str) -> None:

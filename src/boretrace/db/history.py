@@ -21,6 +21,7 @@ from sqlalchemy import event as orm_event
 from sqlalchemy import select, text, update
 from sqlalchemy.orm import Session
 
+from ..inputs import is_control
 from ..tables import format_time
 from .digests import event_sha256
 from .errors import DbError
@@ -50,16 +51,6 @@ def user_name(given: str | None) -> str:
     return check_name(name, "--user", "a user name")
 
 
-def _control(c: str) -> bool:
-    return ord(c) < 32 or 0x7F <= ord(c) < 0xA0
-
-
-def printable(text: object) -> str:
-    """``text`` with control characters (but newlines) shown as escapes, never sent raw to
-    a terminal (names written before they were refused, messages quoting bad input)."""
-    return "".join(f"\\x{ord(c):02x}" if _control(c) and c != "\n" else c for c in str(text))
-
-
 def check_name(name: str, where: str, what: str = "a name") -> str:
     """``name`` if it is 1 to NAME_LENGTH characters without control characters (the
     same limits on SQLite and PostgreSQL, on the command line, the page and import)."""
@@ -67,7 +58,7 @@ def check_name(name: str, where: str, what: str = "a name") -> str:
         raise DbError(f"{what} is empty", where)
     if len(name) > NAME_LENGTH:
         raise DbError(f"{what} has {len(name)} characters, at most {NAME_LENGTH}", where)
-    bad = next((c for c in name if _control(c)), None)
+    bad = next((c for c in name if is_control(c)), None)
     if bad is not None:
         raise DbError(f"{what} holds the control character U+{ord(bad):04X}", where)
     return name

@@ -46,12 +46,15 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
+from ..inputs import MAX_NAME_LENGTH
+
 RUN_STATUSES = ("draft", "submitted", "approved", "rejected", "imported")
 """``imported``: approved elsewhere and imported (``db import``): final like an approved
 run, usable in programs, its approval kept as "imported, approved elsewhere by X"."""
 FINAL_STATUSES = ("approved", "imported")
-NAME_LENGTH = 200
-"""The longest name (site, well, wellbore, user) on both backends, in forms and import."""
+NAME_LENGTH = MAX_NAME_LENGTH
+"""The longest name (site, well, wellbore, user) on both backends, in forms and import
+(the command line's and the page's limit, ``inputs.MAX_NAME_LENGTH``)."""
 STATUS_CHECK = "status IN ({})".format(", ".join(f"'{s}'" for s in RUN_STATUSES))
 FOUR_EYES_CHECK = (
     "status <> 'approved' OR (decided_by IS NOT NULL AND submitted_by IS NOT NULL "
