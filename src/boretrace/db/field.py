@@ -22,7 +22,10 @@ per run, an ``import program`` event per program and an ``import`` event.
 from __future__ import annotations
 
 import copy
+import gc
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
@@ -153,6 +156,20 @@ MAX_FIELD_BYTES = 2 * 2**30
 """The largest field export read (a field of 1 000 wells of 5 000 stations is ~400 MiB)."""
 
 
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """Python's cycle collector paused: a field's document is millions of lists (three
+    numbers a station), which each full collection would walk again and again while it
+    is parsed and imported (reference counting still frees everything else)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def read_field(path: str | Path) -> Any:
     """A field export's JSON, parsed at the C parser's speed (no per-number hook: the
     stations are checked as arrays later); DbError naming the line of a syntax error or
@@ -165,7 +182,8 @@ def read_field(path: str | Path) -> Any:
         raise ValueError(f"{token} is not a number JSON allows")
 
     try:
-        return json.loads(text, parse_constant=constant)
+        with gc_paused():
+            return json.loads(text, parse_constant=constant)
     except json.JSONDecodeError as exc:
         raise DbError(f"not valid JSON: {exc.msg}", path, line=exc.lineno) from None
     except ValueError as exc:  # a constant, or an integer of thousands of digits
@@ -301,6 +319,11 @@ def _elsewhere(r: dict[str, Any], source: str, where: str) -> tuple[str, dict[st
 
 def import_field(db: Database, doc: dict[str, Any], user: str, source: str) -> dict[str, int]:
     """Write a field document into the database in one transaction; counts of rows."""
+    with gc_paused():
+        return _import_field(db, doc, user, source)
+
+
+def _import_field(db: Database, doc: dict[str, Any], user: str, source: str) -> dict[str, int]:
     check_document(doc, source)
     with db.transaction(f"import {source}") as session:
         ensure_user(session, user)

@@ -316,12 +316,21 @@ def _supersedes(session: Session, bore: Wellbore, ref: str | None) -> Run | None
     return old
 
 
+WRITTEN = "boretrace_written_stations"
+"""``session.info`` key: the stations this transaction wrote, by run id, as arrays (read
+back from memory by :func:`station_arrays`: an import checks its programs over runs it
+has just written)."""
+
+
 def insert_stations(session: Session, run_id: int, md, inc, azi) -> None:
     """Write a run's stations in the session's transaction, in bulk: PostgreSQL by one
-    binary COPY built with numpy, SQLite by one executemany (no ORM object per station)."""
+    binary COPY built with numpy, SQLite by one executemany (no ORM object per station).
+    The arrays are kept for the rest of the transaction (:data:`WRITTEN`): not to be
+    changed by the caller."""
     md, inc, azi = (np.asarray(x, dtype=float).reshape(-1) for x in (md, inc, azi))
     if not len(md):
         return
+    session.info.setdefault(WRITTEN, {})[run_id] = (md, inc, azi)
     connection = session.connection()
     raw = connection.connection.driver_connection
     if connection.dialect.name == "postgresql":
@@ -384,7 +393,11 @@ def check_stations(md: NDArray, inc: NDArray, azi: NDArray, where: str | Path) -
 
 
 def station_arrays(session: Session, run_id: int) -> tuple[NDArray, NDArray, NDArray]:
-    """A run's stations (MD, inclination, azimuth) as arrays, read as plain rows."""
+    """A run's stations (MD, inclination, azimuth) as arrays, read as plain rows (or, for
+    a run this transaction wrote, the arrays it wrote: the same values)."""
+    written = session.info.get(WRITTEN, {}).get(run_id)
+    if written is not None:
+        return tuple(x.copy() for x in written)  # type: ignore[return-value]
     connection = session.connection()
     query = "SELECT md_m, inc_deg, azi_deg FROM run_stations WHERE run_id = {} ORDER BY k"
     marker = "%s" if connection.dialect.name == "postgresql" else "?"
