@@ -1143,7 +1143,7 @@ port paths, times, hex and version numbers, °C and the paper's coefficient symb
 are allowed by their form (:func:`_latin_words`)."""
 
 _NOT_WORDS = re.compile(
-    r"\S+\.(csv|txt|json|png|html|md|las|xml|xlsx)\b|\b\d{8}T\d{6}Z-\S+|/dev/\S+|socket://\S+|"
+    r"\S+\.(csv|txt|json|png|html|md|las|xml|xlsx|db)\b|\b\d{8}T\d{6}Z-\S+|/dev/\S+|socket://\S+|"
     r"°C|\bK[XYZ]_[ij]\b|"
     r"\d{4}-\d\d-\d\dT\d\d:\d\d(:\d\d)?(\.\d+)?Z?|0x[0-9a-f]+|\b\d+(\.\d+)+\b|\b[XYZ][+-]"
 )

@@ -8,6 +8,7 @@ cookie's flags, the CSRF token bound to the session), and the tab in Debian's ch
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import threading
 import urllib.error
@@ -17,11 +18,14 @@ from pathlib import Path
 
 import pytest
 from db_jobs import WELL
+from sqlalchemy import select
 from test_web import (
+    ALLOWED_LATIN,
     CHROMIUM,
     SHOTS,
     _browser,
     _fits_a_phone,
+    _latin_words,
     _watch,
     serial_ports,
     simulated_tool,
@@ -31,7 +35,9 @@ from boretrace.db import workflow
 from boretrace.db.engine import open_database
 from boretrace.db.program import LegSpec, set_program
 from boretrace.db.runs import Placement, add_job_run, add_survey_run
+from boretrace.db.schema import Run, Site
 from boretrace.db.users import add_user
+from boretrace.uncertainty.model import builtin_models
 from boretrace.web import auth
 from boretrace.web.server import UiServer, make_server
 
@@ -606,6 +612,19 @@ def test_the_wells_tab_in_the_browser(team: UiServer) -> None:
             expect(page.locator("#bore-info")).to_contain_text("最终测斜")
             expect(page.locator("#fig-db-ladder .gtitle")).to_have_text("分离系数")
             page.screenshot(path=str(SHOTS / "wells-zh.png"), full_page=True)
+            # the Wells tab in Chinese: no English word (the names of the field's wellbores,
+            # sites, users and error models are names; the comments are the users' words)
+            names = {WELL, "OFF-A", "OFF-B", *PASSWORDS, *builtin_models()}
+            with team.session.database().transaction() as session:
+                names |= set(session.scalars(select(Site.name)))
+                for comment in session.scalars(select(Run.decision_comment)):
+                    names |= set(re.findall(r"[A-Za-z]+", comment or ""))
+            text = page.evaluate(
+                "() => document.querySelector('#page-wells').innerText + '\\n' + "
+                "document.querySelector('header').innerText"
+            )
+            latin = _latin_words(text, ALLOWED_LATIN | names)
+            assert latin == {}, "\n".join(f"{w!r} in …{around}…" for w, around in latin.items())
             too_wide = _fits_a_phone(page, ("wells",))  # the Wells tab on a phone, in Chinese
             assert too_wide == [], "\n".join(too_wide)
             page.screenshot(path=str(SHOTS / "wells-phone-zh.png"), full_page=True)

@@ -28,7 +28,7 @@ from ..job.audit import append_audit
 from ..job.depth import add_depth
 from ..job.download import clock_check, download_to_job
 from ..job.folder import CAL_FILE, RECORDS_FILE, copy_in, init_job, read_job, update_job
-from ..job.process import DEPTH_MODES, LEGS, process_job
+from ..job.process import DEFAULT_MODEL, DEPTH_MODES, LEGS, process_job
 from ..job.records import export_records, read_records, record_columns
 from ..planning import DEFAULT_LIMIT_C, borehole_along, check_plan, read_flask, well_profile
 from ..sim.run import read_run
@@ -151,10 +151,16 @@ def defaults(s: Session, _: dict[str, Any], c: Caller) -> dict[str, Any]:
         "heat_limit_c": DEMO_LIMIT_C if s.demo is not None else DEFAULT_LIMIT_C,
         "pc_time": iso(now),
         "next_first_time": iso(math.ceil((now + 900) / 300) * 300),
-        "models": builtin_models(),
+        "models": error_models(),
         "depth_modes": list(DEPTH_MODES),
         "legs": list(LEGS),
     }
+
+
+def error_models() -> list[str]:
+    """The Error model menu: the tool's own (from the job's calibration, the command
+    line's default), then the built-in models."""
+    return [DEFAULT_MODEL, *builtin_models()]
 
 
 def _plan(s: Session, cfg: Config, now: int, battery_wh: float) -> dict[str, Any]:
@@ -596,9 +602,9 @@ def process(s: Session, body: dict[str, Any], c: Caller) -> dict[str, Any]:
     depth_mode = body.get("depth", "auto")
     if depth_mode not in DEPTH_MODES:
         raise PageError("process.choose", field="depth", options=" / ".join(DEPTH_MODES))
-    model = body.get("model") or builtin_models()[0]
-    if model not in builtin_models():
-        raise PageError("process.choose", field="model", options=" / ".join(builtin_models()))
+    model = body.get("model") or DEFAULT_MODEL
+    if model not in error_models():
+        raise PageError("process.choose", field="model", options=" / ".join(error_models()))
     intervals = _intervals(body)
     vs = optional_number(body, "vs_azimuth", lo=0, hi=360)
     accept = bool(body.get("accept_failed"))

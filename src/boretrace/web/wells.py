@@ -67,7 +67,7 @@ def _run_view(r: Run) -> dict[str, Any]:
     return {
         "id": r.id,
         "status": r.status,
-        "job_run": r.job_run_id or "imported",
+        "job_run": r.job_run_id,  # None: imported (the page says so in its language)
         "md_top_m": r.md_top_m,
         "md_bottom_m": r.md_bottom_m,
         "stations": r.station_count,
@@ -524,7 +524,7 @@ def clearance(s: Session, body: dict[str, Any], who: Caller) -> dict[str, Any]:
             raise InputError(exc.message) from None
         lines = [line.split("; wrote ")[0] for line in lines]  # no server paths on the page
         task.progress("done", 1, 1)
-        done = told("clearance.done", reference=reference, rule=rule_name)
+        done = told("clearance.done", reference=reference, rule=said(f"clearancerule.{rule_name}"))
         return done | {"reference": reference, "lines": lines,
                        "lines_said": [coded(line) for line in lines]}  # fmt: skip
 

@@ -490,6 +490,9 @@ function showGuide() {
   $("guide").textContent = step ? t(step) : "";
 }
 
+// The error models by their names; the tool's own in words (redrawn on a switch).
+REDRAW.models = () => $("model").querySelectorAll("option").forEach((o) => { o.textContent = tk("model." + o.value, o.value); });
+
 let checkTimer = null;
 let checkSeq = 0;
 async function check() {
@@ -523,7 +526,7 @@ async function loadDefaults() {
   $("cal-lat").value = d.latitude;
   $("cal-height").value = d.altitude;
   const model = $("model").value;
-  $("model").innerHTML = d.models.map((m) => `<option>${escapeHtml(m)}</option>`).join("");
+  $("model").innerHTML = d.models.map((m) => `<option value="${escapeHtml(m)}">${escapeHtml(tk("model." + m, m))}</option>`).join("");
   if (model) $("model").value = model;
   await check();
 }
@@ -960,8 +963,8 @@ function showWells(d) {
         const buttons = [];
         if (MAY.survey && ["draft", "rejected"].includes(r.status)) buttons.push(["submit", "wells.submit"]);
         if (MAY.review && r.status === "submitted") buttons.push(["approve", "wells.approve"], ["reject", "wells.reject"]);
-        const cells = [r.id, t("status." + r.status), r.job_run, `${cell(r.md_top_m)}–${cell(r.md_bottom_m)}`,
-          r.stations, r.model, r.added_by, r.submitted_by || "-", r.decided_by || "-", r.comment || ""];
+        const cells = [r.id, t("status." + r.status), r.job_run ?? t("wells.imported"), `${cell(r.md_top_m)}–${cell(r.md_bottom_m)}`,
+          r.stations, tk("model." + r.model, r.model), r.added_by, r.submitted_by || "-", r.decided_by || "-", r.comment || ""];
         html += `<tr data-run="${r.id}">` + cells.map((c, k) =>
           `<td${k === 1 ? ` class="run-${r.status}"` : ""}>${escapeHtml(c)}</td>`).join("") +
           "<td>" + buttons.map(([cls, key]) =>
@@ -1061,7 +1064,7 @@ function drawBore(d) {
   const [n, e, v] = d.sigma_td_nev_m.map((x) => x.toFixed(2));
   $("bore-info").textContent = t("wells.bore_info", { rev: d.program.revision, stations: d.stations,
     td: d.td_m.toFixed(1), n, e, v,
-    legs: d.program.legs.map((g) => t("wells.leg", { run: g.run, from: metres(g.from_m), to: metres(g.to_m) }) + ` (${g.model})`).join(", ") });
+    legs: d.program.legs.map((g) => t("wells.leg", { run: g.run, from: metres(g.from_m), to: metres(g.to_m) }) + ` (${tk("model." + g.model, g.model)})`).join(", ") });
   figureIn("fig-bore-plan", d.figures.plan, t("wells.fig_plan", { name: plotText(d.name) }));
   figureIn("fig-bore-view3d", d.figures.view3d, t("wells.fig_3d", { name: plotText(d.name) }));
 }

@@ -483,7 +483,7 @@ const STRINGS = {
     "verdict.refused": "测量仪会拒绝此参数:{reason}",
     "wells.approve": "批准",
     "wells.bore_info": "最终测斜:测量方案第 {rev} 版,{stations} 个测点,至 {td} m\n测段:{legs}\n井底 1σ:北 {n} m,东 {e} m,垂直 {v} m",
-    "wells.bore_line": "{bore} · 井 {well},井口 N {north} E {east} m",
+    "wells.bore_line": "{bore} · 井 {well},井口 北 {north} 东 {east} m",
     "wells.clearance": "与井场的防碰扫描",
     "wells.clearance_note": "该井眼的最终测斜与同一井场其他每个井眼的最终测斜比较(与命令行同一规则:分离系数低于 1.5 警告,低于 1.0 停钻)。",
     "wells.col_actions": "操作",
