@@ -126,18 +126,23 @@ def as_role(url: str, role: str) -> str:
     return f"{scheme}://{role}@{rest.split('@', 1)[1]}"
 
 
-def _pg_database(request, admin: str):
-    """A new, empty database on the throwaway server, owned by the owner role (its URL
-    is the owner's); dropped afterwards."""
+def empty_pg_database(request, prefix: str, owner: str | None = PG_OWNER) -> str:
+    """A new, empty database on the throwaway server, owned by ``owner`` (None: the
+    administrator), dropped after the test; its URL as the administrator."""
     import psycopg
 
-    name = f"t_{os.getpid()}_{abs(hash(request.node.nodeid)) % 10**9}"
-    with psycopg.connect(admin, autocommit=True) as conn:
-        conn.execute(f"DROP DATABASE IF EXISTS {name}")
-        conn.execute(f"CREATE DATABASE {name} OWNER {PG_OWNER}")
-    yield as_role(admin.rsplit("/", 1)[0] + f"/{name}", PG_OWNER)
+    admin = request.getfixturevalue("pg_admin_url")
+    name = f"{prefix}_{os.getpid()}_{abs(hash(request.node.nodeid)) % 10**9}"
     with psycopg.connect(admin, autocommit=True) as conn:
         conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
+        conn.execute(f"CREATE DATABASE {name}" + (f" OWNER {owner}" if owner else ""))
+
+    def drop() -> None:
+        with psycopg.connect(admin, autocommit=True) as conn:
+            conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
+
+    request.addfinalizer(drop)
+    return admin.rsplit("/", 1)[0] + f"/{name}"
 
 
 @pytest.fixture(params=DB_BACKENDS)
@@ -146,13 +151,13 @@ def db_url(request, tmp_path):
     if request.param == "sqlite":
         yield f"sqlite:///{tmp_path / 'boretrace.db'}"
         return
-    yield from _pg_database(request, request.getfixturevalue("pg_admin_url"))
+    yield as_role(empty_pg_database(request, "t"), PG_OWNER)
 
 
 @pytest.fixture
-def pg_url(request, pg_admin_url):
+def pg_url(request):
     """A fresh, empty database on the PostgreSQL server only (the owner's URL)."""
-    yield from _pg_database(request, pg_admin_url)
+    return as_role(empty_pg_database(request, "t"), PG_OWNER)
 
 
 @pytest.fixture

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import empty_pg_database
 from sqlalchemy import func, select
 
 from boretrace.cli import main
@@ -123,25 +124,10 @@ def test_a_backup_while_another_thread_writes_is_one_committed_state(db_url, req
 
 def _restored(request, dump: Path) -> str:
     """Restore a pg_dump archive into a new database of the test server; its URL."""
-    import psycopg
-
-    admin = request.getfixturevalue("pg_admin_url")
-    name = f"restored_{abs(hash(request.node.nodeid)) % 10**9}"
-    with psycopg.connect(admin, autocommit=True) as conn:
-        conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
-        conn.execute(f"CREATE DATABASE {name}")
-    url = admin.rsplit("/", 1)[0] + f"/{name}"
+    url = empty_pg_database(request, "restored", owner=None)
     restore = pg_dump_path().with_name("pg_restore")
     subprocess.run([str(restore), "--no-owner", f"--dbname={url}", str(dump)], check=True)
-    request.addfinalizer(lambda: _drop(admin, name))
     return url
-
-
-def _drop(admin: str, name: str) -> None:
-    import psycopg
-
-    with psycopg.connect(admin, autocommit=True) as conn:
-        conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
 
 
 def test_db_backup_from_the_command_line(tmp_path):

@@ -151,6 +151,11 @@ def tamper_bidi_name(doc):
     return "is not a 'boretrace-name'", "wellbores/0/name"
 
 
+def tamper_long_text(doc):
+    doc["site"]["crs"] = "EPSG:" + "9" * 96  # PostgreSQL's column holds 100
+    return "101 characters, at most 100", "site/crs"
+
+
 def tamper_long_name(doc):
     doc["site"]["name"] = "x" * 5000
     return "is too long", "site/name"
@@ -175,7 +180,7 @@ TAMPERING = [tamper_self_approval, tamper_station, tamper_swapped_md, tamper_hug
              tamper_model_text, tamper_beyond_the_model, tamper_draft_program,
              tamper_definitive_revision, tamper_foreign_history, tamper_parent_cycle,
              tamper_supersedes_cycle, tamper_control_name, tamper_bidi_name,
-             tamper_long_name, tamper_nul_name, tamper_unknown_version,
+             tamper_long_text, tamper_long_name, tamper_nul_name, tamper_unknown_version,
              tamper_station_not_a_number]  # fmt: skip
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from conftest import PG_APP, as_role
+from conftest import PG_APP, PG_OWNER, as_role, empty_pg_database
 from sqlalchemy import create_engine, text
 
 from boretrace.cli import main
@@ -103,7 +103,7 @@ def test_restore_round_trips_a_backup(db_url, db_jobs, tmp_path, request):
     if db_url.startswith("sqlite"):
         target = f"sqlite:///{tmp_path / 'restored.db'}"
     else:
-        target = _empty_pg(request, db_url)
+        target = as_role(empty_pg_database(request, "restore"), PG_OWNER)
     result = runner.invoke(main, ["db", "restore", str(out), "--db", target])
     assert result.exit_code == 0, result.output
     assert "1 runs" in result.output
@@ -122,23 +122,6 @@ def test_restore_round_trips_a_backup(db_url, db_jobs, tmp_path, request):
     again.close()
 
 
-def _empty_pg(request, db_url: str) -> str:
-    import psycopg
-
-    admin = request.getfixturevalue("pg_admin_url")
-    name = f"restore_{abs(hash(request.node.nodeid)) % 10**9}"
-    with psycopg.connect(admin, autocommit=True) as conn:
-        conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
-        conn.execute(f"CREATE DATABASE {name} OWNER boretrace_owner")
-
-    def drop() -> None:
-        with psycopg.connect(admin, autocommit=True) as conn:
-            conn.execute(f"DROP DATABASE IF EXISTS {name} WITH (FORCE)")
-
-    request.addfinalizer(drop)
-    return db_url.rsplit("/", 1)[0] + f"/{name}"
-
-
 def test_names_are_the_same_on_both_backends(app_db, db_jobs):
     from boretrace.db.runs import Placement
 
@@ -151,6 +134,21 @@ def test_names_are_the_same_on_both_backends(app_db, db_jobs):
             add_job_run(db, db_jobs.job, db_jobs.run_in, "ann", Placement(site=site))
     with pytest.raises(DbError, match=re.escape("control character U+0007")):
         add_job_run(db, db_jobs.job, db_jobs.run_in, "ann\x07")
+
+
+def test_a_text_too_long_for_postgresql_is_refused_on_sqlite_too(app_db):
+    """A valid CRS (a PROJ string) longer than its column's 100 characters: PostgreSQL
+    would refuse it, so both backends refuse it alike, naming the column."""
+    from boretrace.db.sites import set_site
+
+    db, _ = app_db
+    crs = ("+proj=tmerc +lat_0=0 +lon_0=3 +k=0.9996 +x_0=500000 +y_0=0 +ellps=WGS84 "
+           "+towgs84=0,0,0,0,0,0,0 +units=m +no_defs +type=crs")  # fmt: skip
+    assert len(crs) > 100
+    with pytest.raises(DbError, match=f"sites.crs has {len(crs)} characters, at most 100"):
+        set_site(db, "north", "ann", latitude_deg=58.0, longitude_deg=3.0, height_m=0.0, crs=crs)
+    set_site(db, "north", "ann", latitude_deg=58.0, longitude_deg=3.0, height_m=0.0,
+             crs="EPSG:32631")  # fmt: skip
 
 
 def test_a_name_written_by_sql_is_printed_escaped(app_db, db_jobs):

@@ -60,6 +60,15 @@ def sql(url_or_db, statement: str) -> None:
         engine.dispose()
 
 
+def past_trigger(db, owner: str, sqlite_trigger: str, table: str, pg_trigger: str) -> None:
+    """What the file's writer (SQLite: drop the trigger) or the owner role (PostgreSQL:
+    disable it) can do before tampering past a rule."""
+    if db.dialect == "sqlite":
+        sql(owner, f"DROP TRIGGER {sqlite_trigger}")
+    else:
+        sql(owner, f"ALTER TABLE {table} DISABLE TRIGGER {pg_trigger}")
+
+
 def refused(url_or_db, statement: str, message: str) -> None:
     with pytest.raises(DBAPIError, match=message):
         sql(url_or_db, statement)
@@ -137,10 +146,7 @@ def test_a_dropped_trigger_then_a_deleted_history_is_detected(field):
     """SQLite: whoever can write the file can drop a trigger; PostgreSQL: the owner can
     disable one. Either way the hash chain shows it."""
     db, owner, _, _ = field
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER events_no_delete")
-    else:
-        sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    past_trigger(db, owner, "events_no_delete", "events", "events_append_only")
     sql(owner, "DELETE FROM events WHERE action = 'submit'")
     problems = verify(db).problems
     assert any("the chain is broken before it" in p for p in problems), problems
@@ -149,10 +155,7 @@ def test_a_dropped_trigger_then_a_deleted_history_is_detected(field):
 
 def test_a_cut_tail_of_the_history_is_detected(field):
     db, owner, _, _ = field
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER events_no_delete")
-    else:
-        sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    past_trigger(db, owner, "events_no_delete", "events", "events_append_only")
     sql(owner, "DELETE FROM events WHERE id = (SELECT max(id) FROM events)")
     problems = verify(db).problems
     assert any("the chain does not end where its head says" in p for p in problems), problems
@@ -160,10 +163,7 @@ def test_a_cut_tail_of_the_history_is_detected(field):
 
 def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
     db, owner, one, _ = field
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER stations_final_update")
-    else:
-        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
+    past_trigger(db, owner, "stations_final_update", "run_stations", "USER")
     sql(owner, f"UPDATE run_stations SET inc_deg = inc_deg + 1 WHERE run_id = {one} AND k = 3")
     problems = verify(db).problems
     assert f"run {one} ({WELL}): its stations do not match its digest" in problems
@@ -175,10 +175,7 @@ def test_changed_stations_past_the_triggers_are_detected_and_refused(field):
         from boretrace.db.runs import station_arrays
 
         forged = stations_sha256(*station_arrays(s, one))
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER runs_final_update")
-    else:
-        sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
+    past_trigger(db, owner, "runs_final_update", "runs", "runs_final")
     sql(owner, f"UPDATE runs SET stations_sha256 = '{forged}' WHERE id = {one}")
     problems = verify(db).problems
     assert f"run {one} ({WELL}): its digest differs from the one its approval recorded" in problems
@@ -190,10 +187,7 @@ def test_a_changed_model_text_past_the_triggers_is_detected_and_refused(field):
     """The covariance is computed from the model text kept with the run: another text
     under the run's model SHA-256 is another model."""
     db, owner, one, _ = field
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER runs_final_update")
-    else:
-        sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
+    past_trigger(db, owner, "runs_final_update", "runs", "runs_final")
     sql(owner, f"UPDATE runs SET model_text = model_text || ' ' WHERE id = {one}")
     problems = verify(db).problems
     assert f"run {one} ({WELL}): its model text does not match its model SHA-256" in problems
@@ -215,10 +209,7 @@ def test_an_approval_written_by_sql_is_detected(field):
 
 def test_a_changed_event_of_the_wellbore_makes_its_definitive_survey_refused(field):
     db, owner, _, _ = field
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER events_no_update")
-    else:
-        sql(owner, "ALTER TABLE events DISABLE TRIGGER events_append_only")
+    past_trigger(db, owner, "events_no_update", "events", "events_append_only")
     sql(owner, "UPDATE events SET user_name = 'mallory' WHERE action = 'approve'")
     with pytest.raises(DbError, match=f"{WELL} fails verification: history event .*approve by "
                        "mallory.*does not match its hash"):  # fmt: skip
@@ -227,10 +218,7 @@ def test_a_changed_event_of_the_wellbore_makes_its_definitive_survey_refused(fie
 
 def test_changed_program_legs_past_the_triggers_are_detected(field):
     db, owner, _, _ = field
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER program_legs_no_update")
-    else:
-        sql(owner, "ALTER TABLE program_legs DISABLE TRIGGER program_legs_final")
+    past_trigger(db, owner, "program_legs_no_update", "program_legs", "program_legs_final")
     sql(owner, "UPDATE program_legs SET md_to_m = 500")
     problems = verify(db).problems
     assert f"program {WELL} revision 1: its legs differ from those its history recorded" in problems
@@ -243,10 +231,7 @@ def test_the_verify_command_names_the_mismatch_and_exits_1(field, tmp_path):
 
     db, owner, one, _ = field
     assert CliRunner().invoke(main, ["db", "verify", "--db", db.url]).exit_code == 0
-    if db.dialect == "sqlite":
-        sql(owner, "DROP TRIGGER stations_final_delete")
-    else:
-        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
+    past_trigger(db, owner, "stations_final_delete", "run_stations", "USER")
     sql(owner, f"DELETE FROM run_stations WHERE run_id = {one} AND k = 2")
     result = CliRunner().invoke(main, ["db", "verify", "--db", db.url])
     assert result.exit_code == 1, result.output
@@ -315,12 +300,8 @@ def test_the_wells_page_flags_a_bad_wellbore_and_draws_the_others(
         md[[3, 4]] = md[[4, 3]]
     else:
         md[-1] = 1e308
-    if db.dialect == "sqlite":
-        for trigger in ("stations_final_update", "runs_final_update"):
-            sql(owner, f"DROP TRIGGER {trigger}")
-    else:
-        sql(owner, "ALTER TABLE run_stations DISABLE TRIGGER USER")
-        sql(owner, "ALTER TABLE runs DISABLE TRIGGER runs_final")
+    past_trigger(db, owner, "stations_final_update", "run_stations", "USER")
+    past_trigger(db, owner, "runs_final_update", "runs", "runs_final")
     for k in (3, 4, len(md) - 1):
         where = f"run_id = {one} AND k = {k}"
         sql(owner, f"UPDATE run_stations SET md_m = {float(md[k])!r} WHERE {where}")

@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from sqlalchemy import or_, select
+from sqlalchemy import String, or_, select
 
 from .. import __version__
 from ..inputs import name_problem, printable
@@ -223,8 +223,40 @@ def check_document(doc: Any, source: str) -> None:
         text = printable(err.message)
         text = text if len(text) <= 200 else f"{text[:80]}…{text[-80:]}"
         raise DbError(f"not a valid field export: {text}", source, field=where)
+    _check_texts(doc, source)
     for k, run in enumerate(doc["runs"]):
         _check_stations_of(run["stations"], source, f"runs/{k}/stations")
+
+
+_TEXTS: tuple[tuple[str, type, dict[str, str]], ...] = (
+    ("site", Site, {k: k for k in SITE_KEYS}),
+    ("wells", Well, {"created_at": "created_at"}),
+    ("wellbores", Wellbore, {"created_at": "created_at"}),
+    ("runs", Run, {k: k for k in RUN_KEYS}),
+    ("programs", Program, {"created_at": "created_at", "comment": "comment"}),
+    ("history", Event, {"time": "time", "action": "action", "subject": "subject",
+                        "key": "subject_key", "db_user": "db_user"}),
+)  # fmt: skip
+"""The document's text fields and the columns they go into."""
+
+
+def _check_texts(doc: dict[str, Any], source: str) -> None:
+    """Each text field a string within its column's length (``String(n)``): what
+    PostgreSQL would refuse is refused on SQLite too, by its place in the file."""
+    for part, model, keys in _TEXTS:
+        items = [doc[part]] if part == "site" else doc[part]
+        for k, item in enumerate(items):
+            for key, name in keys.items():
+                column = model.__table__.c[name]
+                value = item.get(key)
+                if value is None or not isinstance(column.type, String):
+                    continue
+                where = f"{part}/{key}" if part == "site" else f"{part}/{k}/{key}"
+                if not isinstance(value, str):
+                    raise _fail(source, where, f"expected text, got {type(value).__name__}")
+                limit = column.type.length
+                if limit and len(value) > limit:
+                    raise _fail(source, where, f"{len(value)} characters, at most {limit}")
 
 
 @lru_cache(maxsize=1)

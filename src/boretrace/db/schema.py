@@ -43,10 +43,13 @@ from sqlalchemy import (
     String,
     Text,
     UniqueConstraint,
+    event,
 )
-from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+from sqlalchemy.engine import Connection
+from sqlalchemy.orm import DeclarativeBase, Mapped, Mapper, mapped_column, relationship
 
 from ..inputs import MAX_NAME_LENGTH
+from .errors import DbError
 
 RUN_STATUSES = ("draft", "submitted", "approved", "rejected", "imported")
 """``imported``: approved elsewhere and imported (``db import``): final like an approved
@@ -67,6 +70,24 @@ and rejects, an admin does everything."""
 
 class Base(DeclarativeBase):
     """The metadata of every table (what the migrations build)."""
+
+
+@event.listens_for(Base, "before_insert", propagate=True)
+@event.listens_for(Base, "before_update", propagate=True)
+def _check_lengths(mapper: Mapper, _connection: Connection, row: Base) -> None:
+    """Every text column's length, checked before SQL sees it: PostgreSQL refuses a value
+    longer than ``String(n)``, SQLite keeps it, so without this a database (and its
+    export) would hold what the other backend refuses. DbError naming the column."""
+    for attr in mapper.column_attrs:
+        column = attr.columns[0]
+        limit = getattr(column.type, "length", None)
+        value = getattr(row, attr.key, None)
+        if limit and isinstance(value, str) and len(value) > limit:
+            raise DbError(
+                f"{mapper.local_table.name}.{column.name} has {len(value)} characters, at "
+                f"most {limit}",
+                "--db",
+            )
 
 
 class User(Base):
