@@ -1053,11 +1053,17 @@ PHONE = {"width": 390, "height": 844}
 def _fits_a_phone(page, tabs=("calibration", "job", "device", "read", "usage")) -> list[str]:
     """The page at PHONE size, tab by tab: what is wider than the screen (the page itself,
     or a control or text whose right edge is past it; wide tables scroll in their box)."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
     page.set_viewport_size(PHONE)
     problems = []
     for name in tabs:
         page.click(f"button[data-page={name}]")
-        page.wait_for_timeout(300)  # the figures follow the new width
+        fits = "() => document.scrollingElement.scrollWidth <= window.innerWidth + 1"
+        try:  # the figures follow the new width (plotly resizes in an animation frame)
+            page.wait_for_function(fits, timeout=10_000)
+        except PlaywrightTimeout:
+            pass  # measured and named below
         wide = page.evaluate("document.scrollingElement.scrollWidth - window.innerWidth")
         if wide > 1:
             problems.append(f"{name}: the page is {wide} px wider than the phone")
