@@ -28,16 +28,16 @@ to GYRO-NS's for the same survey, with the station-spacing (XCL) terms' share.
 
 from __future__ import annotations
 
+if __name__ == "coverage":
+    # a bench script's folder comes first on its import path, so numba's probe for the
+    # coverage package finds this file: answer as an absent package, not as this script
+    raise ImportError("bench/coverage.py is a benchmark script, not the coverage package")
+
 import argparse
 import sys
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
-
-# ruff: noqa: E402 (imports follow the path fix)
-# this file shares its name with the `coverage` package that numba probes for: keep the
-# script's own folder off the import path so that `import coverage` finds the package
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).parent.resolve()]
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,7 +75,6 @@ DWELL_S = 60.0
 def _table(rows: dict[str, list], schema) -> Table:
     """A simulated table as ``read_table`` would give it (via the CSV text)."""
     import tempfile
-    from pathlib import Path
 
     from boretrace.tables import read_table, write_table
 

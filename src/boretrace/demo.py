@@ -19,7 +19,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from datetime import UTC, datetime
+from datetime import UTC, datetime, timedelta
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,7 @@ from .job.folder import init_job, update_job
 from .job.process import JobResult, process_job
 from .sim.job import JobInputs, calibrate_job, make_job_inputs, tool_config
 from .sim.module import Control, Scenario, load_scenario, serve
+from .sim.run import depth_at
 from .sim.well import read_well, temperature_at
 from .tables import Column, format_time, parse_time, read_table
 from .trajectory.interpolate import arcs, at_md
@@ -237,7 +238,9 @@ def run_demo(
     out_dir = Path(out_dir)
     _fresh(out_dir)
     echo(f"== 1. the virtual instrument (seed {seed})")
-    inputs = make_job_inputs(out_dir / "inputs", seed)
+    # the survey starts at the next whole hour, after the turntable calibration
+    start = datetime.now(UTC).replace(minute=0, second=0, microsecond=0) + timedelta(hours=1)
+    inputs = make_job_inputs(out_dir / "inputs", seed, start_time=_iso(start.timestamp()))
     well, run = inputs.well, inputs.run
     bottom_c = float(temperature_at(well, well.td_m))
     echo(
@@ -278,7 +281,12 @@ def run_demo(
                 "warmup_s": cfg.warmup_s,
                 "averaging_s": cfg.averaging_s,
             },
-        )
+            cable=demo_cable(inputs),
+            # the counter is zeroed at ground level; the virtual site's height stands in
+            # for its elevation above sea level
+            survey={"depth_reference": "GL", "depth_reference_elevation_m": well.height_m,
+                    "ground_elevation_m": well.height_m, "company": "boretrace demo"},
+        )  # fmt: skip
         clock_check(client, job, lambda: float(true_now))
         info = client.info()
         tool_now, _ = client.get_time()
@@ -288,8 +296,9 @@ def run_demo(
         client.arm()
         echo(f"armed; the probe goes in at {_iso(run.start_unix_s)}")
         scenario = load_scenario(
-            inputs.well_csv, inputs.well_json, inputs.run_json, inputs.truth_json, cal, seed=seed
-        )
+            inputs.well_csv, inputs.well_json, inputs.run_json, inputs.truth_json, cal,
+            seed=seed, changes=inputs.changes,
+        )  # fmt: skip
         echo(
             f"== 3. the run: {cfg.count} measurements over "
             f"{(cfg.first_time + cfg.count * cfg.interval_s - tool_now) / 3600:.1f} h, "
@@ -441,6 +450,30 @@ def field_database(
         db.close()
 
 
+def demo_cable(inputs: JobInputs) -> dict[str, object]:
+    """The crew's description of the virtual winch's cable and tool for job.json: the
+    preset's nominal figures (the true stiffness differs by a few per cent)."""
+    cable = inputs.winch.cable
+    return {
+        "preset": cable.name,
+        "tool_mass_kg": cable.tool_mass_kg,
+        "tool_volume_l": cable.tool_volume_l,
+        "fluid_density_kg_m3": cable.fluid_density_kg_m3,
+        "measure_point_offset_m": cable.measure_point_offset_m,
+    }
+
+
+def depth_errors(result: JobResult, inputs: JobInputs, cfg: Config) -> tuple[float, float, float]:
+    """The TD station's true MD and its depth error (m) before and after the corrections:
+    the counter's reading and the corrected MD against the sensor's true depth."""
+    st = result.stations
+    k = int(np.argmax(np.where(st["used"], st["md_m"], -np.inf)))
+    slot = int(st["seq"][k])
+    start = cfg.first_time - CLOCK_ERROR_S + slot * cfg.interval_s - inputs.run.start_unix_s
+    true_md = float(depth_at(inputs.run, start + cfg.averaging_s / 2))
+    return true_md, float(st["counter_md_m"][k] - true_md), float(st["md_m"][k] - true_md)
+
+
 def instrument_errors(result: JobResult, inputs: JobInputs, cfg: Config) -> tuple[NDArray, NDArray]:
     """Inclination and azimuth errors of the used stations against the probe's true attitude
     during each one's measurement: sensors and calibration only, no depth error."""
@@ -492,7 +525,14 @@ def accuracy(
     i_inc, i_azi = instrument_errors(result, inputs, cfg)
     figures["instrument_inc_rms_deg"] = float(np.sqrt(np.mean(i_inc**2)))
     figures["instrument_azi_rms_deg"] = float(np.sqrt(np.mean(i_azi**2)))
+    td_md, before, after = depth_errors(result, inputs, cfg)
+    figures |= {"td_depth_error_before_m": before, "td_depth_error_after_m": after}
     echo("== 5. accuracy against the virtual well's truth")
+    echo(
+        f"  depth at TD (true {td_md:.2f} m MD): the counter reads {before:+.2f} m off; "
+        f"corrected for stretch, thermal expansion and the measure point {after:+.2f} m "
+        "(what remains is the counter wheel's own scale error, zero and slip)"
+    )
     echo(
         f"  instrument (angles against the probe's true attitude at each station): inclination"
         f" RMS {figures['instrument_inc_rms_deg']:.4f} deg, azimuth (inc >= 3 deg) RMS "

@@ -163,6 +163,25 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     click.echo(f"{count} records; wrote {out_file}")
 
 
+@job.command("cal-history")
+@click.argument(
+    "cal_files", metavar="CAL.json...", nargs=-1, required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+)  # fmt: skip
+@click.option("--serial", type=int, default=None, help="The tool serial (files may state it).")
+@out_file_option("History CSV (the plot is written beside it as .png).")
+@fail_cleanly
+def job_cal_history(cal_files: tuple[Path, ...], serial: int | None, out_file: Path) -> None:
+    """A tool's calibration history: coefficients by date, their drift per year, a plot."""
+    from ..job.cal_history import PLOTTED, history, write_history
+
+    hist = history(cal_files, serial)
+    written = write_history(out_file, hist)
+    for name in (n for n in hist.names if n.startswith(PLOTTED)):
+        click.echo(f"{name}: {hist.slope_per_year(name):+.4g} per year over the history")
+    click.echo(f"{len(hist.entries)} calibrations; wrote {', '.join(map(str, written))}")
+
+
 @click.command("process")
 @JOB_ARGUMENT
 @click.option(
@@ -196,6 +215,14 @@ def job_records(job_dir: Path, fmt: str, out_file: Path) -> None:
     help="WELLS.csv of the field (boretrace clearance) with a row for the job's well: adds "
     "the new survey's clearance against the other wells to the run and its report.",
 )
+@click.option(
+    "--gyro-bias",
+    type=click.Choice(["report", "apply"]),
+    default="report",
+    show_default=True,
+    help="The in-run multi-station gyro bias estimate: report it, or also apply it to the "
+    "calibration for this run (where the stations' toolfaces differ enough).",
+)
 @intervals_option
 @accept_failed_option
 @fail_cleanly
@@ -209,6 +236,7 @@ def process(
     intervals: str,
     accept_failed: bool,
     offsets_file: Path | None,
+    gyro_bias: str,
 ) -> None:
     """Process JOB into JOB/runs/<run-id>/: survey from the raw records, trajectory,
     uncertainty, in/out comparison, report (HTML + PNG) and exports; with --offsets, the
@@ -226,9 +254,13 @@ def process(
         temperature_intervals_m=parse_intervals(intervals),
         accept_failed_calibration=accept_failed,
         offsets=offsets_file,
+        gyro_bias=gyro_bias,
     )
     for note in result.notes:
-        click.echo(f"note: {note}")
+        if note.startswith("warning: "):
+            click.echo(note, err=True)
+        else:
+            click.echo(f"note: {note}")
     summary = result.comparison
     sigma = result.covariance_td_m2.diagonal() ** 0.5
     click.echo(

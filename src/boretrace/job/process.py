@@ -21,7 +21,7 @@ import shutil
 import tempfile
 from collections import Counter
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -48,8 +48,25 @@ from ..uncertainty.model import ToolModel, load_model
 from ..uncertainty.propagate import Covariance, full_matrix, position_covariance
 from ..uncertainty.tool_model import tool_model_for
 from .audit import append_audit, relative, sha256_file
+from .cable import read_cable
+from .checks import CheckStations, Validity, calibration_validity, check_stations
 from .clock import ClockModel, fit_clock
 from .depth import DepthLog, read_depth_log, read_manual
+from .depth_correction import DepthCorrection, correct_log, temperature_log
+from .field_qc import (
+    QcSettings,
+    StationErrors,
+    azimuth_warning,
+    flask_warning,
+    inout_test,
+    model_bias_priors,
+    pair_sigma,
+    rate_warning,
+    read_qc,
+    spacing_warning,
+    station_errors,
+    temperature_rate_c_min,
+)
 from .folder import (
     CAL_FILE,
     DEPTH_LOG_FILE,
@@ -62,7 +79,14 @@ from .folder import (
     job_location,
     read_job,
 )
-from .inout import DEFAULT_TOLERANCES, Comparison, InOutTolerances, compare_legs
+from .inout import (
+    DEFAULT_TOLERANCES,
+    TOO_FEW,
+    Comparison,
+    InOutTolerances,
+    compare_legs,
+    verdict,
+)
 from .merge import (
     DEFAULT_MERGE,
     EXCLUDING,
@@ -72,7 +96,9 @@ from .merge import (
     duplicate_depths,
     merge_depths,
 )
+from .multistation import BiasEstimate, corrected_model, estimate_gyro_bias
 from .outputs import CLEARANCE_LEVELS, write_run
+from .qa_report import SurveyBlock, read_survey_block
 from .records import Download, read_download
 from .stations import solve_records, station_table
 
@@ -204,6 +230,10 @@ class ProcessOptions:
     temperature_intervals_m: Sequence[float] | None = None
     accept_failed_calibration: bool = False
     offsets: str | Path | None = None
+    gyro_bias: str = "report"
+
+
+GYRO_BIAS_MODES = ("report", "apply")
 
 
 @dataclass
@@ -225,6 +255,10 @@ class MergeStep:
     merged: Merged
     table: Table
     thermal: ThermalModel | None
+    depth_correction: DepthCorrection | None = None
+    counter_md_m: NDArray | None = None  # each record's depth as the counter read it
+    validity: Validity | None = None  # the calibration's at the survey's date
+    survey_block: SurveyBlock | None = None  # job.json's survey block (job.qa_report)
 
 
 @dataclass
@@ -238,6 +272,7 @@ class QcStep:
     comparison: Comparison
     cov: Covariance
     clearance: Scan | None
+    qc: dict[str, Any] = field(default_factory=dict)  # field QC: settings, test, warnings
 
 
 def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
@@ -248,6 +283,8 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     notes: list[str] = []
     if opts.leg not in LEGS:
         raise InputError(f"unknown leg {opts.leg!r}; choose in or out", "--leg")
+    if opts.gyro_bias not in GYRO_BIAS_MODES:
+        raise InputError(f"unknown mode {opts.gyro_bias!r}; choose report or apply", "--gyro-bias")
     vs = opts.vs_azimuth_deg
     if vs is not None and not math.isfinite(vs):
         raise InputError(f"expected a finite number, got {vs!r}", "--vs-azimuth")
@@ -267,13 +304,72 @@ def merge_step(job_dir: str | Path, opts: ProcessOptions) -> MergeStep:
     depth_data, depth_path = _depth_source(job, opts.depth, notes)
     records = download.records
     merged = merge_depths(records, clock, depth_data, opts.merge_limits, str(depth_path))
+    counter_md = merged.md_m
+    correction = None
+    if isinstance(depth_data, DepthLog):
+        correction = _depth_correction(job, depth_data, records, merged, notes)
+        if correction is not None:
+            # the depth from the corrected log; the motion (speed, span, flags) from the
+            # counter's own, which the load cell's noise in the stretch does not disturb
+            at_sensor = merge_depths(
+                records, clock, correction.corrected, opts.merge_limits, str(depth_path)
+            )
+            merged = replace(merged, md_m=at_sensor.md_m)
+    validity = _validity(job, cal_doc, cal_path, merged, notes)
+    block = read_survey_block(job.blocks.get("survey"), job.datum_elevation_m, job.file(JOB_FILE))
     source = str(download.path)
     table = station_table(records, list(merged.time), source)
     if not len(table):
         raise InputError("no record carries raw sensor means: nothing to solve", source)
     thermal = read_thermal(cal_doc, str(cal_path))
     return MergeStep(job, location, notes, tool_model, cal_path, sensor, cal_doc, noise,
-                     download, clock, depth_data, depth_path, merged, table, thermal)  # fmt: skip
+                     download, clock, depth_data, depth_path, merged, table, thermal,
+                     correction, counter_md, validity, block)  # fmt: skip
+
+
+def _validity(
+    job: Job, cal_doc: dict[str, Any], cal_path: Path, merged: Merged, notes: list[str]
+) -> Validity:
+    """The calibration's validity at the survey's first record (job.checks); refused when
+    it is not valid and job.json says ``calibration.refuse_expired``."""
+    times = merged.end_s[np.isfinite(merged.end_s)]
+    when = datetime.fromtimestamp(float(times.min()), UTC) if times.size else datetime.now(UTC)
+    validity = calibration_validity(
+        cal_doc, job.blocks.get("calibration"), when, job.file(JOB_FILE)
+    )
+    if validity.status != "valid":
+        if validity.refuse:
+            raise InputError(
+                f"{validity.describe()}; job.json says refuse_expired", cal_path, field="created"
+            )
+        notes.append(f"warning: {validity.describe()}")
+    else:
+        notes.append(validity.describe())
+    return validity
+
+
+def _depth_correction(
+    job: Job, log: DepthLog, records: list[Record], merged: Merged, notes: list[str]
+) -> DepthCorrection | None:
+    """The cable's corrections to the depth log (job.json ``cable``), the temperature log
+    from the still records' PT100 readings at their counter depths; None without a cable."""
+    if "cable" not in job.blocks:
+        notes.append(
+            "warning: job.json describes no cable: depths are the counter's, not corrected "
+            "for stretch, thermal expansion or the measure point (docs/job.md, cable)"
+        )
+        return None
+    cable = read_cable(job.blocks["cable"], job.file(JOB_FILE))
+    still = np.array([not {"moving", "surface_check", "depth_gap"} & set(f) for f in merged.flags])
+    pt100 = np.array([np.nan if r.borehole_temp_c is None else r.borehole_temp_c for r in records])
+    temps = temperature_log(
+        np.where(still, merged.md_m, np.nan), pt100, "PT100 at the still records"
+    )
+    correction = correct_log(log, cable, temps)
+    notes.extend(correction.notes)
+    failed = correction.closure.status == "fail"
+    notes.append(("warning: " if failed else "") + correction.closure.describe())
+    return correction
 
 
 def solve_step(m: MergeStep) -> dict[str, NDArray]:
@@ -295,6 +391,9 @@ def qc_step(m: MergeStep, solved: dict[str, NDArray], opts: ProcessOptions) -> Q
     good &= ~dup
     used = good & (legs == opts.leg)
     stations = _station_columns(m.download.records, merged, solved, flags, legs, used)
+    counter = merged.md_m if m.counter_md_m is None else m.counter_md_m
+    stations["counter_md_m"] = counter
+    stations["depth_correction_m"] = merged.md_m - counter
     if used.sum() < 2:
         raise InputError(
             f"only {int(used.sum())} good station(s) on the {opts.leg}-run, a survey needs two "
@@ -302,17 +401,126 @@ def qc_step(m: MergeStep, solved: dict[str, NDArray], opts: ProcessOptions) -> Q
             source,
         )
     survey = _survey(stations, used, source, m.notes)
+    block = m.job.blocks.get("qc")
+    settings, prior_sources = model_bias_priors(
+        read_qc(block, m.job.file(JOB_FILE)), m.model, block
+    )
+    tolerances = replace(opts.tolerances, min_pairs=settings.min_pairs)
     comparison = compare_legs(
         stations["seq"], merged.md_m, stations["inc_deg"], stations["azi_deg"], legs, good,
-        opts.tolerances,
+        tolerances,
     )  # fmt: skip
+    comparison, field_checks = _field_qc(m, stations, comparison, settings)
+    field_checks["prior_sources"] = prior_sources
     cov = position_covariance(survey, m.model, m.job.site, per_term=False)
     clearance = None
     if opts.offsets is not None:
         clearance = scan_file(Path(opts.offsets), m.job.well, m.job.site, None, None, Rule(),
                               CLEARANCE_LEVELS, False, {m.job.well: (survey, m.model)},
                               "--offsets")  # fmt: skip
-    return QcStep(flags, stations, survey, comparison, cov, clearance)
+    return QcStep(flags, stations, survey, comparison, cov, clearance, field_checks)
+
+
+def _field_qc(
+    m: MergeStep, stations: dict[str, NDArray], comparison: Comparison, settings: QcSettings
+) -> tuple[Comparison, dict[str, Any]]:
+    """The in/out statistical test and the field warnings (job.field_qc); the warnings
+    also go into the run's notes."""
+    records = m.download.records
+    raw = np.array([r.raw if r.status & 0x02 else (np.nan,) * 6 for r in records], dtype=float)
+    errors = station_errors(m.sensor, m.noise, raw, stations["duration_s"], settings)
+    index = {int(s): k for k, s in enumerate(stations["seq"])}
+    pairs = dict(comparison.pairs)
+    i = np.array([index[int(s)] for s in pairs["record_in"]], dtype=int)
+    o = np.array([index[int(s)] for s in pairs["record_out"]], dtype=int)
+    s_inc, s_azi = pair_sigma(errors, i, o, stations["inc_deg"], stations["gtf_deg"], settings)
+    pairs["sigma_d_inc_deg"], pairs["sigma_d_azi_deg"] = s_inc, s_azi
+    pairs["z_inc"] = pairs["d_inc_deg"] / s_inc
+    pairs["z_azi"] = np.where(pairs["azi_compared"], pairs["d_azi_deg"] / s_azi, np.nan)
+    test = inout_test(pairs["z_inc"], pairs["z_azi"], pairs["azi_compared"], settings.significance)
+    status = verdict(pairs["result"], comparison.tolerances, test.status)
+    checked = replace(comparison, pairs=pairs, status=status, test=test.to_dict())
+    used = np.asarray(stations["used"], dtype=bool)
+    sigma_azi = errors.azimuth_sigma_deg()
+    stations["sigma_azi_pred_deg"] = sigma_azi
+    rate = temperature_rate_c_min(stations["module_temp_c"], m.merged.end_s)
+    stations["module_temp_rate_c_min"] = rate
+    azi_text, worst_p95 = azimuth_warning(
+        sigma_azi[used], stations["inc_deg"][used], m.job.latitude_deg,
+        settings.azimuth_target_deg,
+    )  # fmt: skip
+    warnings = [
+        w
+        for w in (
+            None if status != TOO_FEW else (
+                f"in/out comparison: only {len(i)} pairs, the rule asks at least "
+                f"{settings.min_pairs}"
+            ),
+            spacing_warning(stations["md_m"][used], settings.max_station_spacing_m),
+            azi_text,
+            flask_warning(stations["module_temp_c"], stations["md_m"], stations["seq"], settings),
+            *rate_warning(rate, used, stations["seq"], settings,
+                          None if m.thermal is None else m.thermal.range_c,
+                          stations["module_temp_c"]),
+        )
+        if w
+    ]  # fmt: skip
+    bias = _gyro_bias(m, stations, errors, settings)
+    checks = _check_stations(m, stations)
+    warnings += checks.warnings()
+    m.notes.extend(f"warning: {w}" for w in warnings)
+    m.notes.append(test.describe())
+    m.notes.append(bias.describe())
+    return checked, {
+        "settings": asdict(settings),
+        "test": test.to_dict(),
+        "worst_azimuth_p95_deg": worst_p95,
+        "max_module_temp_c": float(np.nanmax(stations["module_temp_c"]))
+        if np.isfinite(stations["module_temp_c"]).any()
+        else None,
+        "warnings": warnings,
+        "gyro_bias": bias.to_dict(),
+        "checks": checks.to_dict(),
+        "calibration_validity": None if m.validity is None else m.validity.to_dict(),
+    }
+
+
+def _check_stations(m: MergeStep, stations: dict[str, NDArray]) -> CheckStations:
+    """The pre-/post-job checks on the reference stand (job.checks); refused when one
+    failed and job.json says ``checks.refuse_failed``."""
+    surface = np.array(["surface_check" in f for f in stations["flags"]])
+    downhole = ~surface & np.isfinite(stations["md_m"])
+    checks = check_stations(
+        m.job.blocks.get("checks"), surface, np.where(downhole, m.merged.end_s, np.nan),
+        m.merged.end_s, stations["seq"], stations["inc_deg"], stations["azi_deg"],
+        m.job.file(JOB_FILE),
+    )  # fmt: skip
+    if checks.failed and checks.refuse:
+        raise InputError(
+            "; ".join(checks.warnings()) + "; job.json says refuse_failed",
+            m.job.file(JOB_FILE),
+            field="checks",
+        )
+    return checks
+
+
+def _gyro_bias(
+    m: MergeStep, stations: dict[str, NDArray], errors: StationErrors, settings: QcSettings
+) -> BiasEstimate:
+    """The multi-station gyro bias over the good stations of both legs (job.multistation),
+    each station's rate σ from its white noise and per-power-up repeatability."""
+    good = np.array(["qc_fail" not in f and "moving" not in f for f in stations["flags"]])
+    good &= np.array(["surface_check" not in f for f in stations["flags"]])
+    raw = np.array([r.raw for r in m.download.records], dtype=float)
+    force = m.sensor.specific_force(raw[:, 3:])
+    rate = m.sensor.angular_rate(raw[:, :3], force)
+    rate[~good | ~np.all(np.isfinite(errors.sigma_random), axis=1)] = np.nan
+    inverse = np.linalg.inv(m.sensor.gyro_scale)
+    sigma = np.sqrt(errors.sigma_random[:, :3] ** 2 @ (inverse**2).T)  # independent channels
+    return estimate_gyro_bias(
+        rate, stations["inc_deg"], stations["azi_deg"], stations["gtf_deg"], sigma, m.job.site,
+        settings.bias_min_stations, settings.bias_max_resultant,
+    )  # fmt: skip
 
 
 def _run_inputs(m: MergeStep, opts: ProcessOptions) -> tuple[dict[str, Path], dict[str, Any]]:
@@ -382,6 +590,9 @@ def write_step(
             well_file=_safe_name(job.well),
             temperature_breaks_m=opts.temperature_intervals_m,
             clearance=qc.clearance,
+            field_qc=qc.qc,
+            depth=None if m.depth_correction is None else m.depth_correction.summary(),
+            survey_block=m.survey_block,
         )
         results_digest = digest({name: sha256_file(tmp / p) for name, p in written.deterministic})
         manifest = _manifest(
@@ -401,6 +612,9 @@ def write_step(
             paths=written.paths,
             run_dir=tmp,
         )
+        if m.depth_correction is not None:
+            manifest["depth"] = m.depth_correction.summary()
+        manifest["qc"] = qc.qc
         write_json(tmp / "run.json", manifest)
         os.chmod(tmp, 0o777 & ~_umask())
         os.rename(tmp, run_dir)
@@ -449,6 +663,7 @@ def process_job(
     accept_failed_calibration: bool = False,
     offsets: str | Path | None = None,
     progress: Callable[[str, int, int], None] | None = None,
+    gyro_bias: str = "report",
 ) -> JobResult:
     """Process a job folder into ``JOB/runs/<run-id>/`` and append the run to the audit log:
     :func:`merge_step`, :func:`solve_step`, :func:`qc_step`, :func:`write_step`.
@@ -464,14 +679,25 @@ def process_job(
     nothing is written.
     """
     opts = ProcessOptions(cal, model, vs_azimuth_deg, depth, leg, merge_limits, tolerances,
-                          temperature_intervals_m, accept_failed_calibration, offsets)  # fmt: skip
+                          temperature_intervals_m, accept_failed_calibration, offsets,
+                          gyro_bias)  # fmt: skip
     say = progress or (lambda step, done, total: None)
     say("reading the job and merging the depths", 0, 4)
     merged = merge_step(job_dir, opts)
     say("solving the stations", 1, 4)
     solved = solve_step(merged)
     say("quality checks, legs, the survey and its uncertainty", 2, 4)
+    before = list(merged.notes)
     qc = qc_step(merged, solved, opts)
+    estimate = qc.qc["gyro_bias"]
+    if opts.gyro_bias == "apply" and estimate["estimable"]:
+        bias = np.array(estimate["bias_deg_h"])
+        applied = [*before, f"multi-station gyro bias applied: {estimate['text']}"]
+        merged = replace(merged, sensor=corrected_model(merged.sensor, bias), notes=applied)
+        qc = qc_step(merged, solve_step(merged), opts)
+        qc.qc["gyro_bias"] = {**qc.qc["gyro_bias"], "applied_deg_h": bias.tolist()}
+    elif opts.gyro_bias == "apply":
+        merged.notes.append(f"warning: --gyro-bias apply: {estimate['text']}; nothing applied")
     say("writing the run: listing, exports, plots and report", 3, 4)
     return write_step(merged, qc, opts, now)
 
