@@ -40,6 +40,7 @@ from boretrace.db.sites import set_site
 from boretrace.uncertainty.model import MODELS_DIR
 from boretrace.web import wells
 from boretrace.web.server import UiServer, make_server
+from boretrace.web.session import Memo
 
 CHROMIUM = Path("/usr/bin/chromium")
 
@@ -94,12 +95,18 @@ def peer(srv: UiServer) -> tuple[float, int]:
     for name, value in EARLIER.items():
         setattr(wells, name, value)
     try:
-        srv.session.trajectories = type(srv.session.trajectories)(4096)
+        forget(srv)
         return get(srv, "/api/wells")
     finally:
         for name, value in saved.items():
             setattr(wells, name, value)
-        srv.session.trajectories = type(srv.session.trajectories)(4096)
+        forget(srv)
+
+
+def forget(srv: UiServer) -> None:
+    """Empty the server's kept surveys and field figures."""
+    srv.session.trajectories = Memo(20_000)
+    srv.session.site_figures = Memo(16)
 
 
 def browser_seconds(srv: UiServer) -> tuple[float, float, float]:

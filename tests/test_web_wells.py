@@ -247,6 +247,17 @@ def test_the_wells_come_in_pages_with_their_surveys_cached(local, field_db, monk
     assert {WELL, "OFF-A", "OFF-B"} <= set(plan[0]["hovertext"])
 
 
+def test_the_kept_surveys_and_figures_are_bounded() -> None:
+    """Each value is made once while kept; beyond its bound the oldest is forgotten (a
+    field that changes all day does not grow the server's memory)."""
+    from boretrace.web.session import Memo
+
+    memo, made = Memo(2), []
+    for key in (1, 2, 1, 3, 1):
+        assert memo.get_or_make(key, lambda key=key: made.append(key) or key * 10) == key * 10
+    assert made == [1, 2, 3, 1] and len(memo) == 2
+
+
 def test_approval_by_another_user_and_refused_for_the_submitter(team: UiServer) -> None:
     ann, bob, cid = Client(team), Client(team), Client(team)
     for who, c in (("ann", ann), ("bob", bob), ("cid", cid)):

@@ -121,8 +121,12 @@ class Session:
     db_url: str | None = None
     db_create: bool = False
     auth: Auth = field(default_factory=lambda: Auth(False))
-    trajectories: Any = field(default_factory=lambda: Memo(4096))
-    """The Wells tab's definitive surveys, by program revision (web/wells.py)."""
+    trajectories: Any = field(default_factory=lambda: Memo(20_000))
+    """The Wells tab's definitive surveys, by program revision (web/wells.py; a few kB
+    each, decimated)."""
+    site_figures: Any = field(default_factory=lambda: Memo(16))
+    """The Wells tab's field figures of the last few sets of surveys (a few MB each at a
+    thousand wells: each change of the field makes a new one, the oldest go first)."""
     tasks: Tasks = field(init=False)
     _db: Any = None
     _db_lock: threading.Lock = field(default_factory=threading.Lock)

@@ -265,7 +265,7 @@ def _site_figures(
             plan, cube = _merged(plan, cube)
         return (_figures(plan, cube, site.name) if plan else {}), notes
 
-    return s.trajectories.get_or_make(key, make)
+    return s.site_figures.get_or_make(key, make)
 
 
 def _page_programs(session, bores: list[Wellbore]) -> dict[int, Program]:
