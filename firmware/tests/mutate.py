@@ -22,6 +22,10 @@ MUTATIONS: dict[str, tuple[str, str]] = {
         "static bool page_guard(bt_log *log, int copy, uint32_t s)\n{\n",
         "static bool page_guard(bt_log *log, int copy, uint32_t s)\n{\n    return true;\n",
     ),
+    "a second home for a block that lost its seq": (
+        "log->slot_of[rec->seq] == j && !twin_known(log, rec->seq)",
+        "!twin_known(log, rec->seq)",
+    ),
     "page skip one short": (
         "uint32_t skip = per_page(log) - s % per_page(log);",
         "uint32_t skip = per_page(log) - s % per_page(log) - 1u;",

@@ -829,6 +829,30 @@ static void two_blocks_of_one_seq_are_decided_by_their_copies(void **state)
     assert_record(&log, 3, 2001);
 }
 
+/* Found by fuzz_log_mount: a block that lost its seq to a complete one, alone on the page
+ * of the next append, must get no second home (its twin would then win the seq). */
+static void a_block_that_lost_its_seq_gets_no_second_home(void **state)
+{
+    (void)state;
+    bt_log log;
+    fill(&log, 3);
+    uint8_t x[BT_RECORD_SIZE], y[BT_RECORD_SIZE];
+    encoded(log.epoch, 3, 2000, x);
+    encoded(log.epoch, 3, 2001, y);
+    memcpy(sim.data + addr_of(0, 3), y, BT_RECORD_SIZE);
+    memcpy(sim.data + addr_of(1, 3), y, BT_RECORD_SIZE);
+    memcpy(sim.data + addr_of(0, 4), x, BT_RECORD_SIZE); /* one copy: loses seq 3 */
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 4);
+    assert_record(&log, 3, 2001);
+    bt_record r = make_record(3000);
+    assert_int_equal(bt_log_append(&log, &r), BT_LOG_OK); /* slot 5: slot 4's page */
+    assert_int_equal(bt_log_mount(&log, &sim.port), BT_LOG_OK);
+    assert_int_equal(log.count, 5);
+    assert_record(&log, 3, 2001);
+    assert_record(&log, 4, 3000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -853,6 +877,7 @@ int main(void)
         cmocka_unit_test(the_epoch_follows_the_newest_block),
         cmocka_unit_test(a_cut_erase_mounts_in_one_pass),
         cmocka_unit_test(two_blocks_of_one_seq_are_decided_by_their_copies),
+        cmocka_unit_test(a_block_that_lost_its_seq_gets_no_second_home),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -397,7 +397,8 @@ static bool page_guard(bt_log *log, int copy, uint32_t s)
                 }
             }
         } else if (j != s && rec == &c[copy] && !complete(&c[0], &c[1]) &&
-                   !twin_known(log, rec->seq)) {
+                   log->slot_of[rec->seq] == j && !twin_known(log, rec->seq)) {
+            /* (a block that lost its seq to another is no record: it gets no home) */
             uint32_t seq = rec->seq;
             if (!place_twin(log, rec->raw, j)) {
                 return false;
