@@ -49,13 +49,13 @@ def pg_field(pg_url, db_jobs):
     db.close()
 
 
-def sql(url_or_db, statement: str) -> None:
+def sql(url_or_db, statement: str, **params: object) -> None:
     """One statement in its own transaction, as someone with a SQL prompt would."""
     url = url_or_db if isinstance(url_or_db, str) else url_or_db.url
     engine = create_engine(database_url(url))
     try:
         with engine.begin() as conn:
-            conn.execute(text(statement))
+            conn.execute(text(statement), params)
     finally:
         engine.dispose()
 
@@ -69,9 +69,9 @@ def past_trigger(db, owner: str, sqlite_trigger: str, table: str, pg_trigger: st
         sql(owner, f"ALTER TABLE {table} DISABLE TRIGGER {pg_trigger}")
 
 
-def refused(url_or_db, statement: str, message: str) -> None:
+def refused(url_or_db, statement: str, message: str, **params: object) -> None:
     with pytest.raises(DBAPIError, match=message):
-        sql(url_or_db, statement)
+        sql(url_or_db, statement, **params)
 
 
 ROUTES = [
@@ -111,6 +111,69 @@ def test_the_database_refuses_each_tampering_route(field, statement, message):
     refused(db, statement, f"{message}|permission denied")
     refused(owner, statement, message)
     assert verify(db).ok  # nothing changed
+
+
+ESC, RLO = "A\x1b[31mB", "GT\u202e7"  # a terminal escape; a right-to-left override
+NAME_ROUTES = [
+    # (statement, the bad name) on both backends; the trigger names the column
+    ("UPDATE wells SET name = :v", ESC),
+    ("UPDATE wellbores SET name = :v", RLO),
+    ("UPDATE sites SET name = :v", "north\x00"),
+    ("UPDATE sites SET name = :v", "north\x85"),  # C1: NEL
+    ("UPDATE wellbores SET name = :v", "GT\u20667\u2069"),  # an isolate
+    ("INSERT INTO users (name, role, created_at) VALUES (:v, NULL, 't')", ESC),
+    ("UPDATE users SET name = :v WHERE name = 'ann'", "ann\x7f"),
+    ("UPDATE runs SET submitted_by = :v WHERE status = 'submitted'", RLO),
+    ("INSERT INTO events (time, user_name, action, subject, details) "
+     "VALUES ('t', :v, 'approve', 'run', '{}')", ESC),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("statement", "name"), NAME_ROUTES)
+def test_the_database_refuses_a_name_with_a_control_character(field, statement, name):
+    """As the application and as the owner (the triggers alone); a NUL is refused by
+    the PostgreSQL driver before it reaches the server (no PostgreSQL text holds one)."""
+    db, owner, _, _ = field
+    message = "holds a control character: names never do"
+    if "\x00" in name and db.dialect == "postgresql":
+        message = "cannot contain NUL"
+    refused(db, statement, message, v=name)
+    refused(owner, statement, message, v=name)
+    assert verify(db).ok  # nothing changed
+
+
+def test_a_good_unicode_name_goes_through(field):
+    db, owner, _, _ = field
+    sql(db, "UPDATE wells SET name = :v", v="GT-7 井")
+    sql(owner, "INSERT INTO users (name, role, created_at) VALUES (:v, NULL, 't')",
+        v="Ærøskøbing\u00a0Øst")  # fmt: skip
+    with db.transaction() as s:
+        assert s.scalar(text("SELECT name FROM wells")) == "GT-7 井"
+        assert s.scalar(text("SELECT count(*) FROM users WHERE name LIKE 'Ærø%'")) == 1
+
+
+def test_the_refused_characters_end_where_their_ranges_do(app_db):
+    """Each range of the rule refused at both ends, its neighbours accepted (as the
+    application), and the rule the same as ``inputs.is_control`` over all Unicode."""
+    import unicodedata
+
+    from boretrace.db.rules import CONTROL_RANGES
+    from boretrace.inputs import is_control
+
+    db, _ = app_db
+    frozen = {c for a, b in CONTROL_RANGES for c in range(a, b + 1)}
+    assert all(is_control(chr(c)) for c in frozen)
+    if unicodedata.unidata_version == "14.0.0":  # the tables the rule was frozen from
+        assert frozen == {c for c in range(0x110000) if is_control(chr(c))}
+    statement = "INSERT INTO users (name, role, created_at) VALUES (:v, NULL, 't')"
+    ends = {c for a, b in CONTROL_RANGES for c in (a, b)}
+    for c in sorted(ends - ({0} if db.dialect == "postgresql" else set())):
+        refused(db, statement, "holds a control character", v=f"u{c:x}{chr(c)}")
+    neighbours = {c for a, b in CONTROL_RANGES for c in (a - 1, b + 1)} - frozen - {-1}
+    for c in sorted(neighbours):
+        sql(db, statement, v=f"u{c:x}{chr(c)}")
+    with db.transaction() as s:
+        assert s.scalar(text("SELECT count(*) FROM users WHERE name LIKE 'u%'")) == len(neighbours)
 
 
 def test_postgresql_the_application_role_cannot_truncate_drop_or_disable(pg_field):

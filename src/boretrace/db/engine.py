@@ -238,11 +238,13 @@ MIGRATION_LOCK = 0x626F72657472  # the PostgreSQL advisory lock of migrations ("
 @dataclass(frozen=True)
 class Migration:
     """What :func:`migrate` did: the revisions before and after (None before: a new
-    schema) and the backup made first (None: nothing to back up, or nothing to do)."""
+    schema), the backup made first (None: nothing to back up, or nothing to do) and the
+    names kept that break the rule of 0004 (escaped, db/rules.py ``names_kept``)."""
 
     before: str | None
     after: str
     backup: Path | None
+    names_kept: tuple[str, ...] = ()
 
 
 def _migration_engine(url: str) -> Engine:
@@ -287,11 +289,11 @@ def migrate(
             if conn.dialect.name == "postgresql":
                 conn.execute(sa_text("SELECT pg_advisory_xact_lock(:k)"), {"k": MIGRATION_LOCK})
             before = _check_revision(conn, where, True)
-            saved = None
+            saved, cfg = None, alembic_config(conn)
             if before != head:
                 if before is not None and backup:
                     saved = _backup_before(url, before, backup_to)
-                command.upgrade(alembic_config(conn), "head")
+                command.upgrade(cfg, "head")
                 if conn.dialect.name == "sqlite":
                     broken = conn.exec_driver_sql("PRAGMA foreign_key_check").fetchall()
                     if broken:
@@ -315,7 +317,7 @@ def migrate(
         ) from None
     finally:
         engine.dispose()
-    return Migration(before, head, saved)
+    return Migration(before, head, saved, tuple(cfg.attributes.get("names_kept", ())))
 
 
 def _backup_before(url: str, revision: str, out: Path | None) -> Path:

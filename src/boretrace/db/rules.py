@@ -171,3 +171,114 @@ def grant_app_role(conn: Connection, role: str) -> None:
 def _database(conn: Connection) -> str:
     name = conn.execute(text("SELECT current_database()")).scalar_one()
     return conn.dialect.identifier_preparer.quote(name)
+
+
+# Names without control characters (migration 0004), on both backends, for plain SQL too.
+NAME_COLUMNS: dict[str, tuple[str, ...]] = {
+    "users": ("name",),
+    "sites": ("name",),
+    "wells": ("name",),
+    "wellbores": ("name",),
+    "runs": ("added_by", "submitted_by", "decided_by"),
+    "programs": ("created_by",),
+    "events": ("user_name", "wellbore"),
+}
+"""Every column holding a name: of a site, well, wellbore or user, or a user's or
+wellbore's name copied into a run, a program or the history (what import checks as
+names, db/field.schema.json)."""
+CONTROL_RANGES: tuple[tuple[int, int], ...] = (
+    (0x0000, 0x001F), (0x007F, 0x009F), (0x00AD, 0x00AD), (0x0600, 0x0605),
+    (0x061C, 0x061C), (0x06DD, 0x06DD), (0x070F, 0x070F), (0x0890, 0x0891),
+    (0x08E2, 0x08E2), (0x180E, 0x180E), (0x200B, 0x200F), (0x2028, 0x202E),
+    (0x2060, 0x2064), (0x2066, 0x206F), (0xFEFF, 0xFEFF), (0xFFF9, 0xFFFB),
+    (0x110BD, 0x110BD), (0x110CD, 0x110CD), (0x13430, 0x13438), (0x1BCA0, 0x1BCA3),
+    (0x1D173, 0x1D17A), (0xE0001, 0xE0001), (0xE0020, 0xE007F),
+)  # fmt: skip
+"""The characters of Unicode 14's categories Cc, Cf, Zl and Zp (``inputs.is_control``
+with Python 3.11's tables: C0, DEL, C1, the bidirectional overrides and isolates, the
+zero-width ones, ...), frozen here so that the database's rule never changes with the
+Python that built it."""
+
+
+def name_message(table: str, column: str) -> str:
+    """What the database answers for a bad name in ``table.column``."""
+    return f"{table}.{column} holds a control character: names never do"
+
+
+def _sqlite_bad(value: str) -> str:
+    """SQL true when ``value`` (an SQLite expression) is a blob or holds a control
+    character: GLOB over a class of the literal characters (by code point), and NUL,
+    which ends GLOB's view of a text, found in its bytes."""
+    ranges = [(max(a, 1), b) for a, b in CONTROL_RANGES]
+    chars = "".join(chr(a) if a == b else f"{chr(a)}-{chr(b)}" for a, b in ranges)
+    return (
+        f"({value} IS NOT NULL AND (typeof({value}) = 'blob' OR {value} GLOB '*[{chars}]*' "
+        f"OR instr(CAST({value} AS BLOB), x'00') > 0))"
+    )
+
+
+def _pg_class() -> str:
+    """The PostgreSQL regular expression matching a control character (NUL cannot be in
+    a PostgreSQL text at all)."""
+
+    def esc(c: int) -> str:
+        return f"\\u{c:04x}" if c < 0x10000 else f"\\U{c:08x}"
+
+    ranges = [(max(a, 1), b) for a, b in CONTROL_RANGES]
+    return "[" + "".join(esc(a) if a == b else f"{esc(a)}-{esc(b)}" for a, b in ranges) + "]"
+
+
+def bad_name_condition(dialect: str, column: str) -> str:
+    """SQL true for a row whose ``column`` breaks the rule (the upgrade's report)."""
+    return _sqlite_bad(column) if dialect == "sqlite" else f"{column} ~ '{_pg_class()}'"
+
+
+def create_name_rules(conn: Connection) -> None:
+    """Triggers refusing a name with a control character on INSERT, and on UPDATE when
+    the name changes (a row kept from before the rule may still change otherwise)."""
+    if conn.dialect.name == "sqlite":
+        for table, columns in NAME_COLUMNS.items():
+            for column in columns:
+                raise_ = f"BEGIN SELECT RAISE(ABORT, '{name_message(table, column)}'); END"
+                conn.execute(text(
+                    f"CREATE TRIGGER {table}_{column}_clean_insert BEFORE INSERT ON {table} "
+                    f"FOR EACH ROW WHEN {_sqlite_bad('NEW.' + column)} {raise_}"
+                ))  # fmt: skip
+                conn.execute(text(
+                    f"CREATE TRIGGER {table}_{column}_clean_update BEFORE UPDATE OF {column} "
+                    f"ON {table} FOR EACH ROW WHEN NEW.{column} IS NOT OLD.{column} AND "
+                    f"{_sqlite_bad('NEW.' + column)} {raise_}"
+                ))  # fmt: skip
+        return
+    conn.execute(text(f"""CREATE FUNCTION boretrace_names() RETURNS trigger LANGUAGE plpgsql
+        AS $$ DECLARE col text; new_row jsonb := to_jsonb(NEW); value text; BEGIN
+        FOREACH col IN ARRAY TG_ARGV LOOP
+            value := new_row ->> col;
+            IF value ~ '{_pg_class()}' AND (TG_OP = 'INSERT'
+               OR value IS DISTINCT FROM to_jsonb(OLD) ->> col) THEN
+                RAISE EXCEPTION '%.% holds a control character: names never do',
+                    TG_TABLE_NAME, col;
+            END IF;
+        END LOOP; RETURN NEW; END $$"""))
+    for table, columns in NAME_COLUMNS.items():
+        args = ", ".join(f"'{c}'" for c in columns)
+        conn.execute(text(
+            f"CREATE TRIGGER {table}_clean_names BEFORE INSERT OR UPDATE ON {table} "
+            f"FOR EACH ROW EXECUTE FUNCTION boretrace_names({args})"
+        ))  # fmt: skip
+
+
+def names_kept(conn: Connection) -> list[str]:
+    """The rows whose names already break the rule: "wellbores.name 'GT\\x1b7' (id 3)",
+    escaped. The upgrade keeps them (renaming would break the history that names them)."""
+    from ..inputs import printable
+
+    found = []
+    for table, columns in NAME_COLUMNS.items():
+        for column in columns:
+            rows = conn.execute(text(
+                f"SELECT id, {column} FROM {table} "
+                f"WHERE {bad_name_condition(conn.dialect.name, column)} ORDER BY id"
+            )).all()  # fmt: skip
+            found += [f"{table}.{column} {printable(repr(v))} (id {i})" for i, v in rows]
+    return found
