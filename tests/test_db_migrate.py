@@ -16,6 +16,7 @@ import pytest
 from click.testing import CliRunner
 from conftest import PG_APP, PG_OWNER, as_role, empty_pg_database
 from sqlalchemy import create_engine, text
+from sqlalchemy.exc import DBAPIError
 
 from boretrace.cli import main
 from boretrace.db import workflow
@@ -28,20 +29,23 @@ from boretrace.db.verify import verify
 SRC = Path(__file__).resolve().parents[1] / "src"
 
 
-def old_database(url: str) -> None:
-    """A database at revision 0002 holding a user and two history events."""
+def old_database(url: str, user: str = "ann", revision: str = "0002") -> None:
+    """A database at revision 0002 holding a user and two history events of theirs
+    (then upgraded to ``revision``)."""
     engine = create_engine(database_url(url))
     upgrade_to(engine, "0002")
     with engine.begin() as conn:
-        conn.execute(text(
-            "INSERT INTO users (id, name, role, created_at) VALUES (1, 'ann', NULL, 't')"
-        ))  # fmt: skip
+        conn.execute(
+            text("INSERT INTO users (id, name, role, created_at) VALUES (1, :u, NULL, 't')"),
+            {"u": user},
+        )
         for k in range(2):
             conn.execute(text(
                 "INSERT INTO events (time, user_name, action, subject, subject_key, details) "
-                f"VALUES ('2025-01-0{k + 1}T00:00:00.000Z', 'ann', 'add site', 'site', 'f', "
+                f"VALUES ('2025-01-0{k + 1}T00:00:00.000Z', :u, 'add site', 'site', 'f', "
                 "'{\"n\": 1.5}')"
-            ))  # fmt: skip
+            ), {"u": user})  # fmt: skip
+    upgrade_to(engine, revision)
     engine.dispose()
 
 
@@ -151,13 +155,58 @@ def test_a_text_too_long_for_postgresql_is_refused_on_sqlite_too(app_db):
              crs="EPSG:32631")  # fmt: skip
 
 
-def test_a_name_written_by_sql_is_printed_escaped(app_db, db_jobs):
-    """A wellbore renamed by plain SQL (the application may update wellbores) to hold a
-    terminal escape and a right-to-left override: the commands print them as escapes."""
-    db, _ = app_db
+def test_an_upgrade_from_0003_keeps_and_lists_the_names_it_would_refuse(db_url, tmp_path):
+    """Names written by plain SQL before 0004: the upgrade keeps them (the history names
+    them) and prints each, escaped; the row may still change, its name only to a good
+    one; a new bad name is refused."""
+    old_database(db_url, user="ann\x1b[2J", revision="0003")
+    out = CliRunner().invoke(main, ["db", "upgrade", "--db", db_url, "--backup",
+                                    str(tmp_path / "before.bak")])  # fmt: skip
+    assert out.exit_code == 0, out.output
+    assert f"schema {head_revision()} (from 0003)" in out.output and "\x1b" not in out.output
+    kept = [line for line in out.output.splitlines() if line.startswith("kept a name")]
+    assert kept == [
+        "kept a name written before control characters were refused: "
+        f"{column} 'ann\\x1b[2J' (id {i})"
+        for column, i in (("users.name", 1), ("events.user_name", 1), ("events.user_name", 2))
+    ], out.output
+    owner = create_engine(database_url(db_url))
+    try:
+        with owner.begin() as conn:
+            conn.execute(text("UPDATE users SET role = 'admin' WHERE id = 1"))
+        for statement in (
+            "UPDATE users SET name = 'ann' || :c WHERE id = 1",
+            "INSERT INTO users (name, created_at) VALUES ('bob' || :c, 't')",
+        ):
+            with pytest.raises(DBAPIError, match=r"users\.name holds a control character"):
+                with owner.begin() as conn:
+                    conn.execute(text(statement), {"c": "\x1b"})
+        with owner.begin() as conn:
+            conn.execute(text("UPDATE users SET name = 'ann' WHERE id = 1"))
+    finally:
+        owner.dispose()
+    db = open_database(db_url)
+    assert verify(db).ok and verify(db).events == 2
+    db.close()
+
+
+def test_a_name_past_the_rule_is_printed_escaped(app_db, db_jobs):
+    """A wellbore renamed by plain SQL to hold a terminal escape and a right-to-left
+    override: the database refuses it, but past its trigger (the SQLite file's writer, the
+    PostgreSQL owner) or from before 0004 it is there: the commands print it escaped."""
+    db, owner = app_db
+    bad = "GT\x1b[2J\u202e7"
     n = add_job_run(db, db_jobs.job, db_jobs.run_in, "ann")
-    with db.transaction() as s:
-        s.execute(text("UPDATE wellbores SET name = :name"), {"name": "GT\x1b[2J\u202e7"})
+    with pytest.raises(DbError, match=r"wellbores\.name holds a control character"):
+        with db.transaction() as s:
+            s.execute(text("UPDATE wellbores SET name = :name"), {"name": bad})
+    past = ("DROP TRIGGER wellbores_name_clean_update" if db.dialect == "sqlite"
+            else "ALTER TABLE wellbores DISABLE TRIGGER wellbores_clean_names")  # fmt: skip
+    engine = create_engine(database_url(owner))
+    with engine.begin() as conn:
+        conn.execute(text(past))
+        conn.execute(text("UPDATE wellbores SET name = :name"), {"name": bad})
+    engine.dispose()
     for args in (["list"], ["show", str(n)], ["history"]):
         out = CliRunner().invoke(main, ["db", *args, "--db", db.url])
         assert out.exit_code == 0, out.output

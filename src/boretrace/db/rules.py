@@ -7,6 +7,8 @@ PostgreSQL, so they hold for plain SQL too:
 - a wellbore's ``definitive_revision`` names one of its programs;
 - the history (``events``) is append-only: no UPDATE, DELETE or TRUNCATE; on PostgreSQL
   each event records the ``session_user`` that wrote it (a trigger refuses any other).
+- (migration 0004) no name with a control character (:data:`NAME_COLUMNS`,
+  :data:`CONTROL_RANGES`) is written or changed into.
 
 The CHECK constraints (statuses, four eyes) are in db/schema.py. On PostgreSQL the
 application role (:func:`grant_app_role`) has only the rights the software needs: no
@@ -250,7 +252,8 @@ def create_name_rules(conn: Connection) -> None:
                     f"{_sqlite_bad('NEW.' + column)} {raise_}"
                 ))  # fmt: skip
         return
-    conn.execute(text(f"""CREATE FUNCTION boretrace_names() RETURNS trigger LANGUAGE plpgsql
+    conn.execute(
+        text(f"""CREATE FUNCTION boretrace_names() RETURNS trigger LANGUAGE plpgsql
         AS $$ DECLARE col text; new_row jsonb := to_jsonb(NEW); value text; BEGIN
         FOREACH col IN ARRAY TG_ARGV LOOP
             value := new_row ->> col;
@@ -259,7 +262,8 @@ def create_name_rules(conn: Connection) -> None:
                 RAISE EXCEPTION '%.% holds a control character: names never do',
                     TG_TABLE_NAME, col;
             END IF;
-        END LOOP; RETURN NEW; END $$"""))
+        END LOOP; RETURN NEW; END $$""")
+    )
     for table, columns in NAME_COLUMNS.items():
         args = ", ".join(f"'{c}'" for c in columns)
         conn.execute(text(

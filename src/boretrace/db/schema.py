@@ -26,6 +26,7 @@ The rules hold in the database itself (migration 0003, db/rules.py): CHECK const
 on the statuses and the four-eyes rule (an approved run's decider is neither its
 submitter nor its author), triggers that refuse any change to an approved (or imported)
 run, its stations and the program legs, and any UPDATE, DELETE or TRUNCATE of the history.
+Since 0004 triggers refuse a name with a control character (db/rules.py).
 
 Rows that people edit concurrently carry a row version (``version_id``): an update
 made from a stale read fails instead of overwriting (optimistic locking). Times are
